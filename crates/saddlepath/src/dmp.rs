@@ -1,0 +1,201 @@
+//! Dynamic Movement Primitives: the canonical phase (eq. 3) and Gaussian kernels (eqs. 2 and 4).
+
+use alloc::vec::Vec;
+
+use crate::activations::Activations;
+use crate::error::{Error, Result, ensure_finite, ensure_len, ensure_positive};
+use crate::grid::logspace;
+use crate::math;
+use crate::system::TransformationSystem;
+use crate::weights::ensure_kernel_count;
+
+/// A DMP's kernels: the decaying phase `x` and `K` Gaussians `ψ_i` over it.
+///
+/// The phase follows `τ ẋ = −α_x x` (the paper prints `+α_x x`, which would grow; spec b.3),
+/// stepped with explicit Euler from `x_0`. The forcing term is `f = Σ ψ_i w_i x / Σ ψ_i` (eq. 2),
+/// with `ψ_i = exp(−(x − c_i)² / (2σ_i²))` (eq. 4) evaluated at the updated phase (spec a.3).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Dmp {
+    /// Phase decay `α_x` (paper: 0.5).
+    pub alpha_x: f64,
+    /// Initial phase `x_0` (script: 1).
+    pub x0: f64,
+    /// Kernel centres `c_i` in phase units.
+    pub centres: Vec<f64>,
+    /// Kernel widths `σ_i` in phase units.
+    pub widths: Vec<f64>,
+}
+
+/// How DMP kernel centres and widths are spaced over the phase.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum KernelSpacing {
+    /// The paper's: `c = logspace(0, −2, K)`, `σ = logspace(log10 .3, log10 .002, K)`.
+    #[default]
+    Logarithmic,
+    /// Centres at equal times: `c_i = exp(−α_x t_i/τ)` for `t_i` evenly spaced over the duration,
+    /// widths from the paper's logarithmic widths.
+    EqualTime,
+}
+
+impl Dmp {
+    /// The paper's DMP with `K` kernels (`α_x = 0.5`, `x_0 = 1`, logarithmic spacing).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for `K` out of range.
+    pub fn paper(kernels: usize) -> Result<Self> {
+        Self::spaced(
+            kernels,
+            0.5,
+            KernelSpacing::Logarithmic,
+            &TransformationSystem::default(),
+        )
+    }
+
+    /// A DMP with `K` kernels placed by `spacing`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for `K` out of range or a bad `α_x`.
+    pub fn spaced(
+        kernels: usize,
+        alpha_x: f64,
+        spacing: KernelSpacing,
+        system: &TransformationSystem,
+    ) -> Result<Self> {
+        ensure_kernel_count(kernels)?;
+        ensure_positive("alpha_x", alpha_x)?;
+        let widths = logspace(math::log10(0.3), math::log10(0.002), kernels);
+        let centres = match spacing {
+            KernelSpacing::Logarithmic => logspace(0.0, -2.0, kernels),
+            KernelSpacing::EqualTime => crate::grid::linspace(0.0, system.duration_secs(), kernels)
+                .into_iter()
+                .map(|t| math::exp(-alpha_x * t / system.tau))
+                .collect(),
+        };
+        let dmp = Self {
+            alpha_x,
+            x0: 1.0,
+            centres,
+            widths,
+        };
+        dmp.validate()?;
+        Ok(dmp)
+    }
+
+    /// `K`.
+    #[must_use]
+    pub fn kernels(&self) -> usize {
+        self.centres.len()
+    }
+
+    /// Checks the parameters.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for non-positive `α_x`, `x_0` or widths, or `K` out of range;
+    /// [`Error::SizeMismatch`] when centres and widths differ in number; [`Error::NonFinite`].
+    pub fn validate(&self) -> Result<()> {
+        ensure_kernel_count(self.centres.len())?;
+        ensure_len("kernel widths", self.centres.len(), self.widths.len())?;
+        ensure_positive("alpha_x", self.alpha_x)?;
+        ensure_positive("x0", self.x0)?;
+        ensure_finite("kernel centres", &self.centres)?;
+        if self.widths.iter().any(|s| !(*s > 0.0) || !s.is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: "sigma",
+                reason: "every kernel width must be finite and greater than zero",
+            });
+        }
+        Ok(())
+    }
+
+    /// The phase after each step: `x_{k+1} = x_k − α_x x_k / τ · dt` for `k = 0 .. N`.
+    #[must_use]
+    pub fn phase(&self, system: &TransformationSystem) -> Vec<f64> {
+        let mut x = self.x0;
+        (0..system.steps)
+            .map(|_| {
+                x += -self.alpha_x * x / system.tau * system.dt_secs;
+                x
+            })
+            .collect()
+    }
+
+    /// The normalised kernels `ψ_i(x) x / Σ_j ψ_j(x)` at one phase value, into `out` (`K` values).
+    ///
+    /// The Gaussians are scaled by the largest one before normalising, which leaves the ratio
+    /// unchanged but keeps it defined when every `ψ_i` underflows.
+    pub fn normalised_kernels(&self, x: f64, out: &mut [f64]) {
+        let mut max_exponent = f64::NEG_INFINITY;
+        for ((o, c), s) in out.iter_mut().zip(&self.centres).zip(&self.widths) {
+            let e = -(x - c) * (x - c) / (2.0 * s * s);
+            *o = e;
+            max_exponent = max_exponent.max(e);
+        }
+        let mut sum = 0.0;
+        for o in out.iter_mut() {
+            *o = math::exp(*o - max_exponent);
+            sum += *o;
+        }
+        let scale = x / sum;
+        for o in out.iter_mut() {
+            *o *= scale;
+        }
+    }
+
+    /// The unnormalised Gaussians `ψ_i(x)` (eq. 4), into `out` (`K` values).
+    pub fn gaussians(&self, x: f64, out: &mut [f64]) {
+        for ((o, c), s) in out.iter_mut().zip(&self.centres).zip(&self.widths) {
+            *o = math::exp(-(x - c) * (x - c) / (2.0 * s * s));
+        }
+    }
+
+    /// The activations `ψ_i x / Σ ψ` at every step, at the updated phase (spec a.3).
+    ///
+    /// # Errors
+    /// Any validation error of the DMP or the system.
+    pub fn activations(&self, system: &TransformationSystem) -> Result<Activations> {
+        self.validate()?;
+        system.validate()?;
+        let k = self.kernels();
+        let mut act = Activations::zeroed(k, system.steps);
+        let mut column = alloc::vec![0.0; k];
+        for (step, x) in self.phase(system).into_iter().enumerate() {
+            self.normalised_kernels(x, &mut column);
+            for (i, v) in column.iter().enumerate() {
+                act.kernel_mut(i)[step] = *v;
+            }
+        }
+        Ok(act)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_dmp_has_the_spec_constants() {
+        let dmp = Dmp::paper(10).expect("valid");
+        assert_eq!(dmp.centres[0], 1.0, "c_1");
+        assert!((dmp.centres[9] - 0.01).abs() < 1e-17, "c_10");
+        assert!((dmp.widths[0] - 0.3).abs() < 1e-16, "sigma_1");
+        let x = dmp.phase(&TransformationSystem::default());
+        assert!(
+            (x[999] - 0.995f64.powi(1000)).abs() < 1e-15,
+            "Euler phase 0.995^1000"
+        );
+    }
+
+    #[test]
+    fn normalised_kernels_sum_to_the_phase() {
+        let dmp = Dmp::paper(10).expect("valid");
+        let mut out = [0.0; 10];
+        for x in [1.0, 0.5, 0.01, 1e-3, 50.0] {
+            dmp.normalised_kernels(x, &mut out);
+            let s: f64 = out.iter().sum();
+            assert!((s - x).abs() < 1e-12 * x.max(1.0), "sum at x = {x}: {s}");
+        }
+    }
+}

@@ -1,0 +1,265 @@
+//! Batch learning of the weights: the script's least squares (spec a.7) and a rollout fit.
+
+use alloc::vec;
+use alloc::vec::Vec;
+
+use nalgebra::DMatrix;
+
+use crate::activations::Activations;
+use crate::cost::sample_in_time;
+use crate::dmp::Dmp;
+use crate::error::{Error, Result, ensure_len};
+use crate::grid::linspace;
+use crate::linear::LinearRollout;
+use crate::math;
+use crate::rollout::Task;
+use crate::smp::Smp;
+use crate::system::TransformationSystem;
+use crate::trajectory::Trajectory;
+use crate::weights::Weights;
+
+/// Learned weights and how well they fit the learning problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Learned {
+    /// The weights, `D × K`.
+    pub weights: Weights,
+    /// `‖A W − b‖²_F` of the least-squares problem (the script's "meanerror" for the DMP).
+    pub residual: f64,
+    /// The numerical rank of the design matrix (`< K` means a minimum-norm solution was taken).
+    pub rank: usize,
+}
+
+/// The learning grid: one equal time step per point, `t_j = linspace(0, N·dt, L)`.
+#[must_use]
+pub fn learning_times(system: &TransformationSystem, points: usize) -> Vec<f64> {
+    linspace(0.0, system.duration_secs(), points)
+}
+
+/// The desired forcing `fd_j = τ ÿd_j − α_y (β_y (g − p_j) − ẏd_j)`, row-major `L × D`, from
+/// backward differences with `ẏd_1 = ÿd_1 = 0` (spec a.7; `ÿd_2` spikes, as in the script).
+#[must_use]
+pub fn desired_forcing(system: &TransformationSystem, trajectory: &Trajectory) -> Vec<f64> {
+    let (l, dims) = (trajectory.len(), trajectory.dimensions());
+    let t = learning_times(system, l);
+    let mut velocity = vec![0.0; l * dims];
+    let mut acceleration = vec![0.0; l * dims];
+    for j in 1..l {
+        let h = t[j] - t[j - 1];
+        for d in 0..dims {
+            velocity[j * dims + d] = (trajectory.point(j)[d] - trajectory.point(j - 1)[d]) / h;
+            acceleration[j * dims + d] =
+                (velocity[j * dims + d] - velocity[(j - 1) * dims + d]) / h;
+        }
+    }
+    let g = trajectory.goal();
+    (0..l * dims)
+        .map(|idx| {
+            let (j, d) = (idx / dims, idx % dims);
+            system.tau * acceleration[idx]
+                - system.alpha_y * (system.beta_y * (g[d] - trajectory.point(j)[d]) - velocity[idx])
+        })
+        .collect()
+}
+
+/// The script's DMP learning: `A = x̂ ⊙ Ψ`, `b = (Σ_i Ψ_i) fd`, `W = A \ b`, with the continuous
+/// phase `x̂_j = x_0 exp(−α_x t_j / τ)` (spec a.7).
+///
+/// # Errors
+/// Validation errors; [`Error::Degenerate`] when the problem has no usable solution.
+pub fn reference_dmp(
+    system: &TransformationSystem,
+    dmp: &Dmp,
+    trajectory: &Trajectory,
+) -> Result<Learned> {
+    dmp.validate()?;
+    system.validate()?;
+    let (l, k, dims) = (trajectory.len(), dmp.kernels(), trajectory.dimensions());
+    let fd = desired_forcing(system, trajectory);
+    let mut a = DMatrix::<f64>::zeros(l, k);
+    let mut b = DMatrix::<f64>::zeros(l, dims);
+    let mut psi = vec![0.0; k];
+    for (j, t) in learning_times(system, l).into_iter().enumerate() {
+        let x = dmp.x0 * math::exp(-dmp.alpha_x * t / system.tau);
+        dmp.gaussians(x, &mut psi);
+        let sum: f64 = psi.iter().sum();
+        for (i, p) in psi.iter().enumerate() {
+            a[(j, i)] = x * p;
+        }
+        for d in 0..dims {
+            b[(j, d)] = sum * fd[j * dims + d];
+        }
+    }
+    solve(&a, &b)
+}
+
+/// The steps whose states fill the script's SMP design matrix: `m_1 = 0` (the row is `a_0`) and
+/// `m_j = ceil(N (j − 1)/(L − 1))` for `j ≥ 2` (spec a.7: the state after the last loop step with
+/// `t < t_j`).
+#[must_use]
+pub fn smp_sample_steps(steps: usize, points: usize) -> Vec<usize> {
+    let span = points.saturating_sub(1).max(1);
+    (0..points).map(|j| (steps * j).div_ceil(span)).collect()
+}
+
+/// The script's SMP learning: `E_j = a^{(m_j)}` from a separate run of the channel
+/// (`learning_activations`, with its own noise), `W = E \ fd` (spec a.7).
+///
+/// # Errors
+/// Size mismatches; [`Error::Degenerate`] when the problem has no usable solution.
+pub fn reference_smp(
+    system: &TransformationSystem,
+    smp: &Smp,
+    trajectory: &Trajectory,
+    learning_activations: &Activations,
+) -> Result<Learned> {
+    smp.validate()?;
+    system.validate()?;
+    ensure_len(
+        "steps of the learning activations",
+        system.steps,
+        learning_activations.steps(),
+    )?;
+    ensure_len(
+        "kernels of the learning activations",
+        smp.kernels(),
+        learning_activations.kernels(),
+    )?;
+    let (l, k, dims) = (trajectory.len(), smp.kernels(), trajectory.dimensions());
+    let fd = desired_forcing(system, trajectory);
+    let mut e = DMatrix::<f64>::zeros(l, k);
+    for (j, m) in smp_sample_steps(system.steps, l).into_iter().enumerate() {
+        for i in 0..k {
+            e[(j, i)] = if m == 0 {
+                smp.a0[i]
+            } else {
+                learning_activations.at(m - 1, i)
+            };
+        }
+    }
+    let b = DMatrix::from_row_slice(l, dims, &fd);
+    solve(&e, &b)
+}
+
+/// The weight of the goal row in [`rollout_fit`], relative to one time step's row.
+pub const ROLLOUT_FIT_GOAL_WEIGHT: f64 = 10.0;
+
+/// A better-engineered learner: fits the rollout itself to the path.
+///
+/// The rollout is linear in the weights (see [`LinearRollout`]), so the positions at every step
+/// are `y_free + G w`; this solves `min Σ_k ‖y_k − ŷ(t_k)‖² + λ² ‖y_N − g‖²` by least squares on
+/// the rollout's own time grid, with the same integrator, activations and start state that the
+/// rollout uses. `ŷ` is the path sampled in time like the script's learning grid, and
+/// `λ = ROLLOUT_FIT_GOAL_WEIGHT`. Unlike the script's learner it needs no finite differences of
+/// the path, so it has no `ÿd_2` spike and no phase mismatch (Euler vs `exp`).
+///
+/// # Errors
+/// As [`LinearRollout::new`]; [`Error::Degenerate`] when the problem has no usable solution.
+pub fn rollout_fit(
+    system: &TransformationSystem,
+    activations: &Activations,
+    task: &Task,
+    trajectory: &Trajectory,
+) -> Result<Learned> {
+    let (k, dims, n) = (activations.kernels(), trajectory.dimensions(), system.steps);
+    ensure_len("task dimensions", dims, task.dimensions())?;
+    let free = LinearRollout::new(
+        *system,
+        activations.clone(),
+        Weights::zeros(dims, k)?,
+        task.clone(),
+    )?;
+    let desired = sample_in_time(trajectory, n, system.dt_secs);
+    let rows = n + 1;
+    let mut a = DMatrix::<f64>::zeros(rows, k);
+    let mut b = DMatrix::<f64>::zeros(rows, dims);
+    for i in 0..k {
+        let g = free.unit_position(i);
+        for step in 1..=n {
+            a[(step - 1, i)] = g[step];
+        }
+        a[(n, i)] = ROLLOUT_FIT_GOAL_WEIGHT * g[n];
+    }
+    for d in 0..dims {
+        let y = free.rollout().position(d);
+        for step in 1..=n {
+            b[(step - 1, d)] = desired[step * dims + d] - y[step];
+        }
+        b[(n, d)] = ROLLOUT_FIT_GOAL_WEIGHT * (trajectory.goal()[d] - y[n]);
+    }
+    solve(&a, &b)
+}
+
+/// Least squares `A X = B` (`L × K`, `L × D`): Householder QR when `A` has full column rank,
+/// otherwise the SVD's minimum-norm solution. Returns `Xᵀ` as weights.
+fn solve(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<Learned> {
+    if a.iter().chain(b.iter()).any(|v| !v.is_finite()) {
+        return Err(Error::Degenerate {
+            reason: "the learning problem holds non-finite values (is the path too fast for dt?)",
+        });
+    }
+    let (rows, k) = a.shape();
+    let scale = a.iter().fold(0.0f64, |m, v| m.max(math::abs(*v)));
+    if scale == 0.0 {
+        return Err(Error::Degenerate {
+            reason: "every kernel is zero on the learning grid",
+        });
+    }
+    let tolerance = (rows.max(k) as f64) * f64::EPSILON;
+    let mut solution = None;
+    if rows >= k {
+        let qr = a.clone().qr();
+        let r = qr.r();
+        let diag_max = (0..k).fold(0.0f64, |m, i| m.max(math::abs(r[(i, i)])));
+        if (0..k).all(|i| math::abs(r[(i, i)]) > tolerance * diag_max) {
+            let mut qtb = b.clone();
+            qr.q_tr_mul(&mut qtb);
+            let top = qtb.rows(0, k).into_owned();
+            solution = r
+                .rows(0, k)
+                .into_owned()
+                .solve_upper_triangular(&top)
+                .map(|x| (x, k));
+        }
+    }
+    let (x, rank) = match solution {
+        Some(s) => s,
+        None => {
+            let svd = a.clone().svd(true, true);
+            let sigma_max = svd.singular_values.max();
+            let cut = tolerance * sigma_max;
+            let rank = svd.singular_values.iter().filter(|s| **s > cut).count();
+            let x = svd.solve(b, cut).map_err(|_| Error::Degenerate {
+                reason: "the singular value decomposition failed",
+            })?;
+            (x, rank)
+        }
+    };
+    if x.iter().any(|v| !v.is_finite()) {
+        return Err(Error::Degenerate {
+            reason: "the least-squares solution is not finite",
+        });
+    }
+    let residual = (a * &x - b).norm_squared();
+    let rows_out: Vec<Vec<f64>> = (0..x.ncols())
+        .map(|d| x.column(d).iter().copied().collect())
+        .collect();
+    Ok(Learned {
+        weights: Weights::from_rows(&rows_out)?,
+        residual,
+        rank,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn smp_sample_steps_follow_the_integer_rule() {
+        let m = smp_sample_steps(1000, 27);
+        assert_eq!(m[0], 0, "first row is a0");
+        assert_eq!(m[1], 39, "ceil(1000/26)");
+        assert_eq!(m[13], 500, "t = 5 exactly");
+        assert_eq!(m[26], 1000, "last row");
+    }
+}

@@ -1,0 +1,77 @@
+//! Dynamic Movement Primitives (DMPs) and SHC-based Movement Primitives (SMPs).
+//!
+//! Both drive the same transformation system, `τ ÿ = α_y (β_y (g − y) − ẏ) + f` (eq. 1). A DMP's
+//! forcing term `f` is a normalised sum of Gaussian kernels over a decaying phase (eqs. 2-4); an
+//! SMP's is the plain sum `Σ a_i w_i` of the activations of a stable heteroclinic channel, a chain
+//! of Lotka-Volterra saddles (eqs. 5-7). An SMP weight is therefore the point in task space the
+//! system heads for while its saddle is active: `p_i = g + w_i / (α_y β_y)`.
+//!
+//! # Conventions
+//! - Time is discrete: `N` steps of `dt_secs` (default 1000 × 0.01 s). Positions and velocities have
+//!   `N + 1` samples (step 0 is the start), accelerations, forcing and activations `N`.
+//! - Indices are 0-based; the reference spec's are 1-based.
+//! - Weights are `D × K`: one row per dimension, one column per kernel.
+//! - "Reference mode" is the authors' script, followed exactly: the semi-implicit Euler step,
+//!   kernels at the updated phase, the script's cost ([`cost::script_cost`]), learning grid and
+//!   sampling rule ([`learn::reference_dmp`], [`learn::reference_smp`]). Better-engineered
+//!   options stand beside it ([`learn::rollout_fit`], [`smp::Topology::Cycle`], stable kernel
+//!   normalisation) and are named as such.
+//! - Randomness always comes from a caller-given generator or seed ([`noise::seeded`]).
+//! - The maths is `libm` with or without `std`, so native and WebAssembly results are identical.
+//!
+//! # Example
+//! ```
+//! use saddlepath::{Experiment, Preset, Task, TransformationSystem, Weights, cost, rollout, Model, ModelKind};
+//!
+//! let path = Preset::Circle.trajectory();
+//! let system = TransformationSystem::default();
+//! let smp = Model::paper(ModelKind::Smp, 10)?;
+//! let learned = smp.learn_reference(&system, &path, 1)?;
+//! let activations = smp.activations(&system, 1)?;
+//! let run = rollout(&system, &activations, &learned.weights, &Task::reference(&path))?;
+//! let c = cost::script_cost(&run, &path)?;
+//! assert!(c.total < 1000.0);
+//! // Each SMP weight sits near the path: the point its saddle pulls toward.
+//! let handle_x = path.goal()[0] + learned.weights.get(0, 3) / (system.alpha_y * system.beta_y);
+//! assert!(handle_x.abs() < 1.0);
+//! # Ok::<(), saddlepath::Error>(())
+//! ```
+#![no_std]
+
+extern crate alloc;
+#[cfg(feature = "std")]
+extern crate std;
+
+mod math;
+
+pub mod activations;
+pub mod cost;
+pub mod dmp;
+pub mod error;
+pub mod experiment;
+pub mod grid;
+pub mod learn;
+pub mod linear;
+pub mod model;
+pub mod noise;
+pub mod presets;
+pub mod rollout;
+pub mod smp;
+pub mod system;
+pub mod trajectory;
+pub mod weights;
+
+pub use activations::Activations;
+pub use cost::{CostBreakdown, CostKind};
+pub use dmp::{Dmp, KernelSpacing};
+pub use error::{Error, Result};
+pub use experiment::{CostTable, Experiment, ModelCosts};
+pub use learn::Learned;
+pub use linear::LinearRollout;
+pub use model::{Model, ModelKind};
+pub use presets::Preset;
+pub use rollout::{Rollout, Task, rollout};
+pub use smp::{Clamp, Smp, Topology};
+pub use system::TransformationSystem;
+pub use trajectory::Trajectory;
+pub use weights::Weights;

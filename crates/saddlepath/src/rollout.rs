@@ -1,0 +1,222 @@
+//! Rollouts of the transformation system driven by a forcing term (eq. 1).
+
+use alloc::vec;
+use alloc::vec::Vec;
+
+use crate::activations::Activations;
+use crate::error::{Error, Result, ensure_finite, ensure_len};
+use crate::system::{Trace, TransformationSystem};
+use crate::trajectory::Trajectory;
+use crate::weights::Weights;
+
+/// Where a movement starts and where it is pulled to.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Task {
+    /// `y_0`.
+    pub start: Vec<f64>,
+    /// `ẏ_0`.
+    pub start_velocity: Vec<f64>,
+    /// `g`.
+    pub goal: Vec<f64>,
+}
+
+/// The script starts 0.001 away from the first desired point, in every coordinate (spec a.1).
+pub const REFERENCE_START_OFFSET: f64 = 0.001;
+
+impl Task {
+    /// The script's task for a trajectory: `y_0 = p_1 + 0.001`, `ẏ_0 = 0`, the trajectory's goal.
+    #[must_use]
+    pub fn reference(trajectory: &Trajectory) -> Self {
+        Self {
+            start: trajectory
+                .point(0)
+                .iter()
+                .map(|p| p + REFERENCE_START_OFFSET)
+                .collect(),
+            start_velocity: vec![0.0; trajectory.dimensions()],
+            goal: trajectory.goal().to_vec(),
+        }
+    }
+
+    /// `D`.
+    #[must_use]
+    pub fn dimensions(&self) -> usize {
+        self.goal.len()
+    }
+
+    /// Checks sizes and finiteness.
+    ///
+    /// # Errors
+    /// [`Error::SizeMismatch`] or [`Error::NonFinite`].
+    pub fn validate(&self) -> Result<()> {
+        let d = self.goal.len();
+        if d == 0 {
+            return Err(Error::InvalidParameter {
+                name: "dimensions",
+                reason: "must be at least 1",
+            });
+        }
+        ensure_len("start coordinates", d, self.start.len())?;
+        ensure_len("start velocity coordinates", d, self.start_velocity.len())?;
+        ensure_finite("start", &self.start)?;
+        ensure_finite("start velocity", &self.start_velocity)?;
+        ensure_finite("goal", &self.goal)
+    }
+}
+
+/// A simulated movement: position and velocity at steps `0..=N`, acceleration and forcing at
+/// steps `0..N`, each stored dimension-major (dimension `d`'s series is contiguous).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rollout {
+    pub(crate) dimensions: usize,
+    pub(crate) steps: usize,
+    pub(crate) dt_secs: f64,
+    pub(crate) position: Vec<f64>,
+    pub(crate) velocity: Vec<f64>,
+    pub(crate) acceleration: Vec<f64>,
+    pub(crate) forcing: Vec<f64>,
+}
+
+impl Rollout {
+    /// `D`.
+    #[must_use]
+    pub fn dimensions(&self) -> usize {
+        self.dimensions
+    }
+
+    /// `N`, the number of steps (positions have `N + 1` samples).
+    #[must_use]
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// The step in seconds.
+    #[must_use]
+    pub fn dt_secs(&self) -> f64 {
+        self.dt_secs
+    }
+
+    /// `y_d` at steps `0..=N`.
+    #[must_use]
+    pub fn position(&self, d: usize) -> &[f64] {
+        &self.position[d * (self.steps + 1)..(d + 1) * (self.steps + 1)]
+    }
+
+    /// `ẏ_d` at steps `0..=N`.
+    #[must_use]
+    pub fn velocity(&self, d: usize) -> &[f64] {
+        &self.velocity[d * (self.steps + 1)..(d + 1) * (self.steps + 1)]
+    }
+
+    /// `ÿ_d` at steps `0..N`.
+    #[must_use]
+    pub fn acceleration(&self, d: usize) -> &[f64] {
+        &self.acceleration[d * self.steps..(d + 1) * self.steps]
+    }
+
+    /// `f_d` at steps `0..N`.
+    #[must_use]
+    pub fn forcing(&self, d: usize) -> &[f64] {
+        &self.forcing[d * self.steps..(d + 1) * self.steps]
+    }
+
+    /// The position at step `k` as a point.
+    #[must_use]
+    pub fn point(&self, k: usize) -> Vec<f64> {
+        (0..self.dimensions).map(|d| self.position(d)[k]).collect()
+    }
+
+    /// The last position `y_N`.
+    #[must_use]
+    pub fn end(&self) -> Vec<f64> {
+        self.point(self.steps)
+    }
+
+    pub(crate) fn zeroed(dimensions: usize, steps: usize, dt_secs: f64) -> Self {
+        Self {
+            dimensions,
+            steps,
+            dt_secs,
+            position: vec![0.0; dimensions * (steps + 1)],
+            velocity: vec![0.0; dimensions * (steps + 1)],
+            acceleration: vec![0.0; dimensions * steps],
+            forcing: vec![0.0; dimensions * steps],
+        }
+    }
+
+    /// Integrates dimension `d` from its stored forcing; returns the first diverged step.
+    pub(crate) fn integrate_dimension(
+        &mut self,
+        system: &TransformationSystem,
+        d: usize,
+        start: (f64, f64),
+        goal: f64,
+    ) -> Option<usize> {
+        let (n, m) = (self.steps, self.steps + 1);
+        system.integrate(
+            start,
+            goal,
+            &self.forcing[d * n..(d + 1) * n],
+            Trace {
+                position: &mut self.position[d * m..(d + 1) * m],
+                velocity: &mut self.velocity[d * m..(d + 1) * m],
+                acceleration: &mut self.acceleration[d * n..(d + 1) * n],
+            },
+        )
+    }
+}
+
+/// Rolls out `f_d(k) = Σ_i w_{d,i} φ_i(k)` through eq. (1) (spec a.3 and a.4).
+///
+/// # Errors
+/// Size mismatches between the weights, activations and task; validation errors; or
+/// [`Error::Diverged`] naming the first step whose position or velocity is not finite or beyond
+/// 1e12.
+pub fn rollout(
+    system: &TransformationSystem,
+    activations: &Activations,
+    weights: &Weights,
+    task: &Task,
+) -> Result<Rollout> {
+    system.validate()?;
+    task.validate()?;
+    ensure_len(
+        "steps of the activations",
+        system.steps,
+        activations.steps(),
+    )?;
+    ensure_len(
+        "weight rows (dimensions)",
+        task.dimensions(),
+        weights.dimensions(),
+    )?;
+    ensure_len(
+        "weights per dimension",
+        activations.kernels(),
+        weights.kernels(),
+    )?;
+    let mut out = Rollout::zeroed(task.dimensions(), system.steps, system.dt_secs);
+    let n = system.steps;
+    let mut first_bad: Option<usize> = None;
+    for d in 0..task.dimensions() {
+        activations.forcing_into(weights.row(d), &mut out.forcing[d * n..(d + 1) * n]);
+        let bad = out.integrate_dimension(
+            system,
+            d,
+            (task.start[d], task.start_velocity[d]),
+            task.goal[d],
+        );
+        first_bad = match (first_bad, bad) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        };
+    }
+    match first_bad {
+        Some(step) => Err(Error::Diverged {
+            step,
+            quantity: "position or velocity",
+        }),
+        None => Ok(out),
+    }
+}

@@ -1,0 +1,454 @@
+//! SHC-based Movement Primitives: a Lotka-Volterra saddle network (eqs. 5-7).
+//!
+//! `K` saddles compete: `ȧ_i = a_i (α_i − Σ_j M_ij a_j)` plus noise. Written in this "usual
+//! form", the script's chain uses `M = ρᵀ` (it multiplies the row vector `a ρ`, spec a.2), and
+//! SHCTools' cycle uses `M = ρ` built with the sub-diagonal band (spec d). Either way `M` is a
+//! rank-2 matrix plus a diagonal and one band, so `M a` costs `O(K)`: see [`SaddleNetwork`].
+
+use alloc::vec;
+use alloc::vec::Vec;
+
+use rand::Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+use crate::activations::Activations;
+use crate::error::{Error, Result, ensure_finite, ensure_len, ensure_positive};
+use crate::math;
+use crate::system::TransformationSystem;
+use crate::weights::ensure_kernel_count;
+
+/// How the saddles are linked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum Topology {
+    /// The paper's open chain 1 → 2 → … → K; the last saddle is a sink (the script's `ρ`).
+    #[default]
+    Chain,
+    /// SHCTools' closed cycle 1 → 2 → … → K → 1 (`shc_lv_createcycle`).
+    Cycle,
+}
+
+/// The bounds the script puts on every activation after each step (spec a.4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Clamp {
+    /// Lower bound (script: 0.0005). It, not the noise, sets the channel's timing (spec a.8).
+    pub lower: f64,
+    /// Upper bound (script: 1).
+    pub upper: f64,
+}
+
+impl Default for Clamp {
+    fn default() -> Self {
+        Self {
+            lower: 0.0005,
+            upper: 1.0,
+        }
+    }
+}
+
+/// An SMP's kernels: the saddle network of eqs. (6) and (7) with per-saddle `α`, `β`, `ν`, `ε`.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Smp {
+    /// Growth rates `α_i` (paper: 10).
+    pub alpha: Vec<f64>,
+    /// Saddle magnitudes `β_i` (paper: 1).
+    pub beta: Vec<f64>,
+    /// Saddle values `ν_i` (paper: 1.2).
+    pub nu: Vec<f64>,
+    /// Noise magnitudes `ε_i` (paper: 1e-9); the noise is additive, `ε_i √dt N(0, 1)` (spec b.4).
+    pub epsilon: Vec<f64>,
+    /// Chain (the paper's) or cycle.
+    pub topology: Topology,
+    /// Bounds applied after each step, or `None` for none.
+    pub clamp: Option<Clamp>,
+    /// Initial activations (script: `[1, 0.1, 1e-9, …]`, not clamped).
+    pub a0: Vec<f64>,
+}
+
+/// Which matrix-vector product a step uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Product {
+    /// The exact `O(K)` product: two running sums plus diagonal and band corrections.
+    Fast,
+    /// The plain `O(K²)` product with the dense `M` (the test oracle).
+    Dense,
+}
+
+impl Smp {
+    /// The paper's SMP with `K` saddles: `α = 10, β = 1, ν = 1.2, ε = 1e-9`, chain, clamp
+    /// `[0.0005, 1]`, `a_0 = [1, 0.1, 1e-9, …]`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for `K` out of range.
+    pub fn paper(kernels: usize) -> Result<Self> {
+        Self::uniform(kernels, 10.0, 1.0, 1.2, 1e-9)
+    }
+
+    /// `K` identical saddles with the script's clamp and `a_0`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for `K` out of range or bad values.
+    pub fn uniform(kernels: usize, alpha: f64, beta: f64, nu: f64, epsilon: f64) -> Result<Self> {
+        ensure_kernel_count(kernels)?;
+        let smp = Self {
+            alpha: vec![alpha; kernels],
+            beta: vec![beta; kernels],
+            nu: vec![nu; kernels],
+            epsilon: vec![epsilon; kernels],
+            topology: Topology::Chain,
+            clamp: Some(Clamp::default()),
+            a0: reference_a0(kernels),
+        };
+        smp.validate()?;
+        Ok(smp)
+    }
+
+    /// `K`.
+    #[must_use]
+    pub fn kernels(&self) -> usize {
+        self.alpha.len()
+    }
+
+    /// Checks the parameters.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] unless `α, β, ν > 0`, `ε ≥ 0`, `0 ≤ lower < upper` and all are
+    /// finite; [`Error::SizeMismatch`] when the vectors differ in length.
+    pub fn validate(&self) -> Result<()> {
+        let k = self.alpha.len();
+        ensure_kernel_count(k)?;
+        ensure_len("saddle magnitudes (beta)", k, self.beta.len())?;
+        ensure_len("saddle values (nu)", k, self.nu.len())?;
+        ensure_len("noise magnitudes (epsilon)", k, self.epsilon.len())?;
+        ensure_len("initial activations (a0)", k, self.a0.len())?;
+        for (name, values) in [
+            ("alpha", &self.alpha),
+            ("beta", &self.beta),
+            ("nu", &self.nu),
+        ] {
+            for v in values {
+                ensure_positive(name, *v)?;
+            }
+        }
+        if self.epsilon.iter().any(|e| !(*e >= 0.0) || !e.is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: "epsilon",
+                reason: "noise must be finite and at least 0",
+            });
+        }
+        ensure_finite("initial activations (a0)", &self.a0)?;
+        if let Some(c) = self.clamp {
+            if !(c.lower >= 0.0 && c.lower < c.upper && c.upper.is_finite()) {
+                return Err(Error::InvalidParameter {
+                    name: "clamp",
+                    reason: "bounds must satisfy 0 <= lower < upper, finite",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The network's interaction structure (validates first).
+    ///
+    /// # Errors
+    /// As [`Smp::validate`].
+    pub fn network(&self) -> Result<SaddleNetwork> {
+        self.validate()?;
+        Ok(SaddleNetwork::new(self))
+    }
+
+    /// The activations `a_{k+1}` after every step (spec a.4), with noise drawn from `rng`.
+    ///
+    /// # Errors
+    /// Validation errors, or [`Error::Diverged`] when an activation leaves the finite range
+    /// (possible without a clamp, or with a large `dt`).
+    pub fn activations<R: Rng + ?Sized>(
+        &self,
+        system: &TransformationSystem,
+        rng: &mut R,
+    ) -> Result<Activations> {
+        self.activations_with(system, rng, Product::Fast)
+    }
+
+    /// As [`Smp::activations`], with the product chosen explicitly.
+    ///
+    /// # Errors
+    /// As [`Smp::activations`].
+    pub fn activations_with<R: Rng + ?Sized>(
+        &self,
+        system: &TransformationSystem,
+        rng: &mut R,
+        product: Product,
+    ) -> Result<Activations> {
+        system.validate()?;
+        let network = self.network()?;
+        let mut act = Activations::zeroed(self.kernels(), system.steps);
+        let mut channel = Channel::new(&network, self);
+        for step in 0..system.steps {
+            channel.step(&network, system.dt_secs, rng, product, step)?;
+            for (i, a) in channel.state().iter().enumerate() {
+                act.kernel_mut(i)[step] = *a;
+            }
+        }
+        Ok(act)
+    }
+}
+
+/// The script's `a_0 = [1, 0.1, 1e-9, …, 1e-9]` for `K` saddles.
+#[must_use]
+pub fn reference_a0(kernels: usize) -> Vec<f64> {
+    (0..kernels)
+        .map(|i| match i {
+            0 => 1.0,
+            1 => 0.1,
+            _ => 1e-9,
+        })
+        .collect()
+}
+
+/// `M`'s structure, precomputed: `M_ij = r_i (α_i + α_j) s_j` off the band, where the chain has
+/// `r_i = 1/β_i, s_j = 1` and the cycle `r_i = 1, s_j = 1/β_j`; plus a correction on the diagonal
+/// and on one band entry per row. So `(M a)_i = r_i (α_i Σ_j s_j a_j + Σ_j α_j s_j a_j) +
+/// diagonal_i a_i + band_i a_{source_i}`: exactly `O(K)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SaddleNetwork {
+    alpha: Vec<f64>,
+    row_scale: Vec<f64>,
+    column_scale: Vec<f64>,
+    diagonal: Vec<f64>,
+    band: Vec<f64>,
+    band_source: Vec<Option<usize>>,
+    noise: Vec<f64>,
+    clamp: Option<Clamp>,
+}
+
+impl SaddleNetwork {
+    fn new(smp: &Smp) -> Self {
+        let k = smp.kernels();
+        let (alpha, beta, nu) = (&smp.alpha, &smp.beta, &smp.nu);
+        let (row_scale, column_scale): (Vec<f64>, Vec<f64>) = match smp.topology {
+            Topology::Chain => (beta.iter().map(|b| 1.0 / b).collect(), vec![1.0; k]),
+            Topology::Cycle => (vec![1.0; k], beta.iter().map(|b| 1.0 / b).collect()),
+        };
+        let generic = |i: usize, j: usize| row_scale[i] * (alpha[i] + alpha[j]) * column_scale[j];
+        let mut diagonal = Vec::with_capacity(k);
+        let mut band = Vec::with_capacity(k);
+        let mut band_source = Vec::with_capacity(k);
+        for i in 0..k {
+            diagonal.push(alpha[i] / beta[i] - generic(i, i));
+            // The band entry of row i comes from the saddle that hands over to i.
+            let (source, value) = match smp.topology {
+                // Script: ρ_{i−1,i} = (α_{i−1} − α_i/ν_i)/β_i, read transposed.
+                Topology::Chain if i > 0 => {
+                    (Some(i - 1), (alpha[i - 1] - alpha[i] / nu[i]) / beta[i])
+                }
+                // SHCTools: ρ_{i,j} = max(0, (α_i − α_j/ν_j)/β_j) for i = j + 1 (mod K).
+                Topology::Cycle if k > 1 => {
+                    let j = (i + k - 1) % k;
+                    (Some(j), ((alpha[i] - alpha[j] / nu[j]) / beta[j]).max(0.0))
+                }
+                _ => (None, 0.0),
+            };
+            band.push(source.map_or(0.0, |j| value - generic(i, j)));
+            band_source.push(source);
+        }
+        Self {
+            alpha: alpha.clone(),
+            row_scale,
+            column_scale,
+            diagonal,
+            band,
+            band_source,
+            noise: smp.epsilon.clone(),
+            clamp: smp.clamp,
+        }
+    }
+
+    /// `K`.
+    #[must_use]
+    pub fn kernels(&self) -> usize {
+        self.alpha.len()
+    }
+
+    /// The dense interaction matrix `M` (row-major `K × K`), for inspection and as the oracle.
+    #[must_use]
+    pub fn dense_matrix(&self) -> Vec<f64> {
+        let k = self.kernels();
+        let mut m = vec![0.0; k * k];
+        for i in 0..k {
+            for j in 0..k {
+                m[i * k + j] =
+                    self.row_scale[i] * (self.alpha[i] + self.alpha[j]) * self.column_scale[j];
+            }
+            m[i * k + i] += self.diagonal[i];
+            if let Some(j) = self.band_source[i] {
+                m[i * k + j] += self.band[i];
+            }
+        }
+        m
+    }
+
+    /// `(M a)` into `out` in `O(K)`.
+    pub fn product_fast(&self, a: &[f64], out: &mut [f64]) {
+        let mut sum = 0.0;
+        let mut weighted = 0.0;
+        for ((ai, s), al) in a.iter().zip(&self.column_scale).zip(&self.alpha) {
+            sum += s * ai;
+            weighted += al * s * ai;
+        }
+        for i in 0..a.len() {
+            let mut v =
+                self.row_scale[i] * (self.alpha[i] * sum + weighted) + self.diagonal[i] * a[i];
+            if let Some(j) = self.band_source[i] {
+                v += self.band[i] * a[j];
+            }
+            out[i] = v;
+        }
+    }
+
+    /// `(M a)` into `out` with the dense matrix (`matrix` from [`SaddleNetwork::dense_matrix`]).
+    pub fn product_dense(matrix: &[f64], a: &[f64], out: &mut [f64]) {
+        let k = a.len();
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = matrix[i * k..(i + 1) * k]
+                .iter()
+                .zip(a)
+                .map(|(m, x)| m * x)
+                .sum();
+        }
+    }
+}
+
+/// The evolving state of a saddle network: `a` plus scratch space, stepped in place.
+#[derive(Debug, Clone)]
+pub struct Channel {
+    a: Vec<f64>,
+    product: Vec<f64>,
+    noise: Vec<f64>,
+    dense: Option<Vec<f64>>,
+}
+
+impl Channel {
+    /// A channel at the SMP's `a_0`.
+    #[must_use]
+    pub fn new(network: &SaddleNetwork, smp: &Smp) -> Self {
+        let k = network.kernels();
+        Self {
+            a: smp.a0.clone(),
+            product: vec![0.0; k],
+            noise: vec![0.0; k],
+            dense: None,
+        }
+    }
+
+    /// The current activations.
+    #[must_use]
+    pub fn state(&self) -> &[f64] {
+        &self.a
+    }
+
+    /// One step (spec a.4): `a ← clamp(a + a ⊙ (α − M a) dt + ε ⊙ √dt N(0, 1))`.
+    ///
+    /// # Errors
+    /// [`Error::Diverged`] naming `step` when an activation is not finite or beyond 1e12.
+    pub fn step<R: Rng + ?Sized>(
+        &mut self,
+        network: &SaddleNetwork,
+        dt: f64,
+        rng: &mut R,
+        product: Product,
+        step: usize,
+    ) -> Result<()> {
+        match product {
+            Product::Fast => network.product_fast(&self.a, &mut self.product),
+            Product::Dense => {
+                let matrix = self.dense.get_or_insert_with(|| network.dense_matrix());
+                SaddleNetwork::product_dense(matrix, &self.a, &mut self.product);
+            }
+        }
+        let noisy = network.noise.iter().any(|e| *e != 0.0);
+        if noisy {
+            let sqrt_dt = math::sqrt(dt);
+            for (n, e) in self.noise.iter_mut().zip(&network.noise) {
+                let z: f64 = StandardNormal.sample(rng);
+                *n = e * sqrt_dt * z;
+            }
+        }
+        let mut bad = false;
+        for i in 0..self.a.len() {
+            let a = self.a[i];
+            let mut next = a + a * (network.alpha[i] - self.product[i]) * dt;
+            if noisy {
+                next += self.noise[i];
+            }
+            if let Some(c) = network.clamp {
+                next = next.max(c.lower).min(c.upper);
+            }
+            bad |= crate::error::diverged(next);
+            self.a[i] = next;
+        }
+        if bad {
+            return Err(Error::Diverged {
+                step,
+                quantity: "saddle activation",
+            });
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chain_matrix_is_the_transposed_script_rho() {
+        let net = Smp::paper(4).expect("valid").network().expect("valid");
+        let m = net.dense_matrix();
+        let k = 4;
+        for i in 0..k {
+            for j in 0..k {
+                let expected = if i == j {
+                    10.0
+                } else if i == j + 1 {
+                    10.0 - 10.0 / 1.2
+                } else {
+                    20.0
+                };
+                assert!(
+                    (m[i * k + j] - expected).abs() < 1e-12,
+                    "M[{i}][{j}] = {}",
+                    m[i * k + j]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn cycle_wraps_around() {
+        let mut smp = Smp::paper(3).expect("valid");
+        smp.topology = Topology::Cycle;
+        let m = smp.network().expect("valid").dense_matrix();
+        assert!(
+            (m[2] - (10.0 - 10.0 / 1.2)).abs() < 1e-12,
+            "M[0][2]: saddle 3 hands over to 1"
+        );
+        assert!((m[3] - (10.0 - 10.0 / 1.2)).abs() < 1e-12, "M[1][0]");
+    }
+
+    #[test]
+    fn bad_parameters_are_refused() {
+        let mut smp = Smp::paper(3).expect("valid");
+        smp.nu[1] = 0.0;
+        assert!(smp.validate().is_err(), "nu = 0");
+        let mut smp = Smp::paper(3).expect("valid");
+        smp.epsilon[0] = -1.0;
+        assert!(smp.validate().is_err(), "negative noise");
+        let mut smp = Smp::paper(3).expect("valid");
+        smp.beta.pop();
+        assert!(smp.validate().is_err(), "ragged vectors");
+    }
+}

@@ -1,0 +1,166 @@
+//! The transformation system shared by DMPs and SMPs (paper eq. 1) and its time grid.
+
+use crate::error::{Result, ensure_positive};
+
+/// Eq. (1), `τ ÿ = α_y (β_y (g − y) − ẏ) + f`, integrated with semi-implicit Euler on a fixed grid.
+///
+/// Every dimension is an independent copy of the same scalar system.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct TransformationSystem {
+    /// Damping `α_y` (paper: 4).
+    pub alpha_y: f64,
+    /// Stiffness `β_y` (paper: 1).
+    pub beta_y: f64,
+    /// Time scale `τ` (paper: 1).
+    pub tau: f64,
+    /// Integration step in seconds (script: 0.01).
+    pub dt_secs: f64,
+    /// Number of integration steps (script: 1000, so 10 s).
+    pub steps: usize,
+}
+
+impl Default for TransformationSystem {
+    /// The paper's and the script's values: `α_y = 4, β_y = 1, τ = 1, dt = 0.01 s, 1000 steps`.
+    fn default() -> Self {
+        Self {
+            alpha_y: 4.0,
+            beta_y: 1.0,
+            tau: 1.0,
+            dt_secs: 0.01,
+            steps: 1000,
+        }
+    }
+}
+
+/// The most steps a simulation may take (keeps memory bounded for hostile inputs).
+pub const MAX_STEPS: usize = 1_000_000;
+
+impl TransformationSystem {
+    /// A validated system.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`](crate::Error::InvalidParameter) unless every constant is finite
+    /// and positive and `1 ≤ steps ≤ MAX_STEPS`.
+    pub fn new(alpha_y: f64, beta_y: f64, tau: f64, dt_secs: f64, steps: usize) -> Result<Self> {
+        let system = Self {
+            alpha_y,
+            beta_y,
+            tau,
+            dt_secs,
+            steps,
+        };
+        system.validate()?;
+        Ok(system)
+    }
+
+    /// Checks the constants (see [`TransformationSystem::new`]).
+    ///
+    /// # Errors
+    /// As [`TransformationSystem::new`].
+    pub fn validate(&self) -> Result<()> {
+        ensure_positive("alpha_y", self.alpha_y)?;
+        ensure_positive("beta_y", self.beta_y)?;
+        ensure_positive("tau", self.tau)?;
+        ensure_positive("dt", self.dt_secs)?;
+        if self.steps == 0 || self.steps > MAX_STEPS {
+            return Err(crate::Error::InvalidParameter {
+                name: "steps",
+                reason: "must be between 1 and 1000000",
+            });
+        }
+        Ok(())
+    }
+
+    /// Simulated time, `steps · dt`, in seconds.
+    #[must_use]
+    pub fn duration_secs(&self) -> f64 {
+        self.steps as f64 * self.dt_secs
+    }
+
+    /// The acceleration of eq. (1) for one dimension.
+    #[inline]
+    #[must_use]
+    pub fn acceleration(&self, position: f64, velocity: f64, goal: f64, forcing: f64) -> f64 {
+        (self.alpha_y * (self.beta_y * (goal - position) - velocity) + forcing) / self.tau
+    }
+
+    /// Integrates one dimension (spec a.3): `ÿ_k` from `y_k, ẏ_k, f_k`; `ẏ_{k+1} = ẏ_k + ÿ_k dt`;
+    /// `y_{k+1} = y_k + ẏ_{k+1} dt` (the new velocity moves the position).
+    ///
+    /// `forcing` has `steps` values; `position` and `velocity` get `steps + 1`, `acceleration`
+    /// `steps`. Returns the first step whose state is not finite or beyond 1e12, if any.
+    pub(crate) fn integrate(
+        &self,
+        start: (f64, f64),
+        goal: f64,
+        forcing: &[f64],
+        out: Trace<'_>,
+    ) -> Option<usize> {
+        let (mut y, mut yd) = start;
+        out.position[0] = y;
+        out.velocity[0] = yd;
+        let dt = self.dt_secs;
+        let mut bad = None;
+        for (k, &f) in forcing.iter().enumerate() {
+            let ydd = self.acceleration(y, yd, goal, f);
+            yd += ydd * dt;
+            y += yd * dt;
+            out.acceleration[k] = ydd;
+            out.velocity[k + 1] = yd;
+            out.position[k + 1] = y;
+            if bad.is_none() && (crate::error::diverged(y) || crate::error::diverged(yd)) {
+                bad = Some(k);
+            }
+        }
+        bad
+    }
+}
+
+/// Output buffers of one dimension's integration.
+pub(crate) struct Trace<'a> {
+    pub position: &'a mut [f64],
+    pub velocity: &'a mut [f64],
+    pub acceleration: &'a mut [f64],
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use alloc::vec;
+
+    #[test]
+    fn unforced_system_settles_at_the_goal() {
+        let system = TransformationSystem::default();
+        let n = system.steps;
+        let (mut p, mut v, mut a) = (vec![0.0; n + 1], vec![0.0; n + 1], vec![0.0; n]);
+        let bad = system.integrate(
+            (0.3, 0.0),
+            -1.0,
+            &vec![0.0; n],
+            Trace {
+                position: &mut p,
+                velocity: &mut v,
+                acceleration: &mut a,
+            },
+        );
+        assert_eq!(bad, None, "no divergence");
+        assert!((p[n] + 1.0).abs() < 1e-6, "reaches the goal, got {}", p[n]);
+    }
+
+    #[test]
+    fn invalid_constants_are_refused() {
+        assert!(
+            TransformationSystem::new(0.0, 1.0, 1.0, 0.01, 10).is_err(),
+            "alpha_y = 0"
+        );
+        assert!(
+            TransformationSystem::new(4.0, 1.0, 1.0, f64::NAN, 10).is_err(),
+            "dt NaN"
+        );
+        assert!(
+            TransformationSystem::new(4.0, 1.0, 1.0, 0.01, 0).is_err(),
+            "no steps"
+        );
+    }
+}
