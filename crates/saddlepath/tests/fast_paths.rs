@@ -1,0 +1,143 @@
+//! The fast paths against the plain ones: the exact O(K) saddle step against the dense O(K²)
+//! product, and the incremental single-weight update against a full rollout.
+
+use rand::{Rng, SeedableRng};
+use saddlepath::noise::{SeededRng, Stream, seeded};
+use saddlepath::smp::Product;
+use saddlepath::{
+    LinearRollout, Preset, Smp, Task, Topology, TransformationSystem, Weights, rollout,
+};
+
+fn random_smp(rng: &mut SeededRng, kernels: usize, topology: Topology) -> Smp {
+    let mut smp = Smp::paper(kernels).expect("paper SMP");
+    for i in 0..kernels {
+        smp.alpha[i] = rng.random_range(2.0..20.0);
+        smp.beta[i] = rng.random_range(0.5..2.0);
+        smp.nu[i] = rng.random_range(1.05..3.0);
+        smp.epsilon[i] = rng.random_range(0.0..1e-4);
+    }
+    smp.topology = topology;
+    smp
+}
+
+#[test]
+fn fast_product_equals_the_dense_matrix_for_random_parameters() {
+    let mut rng = SeededRng::seed_from_u64(7);
+    for topology in [Topology::Chain, Topology::Cycle] {
+        for kernels in [1, 2, 3, 10, 37] {
+            let smp = random_smp(&mut rng, kernels, topology);
+            let net = smp.network().expect("valid network");
+            let dense = net.dense_matrix();
+            let a: Vec<f64> = (0..kernels).map(|_| rng.random_range(0.0..1.0)).collect();
+            let (mut fast, mut plain) = (vec![0.0; kernels], vec![0.0; kernels]);
+            net.product_fast(&a, &mut fast);
+            saddlepath::smp::SaddleNetwork::product_dense(&dense, &a, &mut plain);
+            for i in 0..kernels {
+                let scale = plain[i].abs().max(1.0);
+                assert!(
+                    (fast[i] - plain[i]).abs() <= 1e-12 * scale,
+                    "{topology:?} K={kernels} row {i}: {} vs {}",
+                    fast[i],
+                    plain[i]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn fast_and_dense_channels_agree_over_a_whole_run() {
+    let system = TransformationSystem::default();
+    let mut rng = SeededRng::seed_from_u64(11);
+    for topology in [Topology::Chain, Topology::Cycle] {
+        let smp = random_smp(&mut rng, 12, topology);
+        let fast = smp
+            .activations_with(&system, &mut seeded(3, Stream::RolloutNoise), Product::Fast)
+            .expect("fast");
+        let dense = smp
+            .activations_with(
+                &system,
+                &mut seeded(3, Stream::RolloutNoise),
+                Product::Dense,
+            )
+            .expect("dense");
+        for i in 0..12 {
+            for (k, (f, d)) in fast.kernel(i).iter().zip(dense.kernel(i)).enumerate() {
+                assert!(
+                    (f - d).abs() <= 1e-12,
+                    "{topology:?} kernel {i} step {k}: {f} vs {d}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn incremental_updates_equal_a_full_rollout() {
+    let system = TransformationSystem::default();
+    let path = Preset::Heart.trajectory();
+    let task = Task::reference(&path);
+    let mut rng = SeededRng::seed_from_u64(5);
+    for model in [saddlepath::ModelKind::Dmp, saddlepath::ModelKind::Smp] {
+        let m = saddlepath::Model::paper(model, 10).expect("model");
+        let act = m.activations(&system, 1).expect("activations");
+        let start = Weights::random_uniform(2, 10, (-5.0, 5.0), &mut rng).expect("weights");
+        let mut live =
+            LinearRollout::new(system, act.clone(), start, task.clone()).expect("linear");
+        for _ in 0..200 {
+            let (d, i) = (rng.random_range(0..2), rng.random_range(0..10));
+            live.set_weight(d, i, rng.random_range(-50.0..50.0))
+                .expect("update");
+        }
+        let full = rollout(&system, &act, live.weights(), &task).expect("full rollout");
+        for d in 0..2 {
+            for (name, a, b) in [
+                ("position", live.rollout().position(d), full.position(d)),
+                ("velocity", live.rollout().velocity(d), full.velocity(d)),
+                (
+                    "acceleration",
+                    live.rollout().acceleration(d),
+                    full.acceleration(d),
+                ),
+                ("forcing", live.rollout().forcing(d), full.forcing(d)),
+            ] {
+                let scale = b.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+                for (k, (x, y)) in a.iter().zip(b).enumerate() {
+                    assert!(
+                        (x - y).abs() <= 1e-12 * scale,
+                        "{model} {name} d={d} step {k}: {x} vs {y}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn an_update_that_would_diverge_changes_nothing() {
+    let system = TransformationSystem::default();
+    let path = Preset::Circle.trajectory();
+    let act = saddlepath::Model::paper(saddlepath::ModelKind::Smp, 10)
+        .expect("model")
+        .activations(&system, 1)
+        .expect("act");
+    let mut live = LinearRollout::new(
+        system,
+        act,
+        Weights::zeros(2, 10).expect("zeros"),
+        Task::reference(&path),
+    )
+    .expect("linear");
+    let before = live.rollout().clone();
+    assert!(
+        live.set_weight(0, 3, 1e300).is_err(),
+        "a weight of 1e300 is refused"
+    );
+    assert!(live.set_weight(0, 3, f64::NAN).is_err(), "NaN is refused");
+    assert!(
+        live.set_weight(5, 3, 1.0).is_err(),
+        "dimension out of range"
+    );
+    assert_eq!(live.rollout(), &before, "the rollout is unchanged");
+    assert_eq!(live.weights().get(0, 3), 0.0, "the weight is unchanged");
+}
