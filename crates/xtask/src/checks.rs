@@ -1,0 +1,171 @@
+//! `cargo xtask test` and `cargo xtask bench`: every check in order, fastest first, each one timed;
+//! the first failure stops the run. Tools are set up just before the first step that needs them.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use crate::setup::{self, WASM_TARGET, WebTools};
+use crate::steps::Steps;
+use crate::{Result, cmd, e2e, site};
+
+/// Test-size knobs for `--long`. Without `--long` nothing is set: the tests pick their own defaults.
+const LONG_ENV: [(&str, &str); 2] = [("PROPTEST_CASES", "100000"), ("SADDLEPATH_LONG_TESTS", "1")];
+
+/// The `cargo xtask test` pipeline.
+pub fn test(root: &Path, long: bool) -> Result {
+    let mut steps = Steps::new();
+    let runtime_dir = RuntimeDir::create()?;
+    let cargo = |args: &[&str]| {
+        let mut command = cmd::cargo();
+        command.args(args).current_dir(root);
+        command
+    };
+    let with_test_env = |mut command: Command| {
+        command.env("XDG_RUNTIME_DIR", &runtime_dir.0);
+        if long {
+            command.envs(LONG_ENV);
+        }
+        command
+    };
+
+    steps.run("fmt", || cmd::run(&mut cargo(&["fmt", "--all", "--check"])))?;
+    steps.run("clippy (host)", || {
+        cmd::run(&mut cargo(&[
+            "clippy",
+            "--workspace",
+            "--all-targets",
+            "--",
+            "-D",
+            "warnings",
+        ]))
+    })?;
+    steps.run("setup: wasm32 target", setup::wasm_target)?;
+    steps.run("clippy (wasm32)", || {
+        cmd::run(&mut cargo(&[
+            "clippy",
+            "-p",
+            "saddlepath",
+            "-p",
+            "saddlepath-app",
+            "--target",
+            WASM_TARGET,
+            "--",
+            "-D",
+            "warnings",
+        ]))
+    })?;
+    steps.run("doc", || {
+        cmd::run(cargo(&["doc", "--workspace", "--no-deps"]).env("RUSTDOCFLAGS", "-D warnings"))
+    })?;
+    let browser = steps.run("setup: Chromium", setup::browser)?;
+    steps.run("native tests", || {
+        cmd::run(&mut with_test_env(cargo(&["test", "--workspace"])))
+    })?;
+    steps.run("library without default features", || {
+        cmd::run(&mut with_test_env(cargo(&[
+            "test",
+            "-p",
+            "saddlepath",
+            "--no-default-features",
+        ])))
+    })?;
+    steps.run("no_std probe (wasm32)", || {
+        cmd::run(&mut cargo(&[
+            "check",
+            "--manifest-path",
+            "tests/no_std_probe/Cargo.toml",
+            "--target",
+            WASM_TARGET,
+        ]))
+    })?;
+    let wasm_bindgen = steps.run("setup: wasm-bindgen-cli", || setup::wasm_bindgen(root))?;
+    steps.run("wasm tests (headless Chromium)", || {
+        let mut command = cargo(&[
+            "test",
+            "-p",
+            "saddlepath",
+            "-p",
+            "saddlepath-app",
+            "--target",
+            WASM_TARGET,
+        ]);
+        command
+            .env(
+                "CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER",
+                &wasm_bindgen.test_runner,
+            )
+            .env("CHROMEDRIVER", &browser.chromedriver)
+            .env(
+                "WASM_BINDGEN_TEST_WEBDRIVER_JSON",
+                root.join("webdriver.json"),
+            )
+            .env("XDG_RUNTIME_DIR", &runtime_dir.0);
+        if std::env::var_os("WASM_BINDGEN_TEST_TIMEOUT").is_none() {
+            // The default 20 s is tight for a first Chromium start on a loaded 2-core machine.
+            command.env("WASM_BINDGEN_TEST_TIMEOUT", "120");
+        }
+        cmd::run(&mut command)
+    })?;
+    steps.run("benches compile", || {
+        cmd::run(&mut cargo(&["bench", "--workspace", "--no-run"]))
+    })?;
+    let wasm_opt = steps.run("setup: npm tools", || setup::npm_tools(root))?;
+    let tools = WebTools {
+        wasm_bindgen: wasm_bindgen.cli,
+        wasm_opt,
+    };
+    let dist = steps.run("build dist/", || site::build(root, &tools))?;
+    steps.run("end-to-end test", || e2e::run(root, &dist, &browser))?;
+
+    steps.print_summary();
+    println!("\nall checks passed");
+    Ok(())
+}
+
+/// The `cargo xtask bench` command: the library's criterion benches, then the browser benchmark
+/// (`tests/e2e/bench.mjs`) if there is one.
+pub fn bench(root: &Path) -> Result {
+    let mut steps = Steps::new();
+    steps.run("cargo bench -p saddlepath", || {
+        cmd::run(
+            cmd::cargo()
+                .args(["bench", "-p", "saddlepath"])
+                .current_dir(root),
+        )
+    })?;
+    if root.join("tests/e2e/bench.mjs").exists() {
+        let tools = setup::web_tools(&mut steps, root)?;
+        let browser = steps.run("setup: Chromium", setup::browser)?;
+        let dist = steps.run("build dist/", || site::build(root, &tools))?;
+        steps.run("browser benchmark", || {
+            e2e::run_script(root, &dist, &browser, "bench.mjs")
+        })?;
+    }
+    steps.print_summary();
+    Ok(())
+}
+
+/// A private `XDG_RUNTIME_DIR` (mode 0700) for the test processes, removed afterwards.
+struct RuntimeDir(PathBuf);
+
+impl RuntimeDir {
+    fn create() -> Result<Self> {
+        let dir = std::env::temp_dir().join(format!("saddlepath-xdg-{}", std::process::id()));
+        let mut builder = fs::DirBuilder::new();
+        builder.recursive(true);
+        #[cfg(unix)]
+        std::os::unix::fs::DirBuilderExt::mode(&mut builder, 0o700);
+        builder
+            .create(&dir)
+            .map_err(|error| format!("cannot create {}: {error}", dir.display()))?;
+        Ok(Self(dir))
+    }
+}
+
+impl Drop for RuntimeDir {
+    fn drop(&mut self) {
+        // Best effort: a leftover empty temp dir harms nothing.
+        fs::remove_dir_all(&self.0).ok();
+    }
+}

@@ -1,0 +1,173 @@
+//! Building the static site in `dist/`: the app's release wasm, wasm-bindgen's JS glue, wasm-opt,
+//! then `index.html` and `web/` copied next to them. Everything in `dist/` uses relative URLs.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use crate::setup::{WASM_TARGET, WebTools};
+use crate::{Result, cmd};
+
+/// The app crate whose library is the web app.
+const APP_PACKAGE: &str = "saddlepath-app";
+
+/// The file stem of wasm-bindgen's output: `saddlepath_app.js`, `saddlepath_app_bg.wasm`.
+const OUT_NAME: &str = "saddlepath_app";
+
+/// Builds the site into `<root>/dist` and returns that directory.
+pub fn build(root: &Path, tools: &WebTools) -> Result<PathBuf> {
+    cmd::run(
+        cmd::cargo()
+            .args([
+                "build",
+                "--release",
+                "--lib",
+                "-p",
+                APP_PACKAGE,
+                "--target",
+                WASM_TARGET,
+            ])
+            .current_dir(root),
+    )?;
+    let wasm = target_dir(root)?
+        .join(WASM_TARGET)
+        .join("release")
+        .join(format!("{}.wasm", APP_PACKAGE.replace('-', "_")));
+
+    let dist = root.join("dist");
+    if dist.exists() {
+        fs::remove_dir_all(&dist)
+            .map_err(|error| format!("cannot clear {}: {error}", dist.display()))?;
+    }
+    create_dir(&dist)?;
+
+    cmd::run(
+        Command::new(&tools.wasm_bindgen)
+            .arg(&wasm)
+            .args([
+                "--target",
+                "web",
+                "--no-typescript",
+                "--out-name",
+                OUT_NAME,
+                "--out-dir",
+            ])
+            .arg(&dist),
+    )?;
+    let bundle = dist.join(format!("{OUT_NAME}_bg.wasm"));
+    cmd::run(
+        Command::new(&tools.wasm_opt)
+            .arg("-O2")
+            .arg(&bundle)
+            .arg("-o")
+            .arg(&bundle),
+    )?;
+
+    copy_file(&root.join("index.html"), &dist.join("index.html"))?;
+    copy_dir(&root.join("web"), &dist.join("web"))?;
+    check_relative_urls(&dist)?;
+
+    for entry in list_files(&dist)? {
+        let size = entry.metadata().map(|meta| meta.len()).unwrap_or(0);
+        let shown = entry
+            .strip_prefix(&dist)
+            .unwrap_or(&entry)
+            .display()
+            .to_string();
+        println!("  dist/{shown:<32} {:>10.1} KiB", size as f64 / 1024.0);
+    }
+    Ok(dist)
+}
+
+/// Cargo's target directory for this workspace (honours `CARGO_TARGET_DIR` and config files).
+fn target_dir(root: &Path) -> Result<PathBuf> {
+    let metadata = cmd::output(
+        cmd::cargo()
+            .args(["metadata", "--format-version", "1", "--no-deps"])
+            .current_dir(root),
+    )
+    .ok_or("`cargo metadata` failed")?;
+    let key = "\"target_directory\":\"";
+    let start = metadata
+        .find(key)
+        .ok_or("`cargo metadata` printed no target_directory")?
+        + key.len();
+    let end = metadata[start..]
+        .find('"')
+        .ok_or("malformed `cargo metadata` output")?;
+    Ok(PathBuf::from(
+        metadata[start..start + end].replace("\\\\", "\\"),
+    ))
+}
+
+/// Fails when a text asset in `dist` points at an absolute URL, which would break hosting under a
+/// sub-path or offline use. SVG namespaces (`xmlns="http://www.w3.org/..."`) are not fetched.
+fn check_relative_urls(dist: &Path) -> Result {
+    const FORBIDDEN: [&str; 7] = [
+        "http://", "https://", "src=\"/", "href=\"/", "url(/", "url(\"/", "from \"/",
+    ];
+    for path in list_files(dist)? {
+        let is_text = matches!(
+            path.extension().and_then(|ext| ext.to_str()),
+            Some("html" | "css" | "json" | "webmanifest" | "svg")
+        );
+        if !is_text {
+            continue;
+        }
+        let text = crate::setup::read(&path)?.replace("\"http://www.w3.org/", "\"");
+        if let Some(pattern) = FORBIDDEN.iter().find(|pattern| text.contains(**pattern)) {
+            return Err(format!(
+                "{} contains `{pattern}`: the site must use relative URLs only",
+                path.display()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Every file under `dir`, recursively, sorted.
+fn list_files(dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    let entries =
+        fs::read_dir(dir).map_err(|error| format!("cannot list {}: {error}", dir.display()))?;
+    for entry in entries {
+        let path = entry
+            .map_err(|error| format!("cannot list {}: {error}", dir.display()))?
+            .path();
+        if path.is_dir() {
+            files.extend(list_files(&path)?);
+        } else {
+            files.push(path);
+        }
+    }
+    files.sort();
+    Ok(files)
+}
+
+/// Copies the tree `from` into `to`.
+fn copy_dir(from: &Path, to: &Path) -> Result {
+    create_dir(to)?;
+    for file in list_files(from)? {
+        let relative = file.strip_prefix(from).map_err(|error| error.to_string())?;
+        let target = to.join(relative);
+        if let Some(parent) = target.parent() {
+            create_dir(parent)?;
+        }
+        copy_file(&file, &target)?;
+    }
+    Ok(())
+}
+
+fn copy_file(from: &Path, to: &Path) -> Result {
+    fs::copy(from, to).map(drop).map_err(|error| {
+        format!(
+            "cannot copy {} to {}: {error}",
+            from.display(),
+            to.display()
+        )
+    })
+}
+
+fn create_dir(dir: &Path) -> Result {
+    fs::create_dir_all(dir).map_err(|error| format!("cannot create {}: {error}", dir.display()))
+}

@@ -1,0 +1,244 @@
+// End-to-end test of the Saddlepath web app in headless Chromium.
+//
+//   node tests/e2e/e2e.mjs http://127.0.0.1:PORT/
+//
+// `cargo xtask test` (or `cargo xtask e2e`) serves dist/ on a free port and runs this. It loads the page,
+// checks that the canvas drew, drags an SMP handle and checks the document changed, then reloads and
+// checks the document was restored. Every wait is bounded. Screenshots and the browser console go to
+// $E2E_ARTIFACTS (default tests/artifacts/). The last line is `e2e: N passed, M failed`; the exit code
+// is non-zero on any failure.
+
+import { createRequire } from "node:module";
+import { mkdirSync, writeFileSync } from "node:fs";
+import { join } from "node:path";
+import { fileURLToPath } from "node:url";
+import { decodePng, distinctColours } from "./png.mjs";
+
+// playwright-core is installed (pinned) in tools/web by `npm ci`.
+const require = createRequire(new URL("../../tools/web/package.json", import.meta.url));
+const { chromium } = require("playwright-core");
+
+const url = process.argv[2];
+if (!url) {
+  console.error("usage: node tests/e2e/e2e.mjs <url of the served dist/>");
+  process.exit(2);
+}
+const artifacts = process.env.E2E_ARTIFACTS ?? fileURLToPath(new URL("../artifacts/", import.meta.url));
+const executablePath = process.env.CHROMIUM ?? "/usr/bin/chromium";
+const START_TIMEOUT_MS = 60_000;
+const STEP_TIMEOUT_MS = 10_000;
+const VIEWPORT = { width: 1280, height: 800 };
+/** A real egui frame has text, lines and antialiasing: far more colours than a blank or flat canvas. */
+const MIN_DISTINCT_COLOURS = 16;
+const DRAG_MOVES = 20;
+const DRAG_PIXELS = 40;
+const RESTORE_TOLERANCE = 1e-9;
+/** The number of checks below; any that did not run count as failed. */
+const CHECKS = 5;
+
+// Backstop: never hang, whatever the browser does.
+setTimeout(() => {
+  console.log("e2e: watchdog fired after 240 s");
+  console.log(`e2e: ${results.filter((r) => r.passed).length} passed, ${CHECKS - results.filter((r) => r.passed).length} failed`);
+  process.exit(1);
+}, 240_000).unref();
+
+mkdirSync(artifacts, { recursive: true });
+const consoleLog = [];
+const pageErrors = [];
+const results = [];
+
+/** Runs one named check; a thrown error marks it failed and the run continues. */
+async function check(name, body) {
+  const started = Date.now();
+  try {
+    await body();
+    results.push({ name, passed: true });
+    console.log(`ok   ${name} (${((Date.now() - started) / 1000).toFixed(1)} s)`);
+  } catch (error) {
+    results.push({ name, passed: false });
+    console.log(`FAIL ${name}: ${error?.message ?? error}`);
+  }
+}
+
+function assert(condition, message) {
+  if (!condition) throw new Error(message);
+}
+
+function isFiniteNumber(value) {
+  return typeof value === "number" && Number.isFinite(value);
+}
+
+/** Checks `weights` is D arrays of K finite numbers and returns D. */
+function checkWeights(weights, kernels, model) {
+  assert(Array.isArray(weights) && weights.length > 0, `${model}.weights is not a non-empty array`);
+  for (const [d, row] of weights.entries()) {
+    assert(Array.isArray(row) && row.length === kernels, `${model}.weights[${d}] has ${row?.length} entries, expected ${kernels}`);
+    assert(row.every(isFiniteNumber), `${model}.weights[${d}] has a non-finite entry`);
+  }
+  return weights.length;
+}
+
+/** The number of kernels K, whether `state.kernels` is a count or a list of kernels. */
+function kernelCount(state) {
+  return Array.isArray(state.kernels) ? state.kernels.length : state.kernels;
+}
+
+async function state(page) {
+  return page.evaluate(() => window.saddlepath.state());
+}
+
+/** Waits (bounded) until the app reports it started or failed; throws on failure. */
+async function waitForStart(page) {
+  await page.waitForFunction(() => window.saddlepathStarted === true || window.saddlepathError !== undefined, null, {
+    timeout: START_TIMEOUT_MS,
+  });
+  const error = await page.evaluate(() => window.saddlepathError);
+  assert(error === undefined, `the page reported an error: ${error}`);
+}
+
+async function screenshot(page, name) {
+  const png = await page.screenshot({ path: join(artifacts, `${name}.png`) });
+  return png;
+}
+
+let browser;
+try {
+  browser = await chromium.launch({
+    executablePath,
+    headless: true,
+    args: [
+      "--no-sandbox",
+      "--disable-gpu",
+      "--disable-quic",
+      "--no-first-run",
+      "--disable-background-networking",
+      "--disable-component-update",
+      "--disable-sync",
+      "--enable-unsafe-swiftshader",
+    ],
+  });
+  const context = await browser.newContext({ viewport: VIEWPORT });
+  // Offline at run time: anything not served from the local dist/ is refused and fails the start check.
+  const origin = new URL(url).origin;
+  const foreignRequests = [];
+  await context.route("**/*", (route) => {
+    if (new URL(route.request().url()).origin === origin) return route.continue();
+    foreignRequests.push(route.request().url());
+    return route.abort();
+  });
+  const page = await context.newPage();
+  page.setDefaultTimeout(STEP_TIMEOUT_MS);
+  page.on("console", (message) => consoleLog.push(`[${message.type()}] ${message.text()}`));
+  page.on("pageerror", (error) => pageErrors.push(String(error?.stack ?? error)));
+
+  let before; // state after start
+  let afterDrag; // state after the drag
+
+  await check("app starts without errors", async () => {
+    await page.goto(url, { timeout: START_TIMEOUT_MS });
+    await waitForStart(page);
+    assert(pageErrors.length === 0, `uncaught page errors: ${pageErrors.join(" | ")}`);
+    assert(foreignRequests.length === 0, `requests outside the site: ${foreignRequests.join(", ")}`);
+    assert(await page.locator("#panic_message").isHidden(), "the panic message is showing");
+    assert(await page.locator("#status").isHidden(), "the loading message is still showing");
+  });
+
+  await check("canvas fills the window and draws", async () => {
+    const box = await page.locator("#saddlepath_canvas").boundingBox();
+    assert(box && box.width >= VIEWPORT.width * 0.95 && box.height >= VIEWPORT.height * 0.95,
+      `canvas is ${box?.width}x${box?.height}, the window ${VIEWPORT.width}x${VIEWPORT.height}`);
+    // Give egui a couple of frames, then look at the pixels.
+    await page.waitForTimeout(500);
+    const image = decodePng(await screenshot(page, "1-before"));
+    const colours = distinctColours(image);
+    assert(colours >= MIN_DISTINCT_COLOURS, `the page shows only ${colours} distinct colours: nothing was drawn`);
+  });
+
+  await check("state() describes the document", async () => {
+    before = await state(page);
+    assert(Number.isInteger(before.revision), "revision is not an integer");
+    const kernels = kernelCount(before);
+    assert(Number.isInteger(kernels) && kernels > 0, `kernels is ${JSON.stringify(before.kernels)}`);
+    assert(before.goal !== undefined && before.trajectory !== undefined, "goal or trajectory is missing");
+    let dims;
+    for (const model of ["dmp", "smp"]) {
+      const entry = before[model];
+      assert(entry && typeof entry === "object", `${model} is missing`);
+      const d = checkWeights(entry.weights, kernels, model);
+      dims ??= d;
+      assert(d === dims, `${model} has ${d} dimensions, dmp has ${dims}`);
+      assert(entry.cost && isFiniteNumber(entry.cost.total), `${model}.cost.total is not a finite number`);
+      assert(Array.isArray(entry.rollout_end) && entry.rollout_end.length === dims && entry.rollout_end.every(isFiniteNumber),
+        `${model}.rollout_end is not ${dims} finite numbers`);
+    }
+    if (Array.isArray(before.goal)) assert(before.goal.length === dims, `goal has ${before.goal.length} entries, expected ${dims}`);
+    assert(isFiniteNumber(before.last_update_ms) && before.last_update_ms >= 0, "last_update_ms is not a non-negative number");
+    assert(Array.isArray(before.handles) && before.handles.length > 0, "there are no handles");
+    for (const handle of before.handles) {
+      assert(handle.model === "dmp" || handle.model === "smp", `handle model ${handle.model}`);
+      assert(Number.isInteger(handle.kernel) && handle.kernel >= 0 && handle.kernel < kernels, `handle kernel ${handle.kernel}`);
+      assert(isFiniteNumber(handle.x) && isFiniteNumber(handle.y), "handle position is not finite");
+    }
+    assert(before.handles.some((handle) => handle.model === "smp"), "there is no SMP handle");
+  });
+
+  await check("dragging an SMP handle changes the SMP", async () => {
+    assert(before, "needs the state from the previous check");
+    const inside = (h) => h.x > 2 && h.y > 2 && h.x < VIEWPORT.width - 2 && h.y < VIEWPORT.height - 2;
+    const handle = before.handles.find((h) => h.model === "smp" && inside(h));
+    assert(handle, "no SMP handle is inside the window");
+    // Drag up, unless the handle sits near the top.
+    const dy = handle.y > DRAG_PIXELS + 20 ? -DRAG_PIXELS : DRAG_PIXELS;
+    await page.mouse.move(handle.x, handle.y);
+    await page.waitForTimeout(50);
+    await page.mouse.down();
+    for (let i = 1; i <= DRAG_MOVES; i++) {
+      await page.mouse.move(handle.x, handle.y + (dy * i) / DRAG_MOVES, { steps: 2 });
+      await page.waitForTimeout(16);
+      if (i === DRAG_MOVES / 2) await screenshot(page, "2-during-drag");
+    }
+    await page.mouse.up();
+    await page.waitForFunction((revision) => window.saddlepath.state().revision > revision, before.revision, {
+      timeout: STEP_TIMEOUT_MS,
+    });
+    // Let the release frame settle before reading the final state.
+    await page.waitForTimeout(200);
+    afterDrag = await state(page);
+    await screenshot(page, "3-after-drag");
+    assert(afterDrag.revision > before.revision, `revision went from ${before.revision} to ${afterDrag.revision}`);
+    const changed = afterDrag.smp.weights.some((row, d) => Math.abs(row[handle.kernel] - before.smp.weights[d][handle.kernel]) > 1e-12);
+    assert(changed, `SMP weight of kernel ${handle.kernel} did not change`);
+    const moved = afterDrag.smp.rollout_end.some((value, d) => Math.abs(value - before.smp.rollout_end[d]) > 1e-12);
+    assert(moved, "the SMP rollout end did not move");
+    assert(pageErrors.length === 0, `uncaught page errors: ${pageErrors.join(" | ")}`);
+  });
+
+  await check("reload restores the document", async () => {
+    assert(afterDrag, "needs the state after the drag");
+    await page.reload({ timeout: START_TIMEOUT_MS });
+    await waitForStart(page);
+    await page.waitForTimeout(500);
+    const restored = await state(page);
+    await screenshot(page, "4-after-reload");
+    assert(restored.smp.weights.length === afterDrag.smp.weights.length, "the number of dimensions changed");
+    afterDrag.smp.weights.forEach((row, d) => {
+      assert(restored.smp.weights[d].length === row.length, `dimension ${d} has a different K`);
+      row.forEach((value, k) => {
+        const got = restored.smp.weights[d][k];
+        assert(Math.abs(got - value) <= RESTORE_TOLERANCE, `smp.weights[${d}][${k}] is ${got} after reload, was ${value}`);
+      });
+    });
+    assert(pageErrors.length === 0, `uncaught page errors: ${pageErrors.join(" | ")}`);
+  });
+} catch (error) {
+  console.log(`FAIL e2e stopped early: ${error?.stack ?? error}`);
+} finally {
+  writeFileSync(join(artifacts, "console.log"), consoleLog.join("\n") + "\n");
+  await browser?.close().catch(() => {});
+}
+
+const passed = results.filter((r) => r.passed).length;
+const failed = CHECKS - passed;
+console.log(`e2e: ${passed} passed, ${failed} failed`);
+process.exit(failed === 0 ? 0 : 1);
