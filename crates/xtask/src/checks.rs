@@ -15,7 +15,7 @@ const LONG_ENV: [(&str, &str); 2] = [("PROPTEST_CASES", "100000"), ("SADDLEPATH_
 /// The `cargo xtask test` pipeline.
 pub fn test(root: &Path, long: bool) -> Result {
     let mut steps = Steps::new();
-    let runtime_dir = RuntimeDir::create()?;
+    let runtime_dir = RuntimeDir::create(root)?;
     let cargo = |args: &[&str]| {
         let mut command = cmd::cargo();
         command.args(args).current_dir(root);
@@ -146,26 +146,21 @@ pub fn bench(root: &Path) -> Result {
     Ok(())
 }
 
-/// A private `XDG_RUNTIME_DIR` (mode 0700) for the test processes, removed afterwards.
+/// A private `XDG_RUNTIME_DIR` (mode 0700) for the test processes. It lives at a fixed place under
+/// `target/` so that its path, which build scripts may watch, is the same on every run.
 struct RuntimeDir(PathBuf);
 
 impl RuntimeDir {
-    fn create() -> Result<Self> {
-        let dir = std::env::temp_dir().join(format!("saddlepath-xdg-{}", std::process::id()));
-        let mut builder = fs::DirBuilder::new();
-        builder.recursive(true);
-        #[cfg(unix)]
-        std::os::unix::fs::DirBuilderExt::mode(&mut builder, 0o700);
-        builder
-            .create(&dir)
+    fn create(root: &Path) -> Result<Self> {
+        let dir = root.join("target").join("xdg-runtime");
+        fs::create_dir_all(&dir)
             .map_err(|error| format!("cannot create {}: {error}", dir.display()))?;
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            fs::set_permissions(&dir, fs::Permissions::from_mode(0o700))
+                .map_err(|error| format!("cannot make {} private: {error}", dir.display()))?;
+        }
         Ok(Self(dir))
-    }
-}
-
-impl Drop for RuntimeDir {
-    fn drop(&mut self) {
-        // Best effort: a leftover empty temp dir harms nothing.
-        fs::remove_dir_all(&self.0).ok();
     }
 }
