@@ -80,6 +80,9 @@ impl Trajectory {
                 reason: "at most 100000 points",
             });
         }
+        if points.is_empty() {
+            return Err(Error::TooFewPoints { distinct: 0 });
+        }
         ensure_finite("trajectory points", &points)?;
         ensure_finite("goal", &goal)?;
         let trajectory = Self {
