@@ -29,6 +29,7 @@ pub fn test(root: &Path, long: bool) -> Result {
         command
     };
 
+    steps.run("setup: rustfmt, clippy", setup::rust_components)?;
     steps.run("fmt", || cmd::run(&mut cargo(&["fmt", "--all", "--check"])))?;
     steps.run("clippy (host)", || {
         cmd::run(&mut cargo(&[

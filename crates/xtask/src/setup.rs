@@ -68,6 +68,30 @@ pub fn wasm_target() -> Result {
     cmd::run(Command::new("rustup").args(["target", "add", WASM_TARGET]))
 }
 
+/// Adds the `rustfmt` and `clippy` components through rustup unless they are installed (a minimal
+/// toolchain profile lacks them).
+pub fn rust_components() -> Result {
+    let installed = cmd::output(Command::new("rustup").args(["component", "list", "--installed"]))
+        .ok_or("`rustup component list --installed` failed: is rustup installed?")?;
+    let missing: Vec<&str> = ["rustfmt", "clippy"]
+        .into_iter()
+        .filter(|name| {
+            !installed
+                .lines()
+                .any(|line| line.starts_with(&format!("{name}-")))
+        })
+        .collect();
+    if missing.is_empty() {
+        println!("rustfmt and clippy are installed");
+        return Ok(());
+    }
+    cmd::run(
+        Command::new("rustup")
+            .args(["component", "add"])
+            .args(&missing),
+    )
+}
+
 /// Makes sure `wasm-bindgen` and `wasm-bindgen-test-runner` exist at exactly the wasm-bindgen version
 /// in `Cargo.lock` (which the root manifest must pin with `=`), installing them with cargo if not.
 pub fn wasm_bindgen(root: &Path) -> Result<WasmBindgen> {
