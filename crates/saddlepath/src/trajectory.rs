@@ -58,7 +58,8 @@ impl Trajectory {
     /// # Errors
     /// [`Error::SizeMismatch`] if the goal or the points do not have `dimensions` coordinates,
     /// [`Error::NonFinite`] for NaN or infinite coordinates, [`Error::TooFewPoints`] unless at
-    /// least two points differ, [`Error::InvalidParameter`] for 0 or too many dimensions or points.
+    /// least two points differ, [`Error::InvalidParameter`] for 0 or too many dimensions or points
+    /// and for coordinates beyond ±1e12.
     pub fn new(dimensions: usize, points: Vec<f64>, goal: Vec<f64>) -> Result<Self> {
         if dimensions == 0 || dimensions > MAX_DIMENSIONS {
             return Err(Error::InvalidParameter {
@@ -85,6 +86,16 @@ impl Trajectory {
         }
         ensure_finite("trajectory points", &points)?;
         ensure_finite("goal", &goal)?;
+        if points
+            .iter()
+            .chain(&goal)
+            .any(|v| crate::error::diverged(*v))
+        {
+            return Err(Error::InvalidParameter {
+                name: "trajectory points",
+                reason: "coordinates must lie within ±1e12",
+            });
+        }
         let trajectory = Self {
             dimensions,
             points,
