@@ -30,6 +30,7 @@ USAGE:
     cargo xtask dist               set up and build the static site into dist/
     cargo xtask bench              run the library benchmarks (and the browser benchmark, if there is one)
     cargo xtask e2e                run only the end-to-end browser test against the dist/ already built
+    cargo xtask setup              only install what the commands above need
     cargo xtask help               print this message
 ";
 
@@ -41,6 +42,7 @@ enum Command {
     Dist,
     Bench,
     E2e,
+    Setup,
     Help,
 }
 
@@ -62,6 +64,7 @@ fn parse_args(args: &[String]) -> Result<Command> {
         ("dist", []) => Command::Dist,
         ("bench", []) => Command::Bench,
         ("e2e", []) => Command::E2e,
+        ("setup", []) => Command::Setup,
         ("help" | "--help" | "-h", _) => Command::Help,
         _ => return Err(format!("unknown arguments `{}`\n\n{HELP}", args.join(" "))),
     };
@@ -107,6 +110,14 @@ fn run(command: Command) -> Result {
             steps.print_summary();
             Ok(())
         }
+        Command::Setup => {
+            let mut steps = steps::Steps::new();
+            steps.run("setup: rustfmt, clippy", setup::rust_components)?;
+            setup::web_tools(&mut steps, &root)?;
+            steps.run("setup: Chromium", setup::browser)?;
+            steps.print_summary();
+            Ok(())
+        }
         Command::Help => {
             print!("{HELP}");
             Ok(())
@@ -147,6 +158,7 @@ mod tests {
         assert_eq!(parse("dist"), Ok(Command::Dist));
         assert_eq!(parse("bench"), Ok(Command::Bench));
         assert_eq!(parse("e2e"), Ok(Command::E2e));
+        assert_eq!(parse("setup"), Ok(Command::Setup));
     }
 
     #[test]
