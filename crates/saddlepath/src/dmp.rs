@@ -101,7 +101,7 @@ impl Dmp {
         ensure_positive("alpha_x", self.alpha_x)?;
         ensure_positive("x0", self.x0)?;
         ensure_finite("kernel centres", &self.centres)?;
-        if self.widths.iter().any(|s| !(*s > 0.0) || !s.is_finite()) {
+        if self.widths.iter().any(|s| !s.is_finite() || *s <= 0.0) {
             return Err(Error::InvalidParameter {
                 name: "sigma",
                 reason: "every kernel width must be finite and greater than zero",

@@ -125,5 +125,5 @@ pub(crate) fn ensure_len(what: &'static str, expected: usize, found: usize) -> R
 /// True when a simulated value is unusable.
 #[inline]
 pub(crate) fn diverged(value: f64) -> bool {
-    !(value.abs() <= DIVERGENCE_LIMIT)
+    !value.is_finite() || value.abs() > DIVERGENCE_LIMIT
 }

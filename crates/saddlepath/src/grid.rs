@@ -43,7 +43,7 @@ pub fn logspace(a: f64, b: f64, n: usize) -> Vec<f64> {
 #[must_use]
 pub fn range(a: f64, step: f64, b: f64) -> Vec<f64> {
     let span = (b - a) / step;
-    if !(span >= 0.0) || !span.is_finite() {
+    if !span.is_finite() || span < 0.0 {
         return Vec::new();
     }
     let n = math::floor(span * (1.0 + 3.0 * f64::EPSILON)) as usize + 1;

@@ -41,7 +41,7 @@ impl LinearRollout {
         let n = system.steps;
         let mut unit = Rollout::zeroed(k, n, system.dt_secs);
         let mut unit_peak = alloc::vec![0.0; k];
-        for i in 0..k {
+        for (i, peak_out) in unit_peak.iter_mut().enumerate() {
             unit.forcing[i * n..(i + 1) * n].copy_from_slice(activations.kernel(i));
             if let Some(step) = unit.integrate_dimension(&system, i, (0.0, 0.0), 0.0) {
                 return Err(Error::Diverged {
@@ -50,7 +50,7 @@ impl LinearRollout {
                 });
             }
             let peak = |s: &[f64]| s.iter().fold(0.0f64, |m, v| m.max(math::abs(*v)));
-            unit_peak[i] = peak(unit.position(i))
+            *peak_out = peak(unit.position(i))
                 .max(peak(unit.velocity(i)))
                 .max(peak(unit.acceleration(i)));
         }

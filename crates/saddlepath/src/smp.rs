@@ -133,7 +133,7 @@ impl Smp {
                 ensure_positive(name, *v)?;
             }
         }
-        if self.epsilon.iter().any(|e| !(*e >= 0.0) || !e.is_finite()) {
+        if self.epsilon.iter().any(|e| !e.is_finite() || *e < 0.0) {
             return Err(Error::InvalidParameter {
                 name: "epsilon",
                 reason: "noise must be finite and at least 0",
@@ -141,7 +141,8 @@ impl Smp {
         }
         ensure_finite("initial activations (a0)", &self.a0)?;
         if let Some(c) = self.clamp {
-            if !(c.lower >= 0.0 && c.lower < c.upper && c.upper.is_finite()) {
+            let ordered = c.lower.is_finite() && c.upper.is_finite() && c.lower < c.upper;
+            if !ordered || c.lower < 0.0 {
                 return Err(Error::InvalidParameter {
                     name: "clamp",
                     reason: "bounds must satisfy 0 <= lower < upper, finite",

@@ -68,7 +68,7 @@ impl Trajectory {
             });
         }
         ensure_len("goal coordinates", dimensions, goal.len())?;
-        if points.len() % dimensions != 0 {
+        if !points.len().is_multiple_of(dimensions) {
             return Err(Error::SizeMismatch {
                 what: "point coordinates",
                 expected: dimensions * (points.len() / dimensions + 1),

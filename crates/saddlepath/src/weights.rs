@@ -117,7 +117,7 @@ impl Weights {
         (mean, variance): (f64, f64),
         rng: &mut R,
     ) -> Result<Self> {
-        if !(variance >= 0.0) || !variance.is_finite() || !mean.is_finite() {
+        if !variance.is_finite() || variance < 0.0 || !mean.is_finite() {
             return Err(Error::InvalidParameter {
                 name: "variance",
                 reason: "mean and variance must be finite, variance at least 0",

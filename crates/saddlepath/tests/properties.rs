@@ -2,6 +2,7 @@
 //! and the fast paths agree with the plain ones.
 //!
 //! Each suite runs `PROPTEST_CASES` cases (10 000 by default; `cargo xtask test --long` raises it).
+#![cfg(not(target_arch = "wasm32"))]
 
 use proptest::prelude::*;
 use saddlepath::noise::{Stream, seeded};

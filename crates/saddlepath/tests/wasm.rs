@@ -12,7 +12,7 @@ wasm_bindgen_test_configure!(run_in_browser);
 /// The reference spec's numbers (section c): convex path, K = 10, the script's defaults.
 const DMP_LEARNED: f64 = 164.891_491_907_333_57;
 const SMP_LEARNED_NOISE0: f64 = 165.769_497_377_162_25;
-const DMP_SCALED: f64 = 7065.782_798_860_519;
+const DMP_SCALED: f64 = 7_065.782_798_860_519;
 
 fn relative(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
