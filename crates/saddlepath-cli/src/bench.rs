@@ -1,0 +1,547 @@
+//! The benchmark cases, shared by `saddlepath bench` and the criterion benches
+//! (`benches/primitives.rs`), and a small in-process timer.
+//!
+//! Every case uses `D = 2`, `N = 1000` steps of `dt = 0.01 s` and the paper's constants. A case is
+//! prepared once ([`Prepared::new`]: paths, models, weights) and then run many times
+//! ([`Prepared::run`]), which does exactly the timed work and returns a number derived from its
+//! result so that nothing can be optimised away.
+
+use std::fmt;
+use std::hint::black_box;
+use std::str::FromStr;
+use std::time::{Duration, Instant};
+
+use clap::ValueEnum;
+use saddlepath::noise::{Stream, seeded};
+use saddlepath::smp::Product;
+use saddlepath::{
+    LinearRollout, Model, ModelKind, Preset, Smp, Task, Trajectory, TransformationSystem, Weights,
+    cost, rollout,
+};
+
+/// Steps of every case.
+pub const STEPS: usize = 1000;
+/// Step of every case, in seconds.
+pub const DT_SECS: f64 = 0.01;
+/// The kernel counts of the rollout, learning and pipeline cases.
+pub const KERNELS: [usize; 4] = [10, 50, 200, 1000];
+/// The kernel counts of the canonical-system cases (with 100, for the K = 1000 / K = 100 ratio).
+pub const CANONICAL_KERNELS: [usize; 5] = [10, 50, 100, 200, 1000];
+/// The kernel count of the drag case.
+pub const DRAG_KERNELS: usize = 50;
+/// The seed of every random draw.
+pub const SEED: u64 = 1;
+/// Samples in the pipeline's demonstration.
+pub const DEMONSTRATION_SAMPLES: usize = 1000;
+
+/// What a case times.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, ValueEnum)]
+pub enum CaseKind {
+    /// Activations plus a rollout of scaled weights on the circle preset.
+    #[value(name = "rollout")]
+    Rollout,
+    /// As `rollout`, plus the script's cost.
+    #[value(name = "rollout_cost")]
+    RolloutCost,
+    /// The script's batch learning on the circle preset.
+    #[value(name = "learn")]
+    Learn,
+    /// Reference learning from a 1000-sample demonstration, then a 1000-step rollout.
+    #[value(name = "pipeline")]
+    Pipeline,
+    /// The SMP's channel with the `O(K)` product.
+    #[value(name = "canonical_fast")]
+    CanonicalFast,
+    /// The SMP's channel with the dense `O(K²)` product.
+    #[value(name = "canonical_dense")]
+    CanonicalDense,
+    /// One weight changed through [`LinearRollout::set_weight`].
+    #[value(name = "drag_update")]
+    DragUpdate,
+}
+
+impl CaseKind {
+    /// Every case, in report order.
+    pub const ALL: [Self; 7] = [
+        Self::Rollout,
+        Self::RolloutCost,
+        Self::Learn,
+        Self::Pipeline,
+        Self::CanonicalFast,
+        Self::CanonicalDense,
+        Self::DragUpdate,
+    ];
+
+    /// The case's name, as in the JSON report (`"rollout_cost"`).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Rollout => "rollout",
+            Self::RolloutCost => "rollout_cost",
+            Self::Learn => "learn",
+            Self::Pipeline => "pipeline",
+            Self::CanonicalFast => "canonical_fast",
+            Self::CanonicalDense => "canonical_dense",
+            Self::DragUpdate => "drag_update",
+        }
+    }
+
+    /// The models the case runs for (the canonical system is the SMP's alone).
+    #[must_use]
+    pub fn models(self) -> &'static [ModelKind] {
+        match self {
+            Self::CanonicalFast | Self::CanonicalDense => &[ModelKind::Smp],
+            _ => &[ModelKind::Dmp, ModelKind::Smp],
+        }
+    }
+
+    /// The kernel counts the case runs for.
+    #[must_use]
+    pub fn kernel_counts(self) -> &'static [usize] {
+        match self {
+            Self::CanonicalFast | Self::CanonicalDense => &CANONICAL_KERNELS,
+            Self::DragUpdate => &[DRAG_KERNELS],
+            _ => &KERNELS,
+        }
+    }
+}
+
+impl fmt::Display for CaseKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for CaseKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|c| c.name() == s)
+            .ok_or_else(|| format!("unknown benchmark case {s:?}"))
+    }
+}
+
+/// One benchmark: a case, a model and `K`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct CaseSpec {
+    /// What is timed.
+    pub kind: CaseKind,
+    /// Which model.
+    pub model: ModelKind,
+    /// `K`.
+    pub kernels: usize,
+}
+
+impl fmt::Display for CaseSpec {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}/{}/{}", self.kind, self.model, self.kernels)
+    }
+}
+
+/// Every benchmark of the given cases, in report order.
+#[must_use]
+pub fn specs(kinds: &[CaseKind]) -> Vec<CaseSpec> {
+    kinds
+        .iter()
+        .flat_map(|&kind| {
+            kind.models().iter().flat_map(move |&model| {
+                kind.kernel_counts().iter().map(move |&kernels| CaseSpec {
+                    kind,
+                    model,
+                    kernels,
+                })
+            })
+        })
+        .collect()
+}
+
+/// The smoke-test subset of [`specs`]: the two smallest `K` of each case and model.
+#[must_use]
+pub fn quick_specs(kinds: &[CaseKind]) -> Vec<CaseSpec> {
+    kinds
+        .iter()
+        .flat_map(|&kind| {
+            kind.models().iter().flat_map(move |&model| {
+                kind.kernel_counts()
+                    .iter()
+                    .take(2)
+                    .map(move |&kernels| CaseSpec {
+                        kind,
+                        model,
+                        kernels,
+                    })
+            })
+        })
+        .collect()
+}
+
+/// The time grid of every case.
+#[must_use]
+pub fn system() -> TransformationSystem {
+    TransformationSystem {
+        dt_secs: DT_SECS,
+        steps: STEPS,
+        ..TransformationSystem::default()
+    }
+}
+
+/// The pipeline's demonstration: `t = 0, 0.01, …, 9.99`, `u = t / 9.99`,
+/// `s = 10u³ − 15u⁴ + 6u⁵` (minimum jerk), `x = s + 0.3 sin 2πs`, `y = sin πs + 0.5 s²`;
+/// the goal is the last point.
+///
+/// # Errors
+/// Never for these fixed values (the library validates them anyway).
+pub fn demonstration() -> saddlepath::Result<Trajectory> {
+    use std::f64::consts::PI;
+    let n = DEMONSTRATION_SAMPLES;
+    let last_t = (n - 1) as f64 * DT_SECS;
+    let mut points = Vec::with_capacity(2 * n);
+    for j in 0..n {
+        let u = j as f64 * DT_SECS / last_t;
+        let s = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
+        points.push(s + 0.3 * (2.0 * PI * s).sin());
+        points.push((PI * s).sin() + 0.5 * s * s);
+    }
+    let goal = points[2 * n - 2..].to_vec();
+    Trajectory::new(2, points, goal)
+}
+
+/// A case with its inputs built, ready to run again and again.
+#[derive(Debug)]
+pub struct Prepared {
+    spec: CaseSpec,
+    work: Work,
+}
+
+#[derive(Debug)]
+enum Work {
+    Rollout {
+        system: TransformationSystem,
+        model: Model,
+        weights: Weights,
+        task: Task,
+        path: Trajectory,
+        with_cost: bool,
+    },
+    Learn {
+        system: TransformationSystem,
+        model: Model,
+        path: Trajectory,
+    },
+    Pipeline {
+        system: TransformationSystem,
+        model: Model,
+        path: Trajectory,
+        task: Task,
+    },
+    Canonical {
+        system: TransformationSystem,
+        smp: Smp,
+        product: Product,
+    },
+    Drag {
+        linear: Box<LinearRollout>,
+        kernel: usize,
+        values: [f64; 2],
+        next: usize,
+    },
+}
+
+impl Prepared {
+    /// Builds the inputs of `spec` (not timed).
+    ///
+    /// # Errors
+    /// A library error, which would be a bug for these fixed inputs.
+    pub fn new(spec: CaseSpec) -> saddlepath::Result<Self> {
+        let system = system();
+        let k = spec.kernels;
+        let model = Model::paper(spec.model, k)?;
+        let circle = Preset::Circle.trajectory();
+        let scaled = || Weights::scaled_from_trajectory(&circle, k, system.alpha_y + system.beta_y);
+        let work = match spec.kind {
+            CaseKind::Rollout | CaseKind::RolloutCost => Work::Rollout {
+                system,
+                model,
+                weights: scaled()?,
+                task: Task::reference(&circle),
+                path: circle.clone(),
+                with_cost: spec.kind == CaseKind::RolloutCost,
+            },
+            CaseKind::Learn => Work::Learn {
+                system,
+                model,
+                path: circle.clone(),
+            },
+            CaseKind::Pipeline => {
+                let path = demonstration()?;
+                Work::Pipeline {
+                    system,
+                    model,
+                    task: Task::reference(&path),
+                    path,
+                }
+            }
+            CaseKind::CanonicalFast | CaseKind::CanonicalDense => Work::Canonical {
+                system,
+                smp: Smp::paper(k)?,
+                product: if spec.kind == CaseKind::CanonicalFast {
+                    Product::Fast
+                } else {
+                    Product::Dense
+                },
+            },
+            CaseKind::DragUpdate => {
+                let weights = scaled()?;
+                let kernel = k / 2;
+                let base = weights.get(0, kernel);
+                let activations = model.activations(&system, SEED)?;
+                let linear =
+                    LinearRollout::new(system, activations, weights, Task::reference(&circle))?;
+                Work::Drag {
+                    linear: Box::new(linear),
+                    kernel,
+                    values: [base + 0.5, base - 0.5],
+                    next: 0,
+                }
+            }
+        };
+        Ok(Self { spec, work })
+    }
+
+    /// What this case is.
+    #[must_use]
+    pub fn spec(&self) -> CaseSpec {
+        self.spec
+    }
+
+    /// Does the timed work once; returns a number computed from the result.
+    ///
+    /// # Errors
+    /// A library error, which would be a bug for these fixed inputs.
+    pub fn run(&mut self) -> saddlepath::Result<f64> {
+        match &mut self.work {
+            Work::Rollout {
+                system,
+                model,
+                weights,
+                task,
+                path,
+                with_cost,
+            } => {
+                let activations = black_box(&*model).activations(black_box(&*system), SEED)?;
+                let r = rollout(
+                    system,
+                    &activations,
+                    black_box(&*weights),
+                    black_box(&*task),
+                )?;
+                if *with_cost {
+                    Ok(cost::script_cost(&r, black_box(&*path))?.total)
+                } else {
+                    Ok(r.position(0)[r.steps()] + r.position(1)[r.steps()])
+                }
+            }
+            Work::Learn {
+                system,
+                model,
+                path,
+            } => {
+                let learned = black_box(&*model).learn_reference(
+                    black_box(&*system),
+                    black_box(&*path),
+                    SEED,
+                )?;
+                Ok(learned.weights.get(0, 0) + learned.residual)
+            }
+            Work::Pipeline {
+                system,
+                model,
+                path,
+                task,
+            } => {
+                let model = black_box(&*model);
+                let (system, path) = (black_box(&*system), black_box(&*path));
+                let learned = model.learn_reference(system, path, SEED)?;
+                let activations = model.activations(system, SEED)?;
+                let r = rollout(system, &activations, &learned.weights, black_box(&*task))?;
+                Ok(r.position(0)[r.steps()] + r.position(1)[r.steps()])
+            }
+            Work::Canonical {
+                system,
+                smp,
+                product,
+            } => {
+                let mut rng = seeded(SEED, Stream::RolloutNoise);
+                let activations = black_box(&*smp).activations_with(
+                    black_box(&*system),
+                    &mut rng,
+                    black_box(*product),
+                )?;
+                Ok(activations.at(activations.steps() - 1, activations.kernels() - 1))
+            }
+            Work::Drag {
+                linear,
+                kernel,
+                values,
+                next,
+            } => {
+                let value = values[*next];
+                *next = 1 - *next;
+                linear.set_weight(0, black_box(*kernel), black_box(value))?;
+                let r = linear.rollout();
+                Ok(r.position(0)[r.steps()])
+            }
+        }
+    }
+}
+
+/// How long to time each case.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Budget {
+    /// Untimed runs before measuring, for at least this long (and at least one run).
+    pub warm_up: Duration,
+    /// Timed runs for at least this long...
+    pub measure: Duration,
+    /// ...and at least this many...
+    pub min_runs: usize,
+    /// ...but never more than this many.
+    pub max_runs: usize,
+}
+
+impl Budget {
+    /// The default: 0.3 s of timed runs per case, at least 5.
+    pub const DEFAULT: Self = Self {
+        warm_up: Duration::from_millis(50),
+        measure: Duration::from_millis(300),
+        min_runs: 5,
+        max_runs: 200_000,
+    };
+
+    /// A smoke run: a few runs per case.
+    pub const QUICK: Self = Self {
+        warm_up: Duration::ZERO,
+        measure: Duration::from_millis(5),
+        min_runs: 3,
+        max_runs: 1000,
+    };
+}
+
+/// The timing of one case.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    /// What was timed.
+    pub spec: CaseSpec,
+    /// The median run, in nanoseconds.
+    pub median_ns: u64,
+    /// The fastest run, in nanoseconds.
+    pub min_ns: u64,
+    /// How many runs were timed.
+    pub runs: usize,
+}
+
+/// Times `case` within `budget`: warm-up runs, then timed runs, each timed on its own.
+///
+/// # Errors
+/// A library error from the case.
+pub fn measure(case: &mut Prepared, budget: &Budget) -> saddlepath::Result<Measurement> {
+    let start = Instant::now();
+    loop {
+        black_box(case.run()?);
+        if start.elapsed() >= budget.warm_up {
+            break;
+        }
+    }
+    let mut samples: Vec<u64> = Vec::new();
+    let start = Instant::now();
+    while samples.len() < budget.max_runs
+        && (samples.len() < budget.min_runs || start.elapsed() < budget.measure)
+    {
+        let t = Instant::now();
+        black_box(case.run()?);
+        let ns = t.elapsed().as_nanos();
+        samples.push(u64::try_from(ns).unwrap_or(u64::MAX));
+    }
+    samples.sort_unstable();
+    let n = samples.len();
+    let median_ns = if n % 2 == 1 {
+        samples[n / 2]
+    } else {
+        (samples[n / 2 - 1] + samples[n / 2]) / 2
+    };
+    Ok(Measurement {
+        spec: case.spec,
+        median_ns,
+        min_ns: samples[0],
+        runs: n,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_demonstration_follows_its_formula() {
+        let d = demonstration().expect("valid");
+        assert_eq!(d.len(), 1000, "1000 samples");
+        assert_eq!(d.point(0), [0.0, 0.0], "starts at rest at the origin");
+        // u = 1: s = 1, x = 1 + 0.3 sin 2π ≈ 1, y = sin π + 0.5 ≈ 0.5.
+        assert!((d.goal()[0] - 1.0).abs() < 1e-12, "goal x");
+        assert!((d.goal()[1] - 0.5).abs() < 1e-12, "goal y");
+        assert_eq!(d.goal(), d.point(999), "goal is the last point");
+    }
+
+    #[test]
+    fn specs_cover_every_case_model_and_kernel_count() {
+        let all = specs(&CaseKind::ALL);
+        let count = |kind| all.iter().filter(|s| s.kind == kind).count();
+        assert_eq!(count(CaseKind::Rollout), 8, "2 models x 4 K");
+        assert_eq!(count(CaseKind::CanonicalFast), 5, "SMP x 5 K");
+        assert_eq!(count(CaseKind::DragUpdate), 2, "2 models at K = 50");
+        assert_eq!(all.len(), 8 * 4 + 5 * 2 + 2, "total");
+        assert!(
+            quick_specs(&CaseKind::ALL).len() < all.len(),
+            "quick is a subset"
+        );
+    }
+
+    #[test]
+    fn names_round_trip() {
+        for kind in CaseKind::ALL {
+            assert_eq!(kind.name().parse::<CaseKind>(), Ok(kind), "{kind}");
+        }
+    }
+
+    #[test]
+    fn every_case_runs_and_drag_alternates() {
+        for spec in quick_specs(&CaseKind::ALL) {
+            let mut case = Prepared::new(spec).expect("prepare");
+            let a = case.run().expect("first run");
+            let b = case.run().expect("second run");
+            assert!(a.is_finite() && b.is_finite(), "{spec}: finite result");
+            if spec.kind == CaseKind::DragUpdate {
+                assert_ne!(
+                    a, b,
+                    "{spec}: the two weight values give different rollouts"
+                );
+            } else {
+                assert_eq!(a, b, "{spec}: deterministic");
+            }
+        }
+    }
+
+    #[test]
+    fn measurements_respect_the_budget() {
+        let spec = CaseSpec {
+            kind: CaseKind::DragUpdate,
+            model: ModelKind::Dmp,
+            kernels: DRAG_KERNELS,
+        };
+        let mut case = Prepared::new(spec).expect("prepare");
+        let m = measure(&mut case, &Budget::QUICK).expect("measure");
+        assert!(m.runs >= Budget::QUICK.min_runs, "at least min_runs");
+        assert!(m.runs <= Budget::QUICK.max_runs, "at most max_runs");
+        assert!(m.min_ns <= m.median_ns, "min <= median");
+    }
+}

@@ -1,0 +1,329 @@
+//! The command line, declared with clap's derive API.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use saddlepath::{CostKind, ModelKind, Preset, Topology};
+
+use crate::bench::CaseKind;
+
+/// DMPs and SMPs (Lotka-Volterra saddle chains) from the command line: the paper's table,
+/// learning, evaluation, rollouts and benchmarks.
+#[derive(Debug, Clone, Parser)]
+#[command(name = "saddlepath", version, propagate_version = true)]
+pub struct Cli {
+    /// Output format: a readable table, JSON for machines, or CSV (learn and rollout only).
+    #[arg(long, value_enum, default_value_t = Format::Text, global = true)]
+    pub format: Format,
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Clone, Subcommand)]
+pub enum Command {
+    /// The paper's Fig. 4 table: the cost of each weight choice, for the DMP and the SMP.
+    Reproduce(ReproduceArgs),
+    /// Learns weights for a preset or a CSV path and prints them.
+    Learn(LearnArgs),
+    /// The cost of given weights on a path.
+    Eval(EvalArgs),
+    /// Time, position, velocity and forcing at every step of a rollout.
+    Rollout(RolloutArgs),
+    /// Times the library's primitives in-process (the same cases as the criterion benches).
+    Bench(BenchArgs),
+}
+
+/// How results are printed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// A readable table.
+    Text,
+    /// JSON.
+    Json,
+    /// CSV (learn: one row of weights per dimension; rollout: one row per step).
+    Csv,
+}
+
+/// `--model`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ModelArg {
+    /// Dynamic Movement Primitive.
+    Dmp,
+    /// SHC-based Movement Primitive.
+    Smp,
+}
+
+impl From<ModelArg> for ModelKind {
+    fn from(m: ModelArg) -> Self {
+        match m {
+            ModelArg::Dmp => Self::Dmp,
+            ModelArg::Smp => Self::Smp,
+        }
+    }
+}
+
+/// A preset path (`--trajectory`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PresetArg {
+    /// Line into a convex quarter arc (27 points).
+    Convex,
+    /// Line into a concave quarter arc (27 points).
+    Concave,
+    /// Line into 1.05 turns of a circle (77 points).
+    Circle,
+    /// The heart curve (78 points).
+    Heart,
+    /// The later script's elongated heart (49 points).
+    ElongatedHeart,
+}
+
+impl From<PresetArg> for Preset {
+    fn from(p: PresetArg) -> Self {
+        match p {
+            PresetArg::Convex => Self::Convex,
+            PresetArg::Concave => Self::Concave,
+            PresetArg::Circle => Self::Circle,
+            PresetArg::Heart => Self::Heart,
+            PresetArg::ElongatedHeart => Self::ElongatedHeart,
+        }
+    }
+}
+
+/// `reproduce --trajectory`: a preset or all of them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ReproduceTrajectory {
+    /// Line into a convex quarter arc.
+    Convex,
+    /// Line into a concave quarter arc.
+    Concave,
+    /// Line into 1.05 turns of a circle.
+    Circle,
+    /// The heart curve.
+    Heart,
+    /// The later script's elongated heart.
+    ElongatedHeart,
+    /// Every preset, in this order.
+    All,
+}
+
+impl ReproduceTrajectory {
+    /// The presets this choice stands for.
+    #[must_use]
+    pub fn presets(self) -> Vec<Preset> {
+        match self {
+            Self::Convex => vec![Preset::Convex],
+            Self::Concave => vec![Preset::Concave],
+            Self::Circle => vec![Preset::Circle],
+            Self::Heart => vec![Preset::Heart],
+            Self::ElongatedHeart => vec![Preset::ElongatedHeart],
+            Self::All => Preset::ALL.to_vec(),
+        }
+    }
+}
+
+/// `--method`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    /// The script's one least-squares pass on a coarse grid (reference spec a.7).
+    Reference,
+    /// Least squares on the rollout itself (linear in the weights).
+    RolloutFit,
+}
+
+/// `--cost`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CostArg {
+    /// The script's cost, which the paper's figures show (reference spec a.5).
+    Script,
+    /// Eq. (8) as the paper prints it.
+    PaperEq8,
+}
+
+impl From<CostArg> for CostKind {
+    fn from(c: CostArg) -> Self {
+        match c {
+            CostArg::Script => Self::Script,
+            CostArg::PaperEq8 => Self::PaperEq8,
+        }
+    }
+}
+
+/// `--topology`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TopologyArg {
+    /// The paper's open chain; the last saddle is a sink.
+    Chain,
+    /// SHCTools' closed cycle.
+    Cycle,
+}
+
+impl From<TopologyArg> for Topology {
+    fn from(t: TopologyArg) -> Self {
+        match t {
+            TopologyArg::Chain => Self::Chain,
+            TopologyArg::Cycle => Self::Cycle,
+        }
+    }
+}
+
+/// The seed, the SMP noise and every model constant; the defaults are the paper's.
+#[derive(Debug, Clone, Args)]
+#[command(next_help_heading = "Model parameters")]
+pub struct Params {
+    /// Seed of every random draw (SMP noise, random weights).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// SMP noise magnitude ε (every saddle).
+    #[arg(long, default_value_t = 1e-9, allow_negative_numbers = true)]
+    pub noise: f64,
+    /// Integration step in seconds.
+    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
+    pub dt: f64,
+    /// Number of integration steps.
+    #[arg(long, default_value_t = 1000)]
+    pub steps: usize,
+    /// Transformation system damping α_y.
+    #[arg(long, default_value_t = 4.0, allow_negative_numbers = true)]
+    pub alpha_y: f64,
+    /// Transformation system stiffness β_y.
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub beta_y: f64,
+    /// Time scale τ.
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub tau: f64,
+    /// DMP phase decay α_x.
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+    pub alpha_x: f64,
+    /// SMP growth rate α (every saddle).
+    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
+    pub smp_alpha: f64,
+    /// SMP saddle magnitude β (every saddle).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub smp_beta: f64,
+    /// SMP saddle value ν (every saddle).
+    #[arg(long, default_value_t = 1.2, allow_negative_numbers = true)]
+    pub smp_nu: f64,
+    /// How the SMP's saddles are linked.
+    #[arg(long, value_enum, default_value_t = TopologyArg::Chain)]
+    pub topology: TopologyArg,
+}
+
+/// Where the desired path comes from: a preset or a CSV file.
+#[derive(Debug, Clone, Args)]
+#[group(required = true, multiple = false)]
+pub struct Source {
+    /// A preset path.
+    #[arg(long, value_enum)]
+    pub trajectory: Option<PresetArg>,
+    /// A CSV file: one point per line (any number of columns), an optional header line.
+    #[arg(long, value_name = "FILE.csv")]
+    pub input: Option<PathBuf>,
+}
+
+/// `reproduce`.
+#[derive(Debug, Clone, Args)]
+pub struct ReproduceArgs {
+    /// Which preset, or all of them.
+    #[arg(long, value_enum, default_value_t = ReproduceTrajectory::All)]
+    pub trajectory: ReproduceTrajectory,
+    /// Number of kernels K.
+    #[arg(long, short = 'k', default_value_t = 10)]
+    pub kernels: usize,
+    /// Which cost.
+    #[arg(long, value_enum, default_value_t = CostArg::Script)]
+    pub cost: CostArg,
+    /// Model parameters.
+    #[command(flatten)]
+    pub params: Params,
+}
+
+/// `learn`.
+#[derive(Debug, Clone, Args)]
+pub struct LearnArgs {
+    /// Which model.
+    #[arg(long, value_enum)]
+    pub model: ModelArg,
+    /// The desired path.
+    #[command(flatten)]
+    pub source: Source,
+    /// The goal, one coordinate per dimension (default: the path's last point).
+    #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
+    pub goal: Option<String>,
+    /// Number of kernels K.
+    #[arg(long, short = 'k', default_value_t = 10)]
+    pub kernels: usize,
+    /// How to learn.
+    #[arg(long, value_enum, default_value_t = MethodArg::Reference)]
+    pub method: MethodArg,
+    /// Model parameters.
+    #[command(flatten)]
+    pub params: Params,
+}
+
+/// `eval`.
+#[derive(Debug, Clone, Args)]
+pub struct EvalArgs {
+    /// Which model.
+    #[arg(long, value_enum)]
+    pub model: ModelArg,
+    /// The desired path.
+    #[command(flatten)]
+    pub source: Source,
+    /// The goal, one coordinate per dimension (default: the path's last point).
+    #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
+    pub goal: Option<String>,
+    /// The weights: JSON `{"weights": [[...], ...]}` or CSV with one row per dimension.
+    #[arg(long, value_name = "FILE")]
+    pub weights: PathBuf,
+    /// Number of kernels K (default: as many as the weights file has per row).
+    #[arg(long, short = 'k')]
+    pub kernels: Option<usize>,
+    /// Which cost.
+    #[arg(long, value_enum, default_value_t = CostArg::Script)]
+    pub cost: CostArg,
+    /// Model parameters.
+    #[command(flatten)]
+    pub params: Params,
+}
+
+/// `rollout`.
+#[derive(Debug, Clone, Args)]
+pub struct RolloutArgs {
+    /// Which model.
+    #[arg(long, value_enum)]
+    pub model: ModelArg,
+    /// The desired path.
+    #[command(flatten)]
+    pub source: Source,
+    /// The goal, one coordinate per dimension (default: the path's last point).
+    #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
+    pub goal: Option<String>,
+    /// The weights file (JSON or CSV); without it or --learn the weights are zero.
+    #[arg(long, value_name = "FILE", conflicts_with = "learn")]
+    pub weights: Option<PathBuf>,
+    /// Learn the weights first (with --method).
+    #[arg(long)]
+    pub learn: bool,
+    /// How to learn (with --learn).
+    #[arg(long, value_enum, default_value_t = MethodArg::Reference)]
+    pub method: MethodArg,
+    /// Number of kernels K (default: 10, or as many as the weights file has per row).
+    #[arg(long, short = 'k')]
+    pub kernels: Option<usize>,
+    /// Model parameters.
+    #[command(flatten)]
+    pub params: Params,
+}
+
+/// `bench`.
+#[derive(Debug, Clone, Args)]
+pub struct BenchArgs {
+    /// A few-second smoke run: the two smallest K of each case, a few runs each.
+    #[arg(long)]
+    pub quick: bool,
+    /// Only this case.
+    #[arg(long, value_enum)]
+    pub case: Option<CaseKind>,
+}

@@ -1,0 +1,83 @@
+//! `saddlepath eval`: the cost of given weights.
+
+use saddlepath::{
+    CostBreakdown, CostKind, Model, Task, TransformationSystem, Weights, cost, rollout,
+};
+use serde::Serialize;
+
+use crate::cli::{EvalArgs, Format};
+use crate::commands::load;
+use crate::error::CliResult;
+use crate::output;
+use crate::params::{self, check_work};
+use crate::weights_file;
+
+/// `eval`'s JSON: `{"cost": {"total", "goal", "velocity", "acceleration", "trajectory"}}`.
+#[derive(Debug, Clone, Serialize)]
+pub struct EvalJson {
+    /// The cost and its terms.
+    pub cost: CostBreakdown,
+}
+
+/// Rolls out `weights` from the script's start and costs the result.
+///
+/// # Errors
+/// A library failure (mismatched sizes, a diverging rollout).
+pub fn evaluate(
+    model: &Model,
+    system: &TransformationSystem,
+    trajectory: &saddlepath::Trajectory,
+    weights: &Weights,
+    seed: u64,
+    kind: CostKind,
+) -> CliResult<CostBreakdown> {
+    let activations = model.activations(system, seed)?;
+    let run = rollout(system, &activations, weights, &Task::reference(trajectory))?;
+    Ok(cost::cost(kind, &run, trajectory)?)
+}
+
+/// Runs `eval`.
+///
+/// # Errors
+/// For bad flags or input, or a failure of the library.
+pub fn run(args: &EvalArgs, format: Format) -> CliResult<String> {
+    output::no_csv(format, "eval")?;
+    if let Some(k) = args.kernels {
+        params::kernels(k)?;
+    }
+    let system = args.params.system()?;
+    let desired = load(&args.source, args.goal.as_deref())?;
+    let weights = weights_file::read(&args.weights, desired.trajectory.dimensions(), args.kernels)?;
+    let kernels = weights.kernels();
+    check_work(kernels, system.steps, desired.trajectory.len())?;
+    let model = args.params.model(args.model.into(), kernels, &system)?;
+    let kind = CostKind::from(args.cost);
+    let c = evaluate(
+        &model,
+        &system,
+        &desired.trajectory,
+        &weights,
+        args.params.seed,
+        kind,
+    )?;
+    Ok(match format {
+        Format::Json => output::json_pretty(&EvalJson { cost: c })?,
+        _ => {
+            let name = match kind {
+                CostKind::Script => "script cost",
+                CostKind::PaperEq8 => "eq. (8) cost",
+            };
+            format!(
+                "{name} of {} for the {} (K = {kernels}) on {}\n  total         {:>14.6}\n  goal          {:>14.6}\n  velocity      {:>14.6}\n  acceleration  {:>14.6}\n  trajectory    {:>14.6}\n",
+                args.weights.display(),
+                model.kind().name().to_uppercase(),
+                desired.label,
+                c.total,
+                c.goal,
+                c.velocity,
+                c.acceleration,
+                c.trajectory
+            )
+        }
+    })
+}

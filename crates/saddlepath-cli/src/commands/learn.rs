@@ -1,0 +1,84 @@
+//! `saddlepath learn`: learned weights for a path.
+
+use saddlepath::learn::{Learned, rollout_fit};
+use saddlepath::{Model, Task, Trajectory, TransformationSystem};
+
+use crate::cli::{Format, LearnArgs, MethodArg};
+use crate::commands::load;
+use crate::error::CliResult;
+use crate::output;
+use crate::params::{self, check_work};
+use crate::weights_file;
+
+/// Learns `model`'s weights for `trajectory` with `method`; an SMP draws its noise from `seed`.
+///
+/// # Errors
+/// A library failure (a degenerate problem, a diverging rollout).
+pub fn learn(
+    model: &Model,
+    system: &TransformationSystem,
+    trajectory: &Trajectory,
+    seed: u64,
+    method: MethodArg,
+) -> CliResult<Learned> {
+    Ok(match method {
+        MethodArg::Reference => model.learn_reference(system, trajectory, seed)?,
+        MethodArg::RolloutFit => {
+            let activations = model.activations(system, seed)?;
+            rollout_fit(
+                system,
+                &activations,
+                &Task::reference(trajectory),
+                trajectory,
+            )?
+        }
+    })
+}
+
+/// The method's name in text output.
+#[must_use]
+pub fn method_name(method: MethodArg) -> &'static str {
+    match method {
+        MethodArg::Reference => "reference learning",
+        MethodArg::RolloutFit => "rollout fit",
+    }
+}
+
+/// Runs `learn`.
+///
+/// # Errors
+/// For bad flags or input, or a failure of the library.
+pub fn run(args: &LearnArgs, format: Format) -> CliResult<String> {
+    let kernels = params::kernels(args.kernels)?;
+    let system = args.params.system()?;
+    let desired = load(&args.source, args.goal.as_deref())?;
+    check_work(kernels, system.steps, desired.trajectory.len())?;
+    let model = args.params.model(args.model.into(), kernels, &system)?;
+    let learned = learn(
+        &model,
+        &system,
+        &desired.trajectory,
+        args.params.seed,
+        args.method,
+    )?;
+    let rows: Vec<String> = learned.weights.rows().map(output::csv_row).collect();
+    Ok(match format {
+        Format::Json => {
+            let mut s = weights_file::to_json(&learned.weights)?;
+            s.push('\n');
+            s
+        }
+        Format::Csv => rows.join("\n") + "\n",
+        Format::Text => format!(
+            "# {} weights for {}: K = {kernels}, {}, seed {}; least-squares residual {}, rank {}\n\
+             # one row per dimension (this output is itself a CSV weights file)\n{}\n",
+            model.kind().name().to_uppercase(),
+            desired.label,
+            method_name(args.method),
+            args.params.seed,
+            output::number(learned.residual),
+            learned.rank,
+            rows.join("\n")
+        ),
+    })
+}

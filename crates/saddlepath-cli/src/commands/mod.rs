@@ -1,0 +1,50 @@
+//! The subcommands; each returns its whole output, so nothing reaches stdout on error.
+
+pub mod bench;
+pub mod eval;
+pub mod learn;
+pub mod reproduce;
+pub mod rollout;
+
+use saddlepath::{Preset, Trajectory};
+
+use crate::cli::Source;
+use crate::error::{CliError, CliResult};
+use crate::input;
+
+/// A desired path and how to call it in messages and tables.
+#[derive(Debug, Clone)]
+pub struct Desired {
+    /// The path and its goal.
+    pub trajectory: Trajectory,
+    /// The preset's name or the file's path.
+    pub label: String,
+}
+
+/// Loads `--trajectory` or `--input`, with `--goal` overriding the goal.
+///
+/// # Errors
+/// A [`CliError`] naming the file or flag.
+pub fn load(source: &Source, goal: Option<&str>) -> CliResult<Desired> {
+    match (&source.trajectory, &source.input) {
+        (Some(preset), _) => {
+            let preset = Preset::from(*preset);
+            let mut trajectory = preset.trajectory();
+            if let Some(g) = goal {
+                let goal = input::parse_goal(g, trajectory.dimensions(), preset.name())?;
+                trajectory = trajectory.with_goal(goal)?;
+            }
+            Ok(Desired {
+                trajectory,
+                label: preset.name().to_owned(),
+            })
+        }
+        (None, Some(path)) => Ok(Desired {
+            trajectory: input::read_trajectory(path, goal)?,
+            label: path.display().to_string(),
+        }),
+        (None, None) => Err(CliError::new(
+            "give a path with --trajectory NAME or --input FILE.csv",
+        )),
+    }
+}
