@@ -77,6 +77,10 @@ impl CsvError {
 impl fmt::Display for CsvError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
+            Self::NotANumber { cell, .. } if cell.contains([';', '\t']) => write!(
+                f,
+                "{cell:?} is not a number (columns are separated by commas)"
+            ),
             Self::NotANumber { cell, .. } => write!(f, "{cell:?} is not a number"),
             Self::NotFinite { cell, .. } => write!(f, "{cell:?} is not a finite number"),
             Self::EmptyCell { column, .. } => write!(f, "cell {column} is empty"),
@@ -256,6 +260,15 @@ mod tests {
             parse("0,0\n1,\n"),
             Err(CsvError::EmptyCell { line: 2, column: 2 }),
             "empty cell"
+        );
+    }
+
+    #[test]
+    fn other_separators_get_a_hint() {
+        let e = parse("x;y\n0;0\n1;1\n").expect_err("semicolon");
+        assert!(
+            e.to_string().ends_with("(columns are separated by commas)"),
+            "{e}"
         );
     }
 

@@ -1,7 +1,7 @@
 //! Weights files: JSON `{"weights": [[w_11, …, w_1K], …]}` or CSV with one row per dimension.
 //!
-//! The format is chosen by content: a file whose first non-blank character is `{` is JSON,
-//! anything else is CSV (read with [`crate::csv`], so `#` comments and blank lines are allowed).
+//! The format is chosen by content: a file whose first non-blank character is `{` or `[` is
+//! JSON, anything else is CSV (read with [`crate::csv`], so `#` comments and blank lines are allowed).
 
 use std::fmt;
 use std::path::Path;
@@ -15,7 +15,10 @@ use crate::input::read_text;
 
 /// The JSON form of a weights file, as `learn --format json` prints it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "an object {\"weights\": [[...], ...]} with one array of weights per dimension"
+)]
 pub struct WeightsJson {
     /// One array of `K` weights per dimension.
     pub weights: Vec<Vec<f64>>,
@@ -94,7 +97,15 @@ impl std::error::Error for WeightsFileError {}
 /// # Errors
 /// The first problem found.
 pub fn parse(text: &str) -> Result<Vec<Vec<f64>>, WeightsFileError> {
-    let (rows, lines) = if text.trim_start().starts_with('{') {
+    let start = text.trim_start();
+    if start.starts_with('[') {
+        let line = 1 + text[..text.len() - start.len()].matches('\n').count();
+        return Err(WeightsFileError::Json {
+            line: Some(line),
+            message: "expected an object {\"weights\": [[...], ...]}, found an array".to_owned(),
+        });
+    }
+    let (rows, lines) = if start.starts_with('{') {
         let parsed: WeightsJson = serde_json::from_str(text).map_err(json_error)?;
         (parsed.weights, None)
     } else {
@@ -195,6 +206,9 @@ mod tests {
         assert!(e.to_string().contains("expected a sequence"), "{e}");
         let e = parse("{\"w\": [[1]]}").expect_err("unknown field");
         assert!(e.to_string().contains("unknown field `w`"), "{e}");
+        let e = parse("\n[[1, 2]]").expect_err("bare array");
+        assert!(e.to_string().contains("found an array"), "{e}");
+        assert_eq!(e.line(), Some(2), "line of the array");
         let e = parse("{\"weights\": [[1, \"a\"]]}").expect_err("string");
         assert!(e.to_string().contains("invalid type: string"), "{e}");
         assert!(

@@ -6,7 +6,7 @@ use saddlepath::{
 use serde::Serialize;
 
 use crate::cli::{EvalArgs, Format};
-use crate::commands::load;
+use crate::commands::{blame, load};
 use crate::error::CliResult;
 use crate::output;
 use crate::params::{self, check_work};
@@ -59,7 +59,8 @@ pub fn run(args: &EvalArgs, format: Format) -> CliResult<String> {
         &weights,
         args.params.seed,
         kind,
-    )?;
+    )
+    .map_err(|e| blame(Some(&args.weights), e))?;
     Ok(match format {
         Format::Json => output::json_pretty(&EvalJson { cost: c })?,
         _ => {

@@ -60,7 +60,8 @@ pub fn run(args: &LearnArgs, format: Format) -> CliResult<String> {
         &desired.trajectory,
         args.params.seed,
         args.method,
-    )?;
+    )
+    .map_err(|e| desired.blame(e))?;
     let rows: Vec<String> = learned.weights.rows().map(output::csv_row).collect();
     Ok(match format {
         Format::Json => {

@@ -6,6 +6,8 @@ pub mod learn;
 pub mod reproduce;
 pub mod rollout;
 
+use std::path::{Path, PathBuf};
+
 use saddlepath::{Preset, Trajectory};
 
 use crate::cli::Source;
@@ -19,6 +21,26 @@ pub struct Desired {
     pub trajectory: Trajectory,
     /// The preset's name or the file's path.
     pub label: String,
+    /// The file it was read from, if any.
+    pub file: Option<PathBuf>,
+}
+
+impl Desired {
+    /// An error of a computation on this path, naming the file it came from (if any).
+    #[must_use]
+    pub fn blame(&self, e: impl Into<CliError>) -> CliError {
+        blame(self.file.as_deref(), e)
+    }
+}
+
+/// `e`, prefixed with `file` when there is one: the input that led to a failed computation.
+#[must_use]
+pub fn blame(file: Option<&Path>, e: impl Into<CliError>) -> CliError {
+    let e = e.into();
+    match file {
+        Some(path) => CliError::in_file(path, e),
+        None => e,
+    }
 }
 
 /// Loads `--trajectory` or `--input`, with `--goal` overriding the goal.
@@ -37,11 +59,13 @@ pub fn load(source: &Source, goal: Option<&str>) -> CliResult<Desired> {
             Ok(Desired {
                 trajectory,
                 label: preset.name().to_owned(),
+                file: None,
             })
         }
         (None, Some(path)) => Ok(Desired {
             trajectory: input::read_trajectory(path, goal)?,
             label: path.display().to_string(),
+            file: Some(path.clone()),
         }),
         (None, None) => Err(CliError::new(
             "give a path with --trajectory NAME or --input FILE.csv",

@@ -5,7 +5,7 @@ use serde::Serialize;
 
 use crate::cli::{Format, RolloutArgs};
 use crate::commands::learn::learn;
-use crate::commands::load;
+use crate::commands::{blame, load};
 use crate::error::{CliError, CliResult};
 use crate::output;
 use crate::params::{self, check_work};
@@ -68,7 +68,8 @@ pub fn run(args: &RolloutArgs, format: Format) -> CliResult<String> {
                 &desired.trajectory,
                 args.params.seed,
                 args.method,
-            )?
+            )
+            .map_err(|e| desired.blame(e))?
             .weights
         }
         None => Weights::zeros(dims, kernels)?,
@@ -79,7 +80,11 @@ pub fn run(args: &RolloutArgs, format: Format) -> CliResult<String> {
         &activations,
         &weights,
         &Task::reference(&desired.trajectory),
-    )?;
+    )
+    .map_err(|e| match &args.weights {
+        Some(path) => blame(Some(path), e),
+        None => desired.blame(e),
+    })?;
     match format {
         Format::Csv => Ok(csv(&run)),
         Format::Json => output::json(&RolloutJson {

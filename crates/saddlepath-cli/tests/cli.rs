@@ -1,0 +1,714 @@
+//! End-to-end tests of the `saddlepath` binary: the bad-input corpus, flag errors, and the good
+//! paths (the reference numbers, learn → eval round trips, rollout CSV, bench).
+
+use std::ffi::OsStr;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde_json::Value;
+
+const BIN: &str = env!("CARGO_BIN_EXE_saddlepath");
+
+/// Reference spec (c), convex path, K = 10, noise 0: the DMP's learned cost (to 1e-12 relative)...
+const CONVEX_DMP_LEARNED: f64 = 164.891_491_907_333_57;
+/// ...and the SMP's learned cost with the noise off (to 1e-9 relative).
+const CONVEX_SMP_LEARNED_NOISE0: f64 = 165.769_497_377_162_25;
+
+/// Every stored bad fixture and a fragment of the one-line error it must cause.
+const BAD_FIXTURES: &[(&str, &str)] = &[
+    ("input-empty.csv", "the file is empty"),
+    ("input-blank.csv", "no data rows"),
+    ("input-header-only.csv", "no data rows"),
+    ("input-not-a-number.csv", "line 3: \"abc\" is not a number"),
+    ("input-nan.csv", "line 3: \"NaN\" is not a finite number"),
+    (
+        "input-infinity.csv",
+        "line 2: \"inf\" is not a finite number",
+    ),
+    ("input-empty-cell.csv", "line 2: cell 2 is empty"),
+    ("input-ragged.csv", "line 3: 3 columns where line 1 has 2"),
+    (
+        "input-header-mismatch.csv",
+        "line 2: 2 columns where line 1 has 3",
+    ),
+    (
+        "input-single-point.csv",
+        "at least 2 distinct points, found 1",
+    ),
+    ("input-invalid-utf8.csv", "line 3: is not valid UTF-8"),
+    ("input-semicolons.csv", "separated by commas"),
+    ("input-too-many-columns.csv", "dimensions"),
+    ("input-overflow.csv", "1e12"),
+    ("input-directory.csv", "is a directory"),
+    (
+        "weights-flat.json",
+        "line 1: not a weights file: invalid type: integer",
+    ),
+    ("weights-bare-array.json", "found an array"),
+    ("weights-truncated.json", "line 4: not a weights file: EOF"),
+    ("weights-unknown-field.json", "unknown field `w`"),
+    (
+        "weights-string.json",
+        "line 4: not a weights file: invalid type: string",
+    ),
+    (
+        "weights-ragged.json",
+        "row 2 has 9 weights where row 1 has 10",
+    ),
+    ("weights-no-kernels.json", "row 1 has no weights"),
+    (
+        "weights-one-row.json",
+        "has 1 row of weights, the trajectory has 2 dimensions",
+    ),
+    (
+        "weights-nine.csv",
+        "has 9 weights per dimension, the model has K = 10",
+    ),
+    ("weights-nan.csv", "line 2: \"NaN\" is not a finite number"),
+    ("weights-out-of-range.json", "number out of range"),
+    ("weights-diverging.json", "diverged"),
+];
+
+struct Output {
+    code: Option<i32>,
+    stdout: String,
+    stderr: String,
+}
+
+fn run<S: AsRef<OsStr>>(args: &[S]) -> Output {
+    let out = Command::new(BIN)
+        .args(args)
+        .output()
+        .expect("the saddlepath binary runs");
+    Output {
+        code: out.status.code(),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+fn fixtures() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures")
+}
+
+fn temp_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("cli-{}-{name}", std::process::id()))
+}
+
+/// The command a bad fixture is run with.
+fn bad_command(file: &Path) -> Vec<String> {
+    let name = file.file_name().and_then(OsStr::to_str).unwrap_or_default();
+    let file = file.display().to_string();
+    let args: &[&str] = if name.starts_with("weights-") {
+        &[
+            "eval",
+            "--model",
+            "dmp",
+            "--trajectory",
+            "convex",
+            "--kernels",
+            "10",
+            "--weights",
+        ]
+    } else {
+        &["learn", "--model", "dmp", "--input"]
+    };
+    args.iter().map(|s| (*s).to_owned()).chain([file]).collect()
+}
+
+/// Exit status 2, nothing on stdout, one stderr line `error: ...` containing every fragment.
+fn assert_bad(out: &Output, what: &str, fragments: &[&str]) {
+    assert_eq!(
+        out.code,
+        Some(2),
+        "{what}: exit status (stderr: {})",
+        out.stderr
+    );
+    assert!(
+        out.stdout.is_empty(),
+        "{what}: stdout must be empty, got {:?}",
+        out.stdout
+    );
+    assert!(
+        !out.stderr.contains("panicked"),
+        "{what}: panicked: {}",
+        out.stderr
+    );
+    let lines: Vec<&str> = out.stderr.lines().collect();
+    assert_eq!(
+        lines.len(),
+        1,
+        "{what}: exactly one stderr line, got {:?}",
+        out.stderr
+    );
+    assert!(lines[0].starts_with("error: "), "{what}: {:?}", lines[0]);
+    for fragment in fragments {
+        assert!(
+            lines[0].contains(fragment),
+            "{what}: {:?} lacks {fragment:?}",
+            lines[0]
+        );
+    }
+}
+
+#[test]
+fn every_bad_fixture_is_listed_and_there_are_at_least_15() {
+    let dir = fixtures().join("bad");
+    let mut on_disk: Vec<String> = std::fs::read_dir(&dir)
+        .expect("tests/fixtures/bad exists")
+        .map(|e| {
+            e.expect("directory entry")
+                .file_name()
+                .to_string_lossy()
+                .into_owned()
+        })
+        .collect();
+    on_disk.sort();
+    let mut listed: Vec<String> = BAD_FIXTURES.iter().map(|(f, _)| (*f).to_owned()).collect();
+    listed.sort();
+    assert_eq!(
+        on_disk, listed,
+        "the files in bad/ and the list in this test"
+    );
+    assert!(
+        on_disk.len() >= 15,
+        "at least 15 bad fixtures, found {}",
+        on_disk.len()
+    );
+}
+
+#[test]
+fn every_bad_fixture_fails_with_one_line_naming_the_file() {
+    for (name, problem) in BAD_FIXTURES {
+        let path = fixtures().join("bad").join(name);
+        let out = run(&bad_command(&path));
+        assert_bad(&out, name, &[name, problem]);
+    }
+}
+
+#[test]
+fn a_missing_file_is_named() {
+    let path = fixtures().join("bad/no-such-file.csv");
+    let out = run(&bad_command(&path));
+    assert_bad(&out, "missing input", &["no-such-file.csv: no such file"]);
+    let out = run(&[
+        "eval",
+        "--model",
+        "smp",
+        "--trajectory",
+        "circle",
+        "--weights",
+        "no-such-weights.json",
+    ]);
+    assert_bad(
+        &out,
+        "missing weights",
+        &["no-such-weights.json: no such file"],
+    );
+}
+
+#[test]
+fn a_file_over_16_mib_is_refused_before_parsing() {
+    let path = temp_path("huge.csv");
+    let row = "0.125,0.25\n";
+    let rows = 17 * 1024 * 1024 / row.len() + 1;
+    std::fs::write(&path, row.repeat(rows)).expect("write the huge file");
+    let out = run(&bad_command(&path));
+    assert_bad(
+        &out,
+        "huge file",
+        &["huge.csv", "larger than the 16 MiB limit"],
+    );
+    std::fs::remove_file(&path).expect("remove the huge file");
+}
+
+#[test]
+fn bad_flag_values_name_the_flag() {
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["reproduce", "--trajectory", "convex", "--kernels", "0"],
+            "--kernels 0",
+        ),
+        (
+            &[
+                "learn",
+                "--model",
+                "smp",
+                "--trajectory",
+                "convex",
+                "--noise",
+                "-1",
+            ],
+            "--noise -1",
+        ),
+        (
+            &[
+                "learn",
+                "--model",
+                "dmp",
+                "--trajectory",
+                "convex",
+                "--dt",
+                "0",
+            ],
+            "--dt 0",
+        ),
+        (
+            &[
+                "learn",
+                "--model",
+                "dmp",
+                "--trajectory",
+                "convex",
+                "--steps",
+                "0",
+            ],
+            "--steps 0",
+        ),
+        (
+            &[
+                "learn",
+                "--model",
+                "dmp",
+                "--trajectory",
+                "convex",
+                "--kernels",
+                "5001",
+            ],
+            "--kernels 5001",
+        ),
+        (
+            &[
+                "learn",
+                "--model",
+                "dmp",
+                "--trajectory",
+                "convex",
+                "--goal",
+                "1,2,3",
+            ],
+            "--goal 1,2,3",
+        ),
+        (
+            &[
+                "learn",
+                "--model",
+                "dmp",
+                "--trajectory",
+                "convex",
+                "--goal",
+                "1,x",
+            ],
+            "--goal 1,x",
+        ),
+        (
+            &[
+                "learn",
+                "--model",
+                "smp",
+                "--trajectory",
+                "convex",
+                "--smp-nu",
+                "nan",
+            ],
+            "--smp-nu NaN",
+        ),
+        (
+            &["reproduce", "--trajectory", "convex", "--format", "csv"],
+            "--format csv",
+        ),
+        (
+            &[
+                "learn",
+                "--model",
+                "dmp",
+                "--trajectory",
+                "convex",
+                "--kernels",
+                "5000",
+                "--steps",
+                "100000",
+            ],
+            "too large",
+        ),
+    ];
+    for (args, fragment) in cases {
+        assert_bad(&run(args), &args.join(" "), &[fragment]);
+    }
+}
+
+#[test]
+fn usage_errors_exit_2_and_help_exits_0() {
+    for args in [
+        &["frobnicate"][..],
+        &["learn", "--trajectory", "convex"],
+        &["learn", "--model", "dmp"],
+    ] {
+        let out = run(args);
+        assert_eq!(out.code, Some(2), "{args:?}: clap usage error");
+        assert!(out.stdout.is_empty(), "{args:?}: no stdout");
+        assert!(!out.stderr.contains("panicked"), "{args:?}: no panic");
+    }
+    let out = run(&[
+        "learn",
+        "--model",
+        "dmp",
+        "--trajectory",
+        "convex",
+        "--input",
+        "x.csv",
+    ]);
+    assert_eq!(out.code, Some(2), "--trajectory and --input conflict");
+    let out = run(&["--help"]);
+    assert_eq!(out.code, Some(0), "--help");
+    assert!(
+        out.stdout.contains("reproduce"),
+        "help lists the subcommands"
+    );
+}
+
+fn json(out: &Output, what: &str) -> Value {
+    assert_eq!(
+        out.code,
+        Some(0),
+        "{what}: exit status (stderr: {})",
+        out.stderr
+    );
+    serde_json::from_str(&out.stdout).expect("valid JSON on stdout")
+}
+
+fn number(v: &Value, path: &[&str]) -> f64 {
+    path.iter()
+        .fold(v, |v, key| &v[*key])
+        .as_f64()
+        .unwrap_or_else(|| panic!("{path:?} is a number"))
+}
+
+fn assert_relative(found: f64, expected: f64, tolerance: f64, what: &str) {
+    let rel = ((found - expected) / expected).abs();
+    assert!(
+        rel <= tolerance,
+        "{what}: {found} vs {expected} (relative {rel:e})"
+    );
+}
+
+#[test]
+fn reproduce_convex_without_noise_matches_the_reference() {
+    let out = run(&[
+        "reproduce",
+        "--trajectory",
+        "convex",
+        "--noise",
+        "0",
+        "--format",
+        "json",
+    ]);
+    let v = json(&out, "reproduce");
+    assert_eq!(v["trajectory"], "convex", "trajectory");
+    assert_eq!(v["kernels"], 10, "kernels");
+    assert_eq!(v["seed"], 1, "seed");
+    assert_eq!(number(&v, &["noise"]), 0.0, "noise");
+    assert_relative(
+        number(&v, &["dmp", "learned"]),
+        CONVEX_DMP_LEARNED,
+        1e-12,
+        "DMP learned",
+    );
+    assert_relative(
+        number(&v, &["smp", "learned"]),
+        CONVEX_SMP_LEARNED_NOISE0,
+        1e-9,
+        "SMP learned",
+    );
+    for model in ["dmp", "smp"] {
+        for key in [
+            "zero",
+            "random_uniform",
+            "random_normal",
+            "scaled",
+            "eq9",
+            "learned",
+        ] {
+            assert!(
+                number(&v, &[model, key]) > 0.0,
+                "{model}.{key} is a positive cost"
+            );
+        }
+        let w = v[model]["learned_weights"]
+            .as_array()
+            .expect("weights array");
+        assert_eq!(w.len(), 2, "{model}: D rows");
+        assert!(
+            w.iter().all(|r| r.as_array().map(Vec::len) == Some(10)),
+            "{model}: K columns"
+        );
+    }
+    assert_eq!(
+        number(&v, &["dmp", "zero"]),
+        number(&v, &["smp", "zero"]),
+        "zero weights roll out the same for both models"
+    );
+}
+
+#[test]
+fn reproduce_all_gives_one_object_per_preset_and_text_is_a_table() {
+    let v = json(&run(&["reproduce", "--format", "json"]), "reproduce all");
+    let names: Vec<&str> = v
+        .as_array()
+        .expect("an array for all")
+        .iter()
+        .map(|t| t["trajectory"].as_str().expect("name"))
+        .collect();
+    assert_eq!(
+        names,
+        ["convex", "concave", "circle", "heart", "elongated-heart"],
+        "presets"
+    );
+    let out = run(&["reproduce", "--trajectory", "circle"]);
+    assert_eq!(out.code, Some(0), "text table");
+    assert!(out.stdout.starts_with("circle: K = 10"), "{}", out.stdout);
+    assert!(out.stdout.contains("learned"), "has the learned row");
+}
+
+#[test]
+fn learned_weights_round_trip_through_eval() {
+    let reproduce = json(
+        &run(&["reproduce", "--trajectory", "convex", "--format", "json"]),
+        "reproduce",
+    );
+    for model in ["dmp", "smp"] {
+        let learned = run(&[
+            "learn",
+            "--model",
+            model,
+            "--trajectory",
+            "convex",
+            "--format",
+            "json",
+        ]);
+        let weights = json(&learned, "learn");
+        assert_eq!(
+            weights["weights"], reproduce[model]["learned_weights"],
+            "{model}: learn prints the weights reproduce learns"
+        );
+        let path = temp_path(&format!("{model}-weights.json"));
+        std::fs::write(&path, &learned.stdout).expect("write weights");
+        let eval = json(
+            &run(&[
+                OsStr::new("eval"),
+                OsStr::new("--model"),
+                OsStr::new(model),
+                OsStr::new("--trajectory"),
+                OsStr::new("convex"),
+                OsStr::new("--weights"),
+                path.as_os_str(),
+                OsStr::new("--format"),
+                OsStr::new("json"),
+            ]),
+            "eval",
+        );
+        let total = number(&eval, &["cost", "total"]);
+        assert_relative(total, number(&reproduce, &[model, "learned"]), 1e-12, model);
+        assert_eq!(
+            total,
+            number(&reproduce, &[model, "learned"]),
+            "{model}: bit for bit"
+        );
+        let terms: f64 = ["goal", "velocity", "acceleration", "trajectory"]
+            .iter()
+            .map(|k| number(&eval, &["cost", k]))
+            .sum();
+        assert_relative(terms, total, 1e-12, "terms add up to the total");
+        // The text form of `learn` is itself a CSV weights file.
+        let text = run(&["learn", "--model", model, "--trajectory", "convex"]);
+        let csv_path = temp_path(&format!("{model}-weights.csv"));
+        std::fs::write(&csv_path, &text.stdout).expect("write weights");
+        let eval_csv = json(
+            &run(&[
+                OsStr::new("eval"),
+                OsStr::new("--model"),
+                OsStr::new(model),
+                OsStr::new("--trajectory"),
+                OsStr::new("convex"),
+                OsStr::new("--weights"),
+                csv_path.as_os_str(),
+                OsStr::new("--format"),
+                OsStr::new("json"),
+            ]),
+            "eval csv",
+        );
+        assert_eq!(
+            number(&eval_csv, &["cost", "total"]),
+            total,
+            "{model}: CSV = JSON"
+        );
+    }
+}
+
+#[test]
+fn rollout_csv_has_a_header_and_1001_rows() {
+    let out = run(&[
+        "rollout",
+        "--model",
+        "smp",
+        "--trajectory",
+        "circle",
+        "--learn",
+        "--format",
+        "csv",
+    ]);
+    assert_eq!(out.code, Some(0), "rollout: {}", out.stderr);
+    let lines: Vec<&str> = out.stdout.lines().collect();
+    assert_eq!(lines[0], "t,y0,y1,v0,v1,f0,f1", "header");
+    assert_eq!(lines.len(), 1 + 1001, "header + steps 0..=1000");
+    let first: Vec<f64> = lines[1]
+        .split(',')
+        .map(|c| c.parse().expect("number"))
+        .collect();
+    assert_eq!(
+        first[..5],
+        [0.0, 0.001, 0.001, 0.0, 0.0],
+        "t, y_0 = p_1 + 0.001, v_0 = 0"
+    );
+    let last: Vec<&str> = lines[1001].split(',').collect();
+    assert_eq!(last.len(), 7, "seven cells");
+    assert_eq!(last[0].parse::<f64>().expect("t"), 10.0, "t = N dt");
+    assert_eq!(last[5..], ["", ""], "no forcing after the last step");
+}
+
+#[test]
+fn rollout_json_series_have_the_right_lengths() {
+    let v = json(
+        &run(&[
+            "rollout",
+            "--model",
+            "dmp",
+            "--trajectory",
+            "convex",
+            "--steps",
+            "200",
+            "--format",
+            "json",
+        ]),
+        "rollout json",
+    );
+    assert_eq!(v["t"].as_array().map(Vec::len), Some(201), "t");
+    assert_eq!(
+        v["position"][1].as_array().map(Vec::len),
+        Some(201),
+        "position"
+    );
+    assert_eq!(
+        v["forcing"][0].as_array().map(Vec::len),
+        Some(200),
+        "forcing"
+    );
+    assert!(
+        v["forcing"][0]
+            .as_array()
+            .expect("forcing")
+            .iter()
+            .all(|f| f == 0.0),
+        "without --weights or --learn the weights are zero"
+    );
+}
+
+#[test]
+fn good_fixtures_are_accepted() {
+    let good = fixtures().join("good");
+    for (name, dims) in [("arc.csv", 2), ("windows.csv", 2), ("helix-3d.csv", 3)] {
+        let path = good.join(name);
+        for model in ["dmp", "smp"] {
+            let args = [
+                OsStr::new("learn"),
+                OsStr::new("--model"),
+                OsStr::new(model),
+                OsStr::new("--input"),
+                path.as_os_str(),
+                OsStr::new("--format"),
+                OsStr::new("json"),
+            ];
+            let v = json(&run(&args), name);
+            assert_eq!(
+                v["weights"].as_array().map(Vec::len),
+                Some(dims),
+                "{name}: D rows"
+            );
+        }
+    }
+    let arc = good.join("arc.csv");
+    let mut totals = Vec::new();
+    for weights in ["weights.json", "weights.csv"] {
+        let w = good.join(weights);
+        let args = [
+            OsStr::new("eval"),
+            OsStr::new("--model"),
+            OsStr::new("smp"),
+            OsStr::new("--input"),
+            arc.as_os_str(),
+            OsStr::new("--goal"),
+            OsStr::new("1,0"),
+            OsStr::new("--weights"),
+            w.as_os_str(),
+            OsStr::new("--format"),
+            OsStr::new("json"),
+        ];
+        totals.push(number(&json(&run(&args), weights), &["cost", "total"]));
+    }
+    assert_eq!(
+        totals[0], totals[1],
+        "the JSON and CSV weights files hold the same weights"
+    );
+}
+
+#[test]
+fn bench_quick_reports_every_case() {
+    let v = json(
+        &run(&["bench", "--quick", "--format", "json"]),
+        "bench --quick",
+    );
+    let rows = v.as_array().expect("an array");
+    let case = |r: &Value| r["case"].as_str().expect("case").to_owned();
+    for name in [
+        "rollout",
+        "rollout_cost",
+        "learn",
+        "pipeline",
+        "canonical_fast",
+        "canonical_dense",
+        "drag_update",
+    ] {
+        assert!(
+            rows.iter().any(|r| case(r) == name),
+            "case {name} is reported"
+        );
+    }
+    for r in rows {
+        let (median, min) = (number(r, &["median_ns"]), number(r, &["min_ns"]));
+        assert!(min > 0.0 && min <= median, "{r}: 0 < min <= median");
+        assert!(number(r, &["runs"]) >= 3.0, "{r}: runs");
+        assert_eq!(r["steps"], 1000, "{r}: steps");
+        assert!(
+            ["dmp", "smp"].contains(&r["model"].as_str().expect("model")),
+            "{r}: model"
+        );
+    }
+    let one = json(
+        &run(&[
+            "bench",
+            "--quick",
+            "--case",
+            "drag_update",
+            "--format",
+            "json",
+        ]),
+        "one case",
+    );
+    assert!(
+        one.as_array()
+            .expect("array")
+            .iter()
+            .all(|r| r["case"] == "drag_update"),
+        "--case filters"
+    );
+}
