@@ -65,8 +65,11 @@ impl Activations {
         &self.values[i * self.steps..(i + 1) * self.steps]
     }
 
-    pub(crate) fn kernel_mut(&mut self, i: usize) -> &mut [f64] {
-        &mut self.values[i * self.steps..(i + 1) * self.steps]
+    /// Writes every kernel's value at one step.
+    pub(crate) fn set_column(&mut self, step: usize, column: &[f64]) {
+        for (series, v) in self.values.chunks_exact_mut(self.steps).zip(column) {
+            series[step] = *v;
+        }
     }
 
     /// `φ_i(k)`.

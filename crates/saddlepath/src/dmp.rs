@@ -135,7 +135,7 @@ impl Dmp {
         }
         let mut sum = 0.0;
         for o in out.iter_mut() {
-            *o = math::exp(*o - max_exponent);
+            *o = exp_or_underflow(*o - max_exponent);
             sum += *o;
         }
         let scale = x / sum;
@@ -147,7 +147,7 @@ impl Dmp {
     /// The unnormalised Gaussians `ψ_i(x)` (eq. 4), into `out` (`K` values).
     pub fn gaussians(&self, x: f64, out: &mut [f64]) {
         for ((o, c), s) in out.iter_mut().zip(&self.centres).zip(&self.widths) {
-            *o = math::exp(-(x - c) * (x - c) / (2.0 * s * s));
+            *o = exp_or_underflow(-(x - c) * (x - c) / (2.0 * s * s));
         }
     }
 
@@ -163,12 +163,20 @@ impl Dmp {
         let mut column = alloc::vec![0.0; k];
         for (step, x) in self.phase(system).into_iter().enumerate() {
             self.normalised_kernels(x, &mut column);
-            for (i, v) in column.iter().enumerate() {
-                act.kernel_mut(i)[step] = *v;
-            }
+            act.set_column(step, &column);
         }
         Ok(act)
     }
+}
+
+/// Below this, `exp` rounds to exactly 0 (the smallest subnormal is `exp(−744.44)`).
+const EXP_UNDERFLOW: f64 = -746.0;
+
+/// `exp(x)`, skipping the call where the result is exactly 0 anyway: far-away kernels cost
+/// nothing and the numbers are bit-for-bit those of `exp`.
+#[inline]
+fn exp_or_underflow(x: f64) -> f64 {
+    if x < EXP_UNDERFLOW { 0.0 } else { math::exp(x) }
 }
 
 #[cfg(test)]

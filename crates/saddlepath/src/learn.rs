@@ -89,7 +89,7 @@ pub fn reference_dmp(
             b[(j, d)] = sum * fd[j * dims + d];
         }
     }
-    solve(&a, &b)
+    solve(a, b)
 }
 
 /// The steps whose states fill the script's SMP design matrix: `m_1 = 0` (the row is `a_0`) and
@@ -137,7 +137,7 @@ pub fn reference_smp(
         }
     }
     let b = DMatrix::from_row_slice(l, dims, &fd);
-    solve(&e, &b)
+    solve(e, b)
 }
 
 /// The weight of the goal row in [`rollout_fit`], relative to one time step's row.
@@ -186,60 +186,56 @@ pub fn rollout_fit(
         }
         b[(n, d)] = ROLLOUT_FIT_GOAL_WEIGHT * (trajectory.goal()[d] - y[n]);
     }
-    solve(&a, &b)
+    solve(a, b)
 }
 
 /// Least squares `A X = B` (`L × K`, `L × D`): Householder QR when `A` has full column rank,
 /// otherwise the SVD's minimum-norm solution. Returns `Xᵀ` as weights.
-fn solve(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<Learned> {
+///
+/// With QR the residual comes for free: `‖A X − B‖² = ‖(Qᵀ B)_{K..L}‖²`.
+fn solve(a: DMatrix<f64>, b: DMatrix<f64>) -> Result<Learned> {
     if a.iter().chain(b.iter()).any(|v| !v.is_finite()) {
         return Err(Error::Degenerate {
             reason: "the learning problem holds non-finite values (is the path too fast for dt?)",
         });
     }
     let (rows, k) = a.shape();
-    let scale = a.iter().fold(0.0f64, |m, v| m.max(math::abs(*v)));
-    if scale == 0.0 {
+    if a.iter().all(|v| *v == 0.0) {
         return Err(Error::Degenerate {
             reason: "every kernel is zero on the learning grid",
         });
     }
     let tolerance = (rows.max(k) as f64) * f64::EPSILON;
-    let mut solution = None;
-    if rows >= k {
-        let qr = a.clone().qr();
+    let (x, residual, rank) = if rows >= k {
+        let qr = a.qr();
         let r = qr.r();
         let diag_max = (0..k).fold(0.0f64, |m, i| m.max(math::abs(r[(i, i)])));
-        if (0..k).all(|i| math::abs(r[(i, i)]) > tolerance * diag_max) {
-            let mut qtb = b.clone();
-            qr.q_tr_mul(&mut qtb);
-            let top = qtb.rows(0, k).into_owned();
-            solution = r
-                .rows(0, k)
+        let full_rank = (0..k).all(|i| math::abs(r[(i, i)]) > tolerance * diag_max);
+        let mut qtb = b.clone();
+        qr.q_tr_mul(&mut qtb);
+        let solved = if full_rank {
+            r.rows(0, k)
                 .into_owned()
-                .solve_upper_triangular(&top)
-                .map(|x| (x, k));
+                .solve_upper_triangular(&qtb.rows(0, k).into_owned())
+        } else {
+            None
+        };
+        match solved {
+            Some(x) => {
+                let residual = qtb.rows(k, rows - k).norm_squared();
+                (x, residual, k)
+            }
+            // Rank-deficient: rebuild A (rare) and take the minimum-norm solution.
+            None => minimum_norm(&(qr.q() * r), &b, tolerance)?,
         }
-    }
-    let (x, rank) = match solution {
-        Some(s) => s,
-        None => {
-            let svd = a.clone().svd(true, true);
-            let sigma_max = svd.singular_values.max();
-            let cut = tolerance * sigma_max;
-            let rank = svd.singular_values.iter().filter(|s| **s > cut).count();
-            let x = svd.solve(b, cut).map_err(|_| Error::Degenerate {
-                reason: "the singular value decomposition failed",
-            })?;
-            (x, rank)
-        }
+    } else {
+        minimum_norm(&a, &b, tolerance)?
     };
     if x.iter().any(|v| !v.is_finite()) {
         return Err(Error::Degenerate {
             reason: "the least-squares solution is not finite",
         });
     }
-    let residual = (a * &x - b).norm_squared();
     let rows_out: Vec<Vec<f64>> = (0..x.ncols())
         .map(|d| x.column(d).iter().copied().collect())
         .collect();
@@ -248,6 +244,22 @@ fn solve(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<Learned> {
         residual,
         rank,
     })
+}
+
+/// The SVD's minimum-norm least-squares solution, its residual and the numerical rank.
+fn minimum_norm(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    tolerance: f64,
+) -> Result<(DMatrix<f64>, f64, usize)> {
+    let svd = a.clone().svd(true, true);
+    let cut = tolerance * svd.singular_values.max();
+    let rank = svd.singular_values.iter().filter(|s| **s > cut).count();
+    let x = svd.solve(b, cut).map_err(|_| Error::Degenerate {
+        reason: "the singular value decomposition failed",
+    })?;
+    let residual = (a * &x - b).norm_squared();
+    Ok((x, residual, rank))
 }
 
 #[cfg(test)]

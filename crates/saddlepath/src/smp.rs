@@ -190,9 +190,7 @@ impl Smp {
         let mut channel = Channel::new(&network, self);
         for step in 0..system.steps {
             channel.step(&network, system.dt_secs, rng, product, step)?;
-            for (i, a) in channel.state().iter().enumerate() {
-                act.kernel_mut(i)[step] = *a;
-            }
+            act.set_column(step, channel.state());
         }
         Ok(act)
     }
@@ -221,7 +219,8 @@ pub struct SaddleNetwork {
     column_scale: Vec<f64>,
     diagonal: Vec<f64>,
     band: Vec<f64>,
-    band_source: Vec<Option<usize>>,
+    /// The saddle feeding row `i`'s band entry; `i` itself (with `band_i = 0`) where there is none.
+    band_source: Vec<usize>,
     noise: Vec<f64>,
     clamp: Option<Clamp>,
 }
@@ -254,7 +253,7 @@ impl SaddleNetwork {
                 _ => (None, 0.0),
             };
             band.push(source.map_or(0.0, |j| value - generic(i, j)));
-            band_source.push(source);
+            band_source.push(source.unwrap_or(i));
         }
         Self {
             alpha: alpha.clone(),
@@ -285,9 +284,7 @@ impl SaddleNetwork {
                     self.row_scale[i] * (self.alpha[i] + self.alpha[j]) * self.column_scale[j];
             }
             m[i * k + i] += self.diagonal[i];
-            if let Some(j) = self.band_source[i] {
-                m[i * k + j] += self.band[i];
-            }
+            m[i * k + self.band_source[i]] += self.band[i];
         }
         m
     }
@@ -300,13 +297,21 @@ impl SaddleNetwork {
             sum += s * ai;
             weighted += al * s * ai;
         }
-        for i in 0..a.len() {
-            let mut v =
-                self.row_scale[i] * (self.alpha[i] * sum + weighted) + self.diagonal[i] * a[i];
-            if let Some(j) = self.band_source[i] {
-                v += self.band[i] * a[j];
-            }
-            out[i] = v;
+        let rows = out
+            .iter_mut()
+            .zip(a)
+            .zip(self.row_scale.iter().zip(&self.alpha))
+            .zip(
+                self.diagonal
+                    .iter()
+                    .zip(self.band.iter().zip(&self.band_source)),
+            );
+        for (((o, ai), (r, al)), (diag, (band, source))) in rows {
+            // `band` is 0 where a row has no band entry, and `a[source]` is then `a_i`: adding
+            // 0·a_i changes nothing, and the loop has no branch.
+            *o = r * (al * sum + weighted)
+                + diag * ai
+                + band * a.get(*source).copied().unwrap_or(0.0);
         }
     }
 
