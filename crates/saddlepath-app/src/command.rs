@@ -1,0 +1,251 @@
+//! Every edit of the [`Document`] is a [`Command`]; [`History`] keeps undo and redo, with a whole
+//! drag merged into one step.
+
+use saddlepath::{ModelKind, Preset, Trajectory};
+
+use crate::document::{DIMENSIONS, Document, Params, PathSource};
+use crate::error::{AppError, AppResult};
+use crate::fit::{WeightAction, weights_for};
+
+/// Which models a weight action applies to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Target {
+    /// The DMP only.
+    Dmp,
+    /// The SMP only.
+    Smp,
+    /// Both models.
+    Both,
+}
+
+impl Target {
+    /// The models this target names.
+    #[must_use]
+    pub fn kinds(self) -> &'static [ModelKind] {
+        match self {
+            Self::Dmp => &[ModelKind::Dmp],
+            Self::Smp => &[ModelKind::Smp],
+            Self::Both => &[ModelKind::Dmp, ModelKind::Smp],
+        }
+    }
+}
+
+/// Where to put the goal of the current path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GoalPlacement {
+    /// At the path's last point (the default for a drawn stroke).
+    End,
+    /// At the path's first point (for closed strokes).
+    Start,
+    /// At the origin (for closed strokes; the paper's circle has `g = 0`).
+    Origin,
+}
+
+/// One edit of the document.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Command {
+    /// Replace the path with a preset (goal included) and learn both models.
+    LoadPreset(Preset),
+    /// Replace the path with drawn points (already resampled), goal at the end, and learn.
+    SetPath(Vec<[f64; 2]>),
+    /// Move the goal `g`; re-learn if the document says so.
+    SetGoal([f64; 2]),
+    /// Put the goal at the path's end, start or the origin.
+    PlaceGoal(GoalPlacement),
+    /// Move kernel `kernel`'s handle to `point`: `w_i = (p − g) α_y β_y` (both dimensions).
+    SetHandle {
+        /// Which model's weight.
+        model: ModelKind,
+        /// The kernel index `i` (0-based).
+        kernel: usize,
+        /// The handle's new position in task space.
+        point: [f64; 2],
+    },
+    /// Set weights by one of the paper's choices.
+    Weights {
+        /// Which models.
+        target: Target,
+        /// How.
+        action: WeightAction,
+    },
+    /// Replace every parameter; re-learn if K changed or the document says so.
+    SetParams(Params),
+    /// Replace the whole document (import, link).
+    Replace(Box<Document>),
+}
+
+impl Command {
+    /// Applies the command to `doc`. On error `doc` may be partly changed: callers apply to a
+    /// copy and keep it only on success (see [`crate::session::Session::apply`]).
+    ///
+    /// # Errors
+    /// Why the command was refused.
+    pub fn apply(&self, doc: &mut Document) -> AppResult<()> {
+        match self {
+            Self::LoadPreset(preset) => {
+                doc.trajectory = preset.trajectory();
+                doc.source = PathSource::Preset(*preset);
+                learn_both(doc)
+            }
+            Self::SetPath(points) => {
+                let last = points
+                    .last()
+                    .ok_or_else(|| AppError::Stroke("the stroke has no points".into()))?;
+                doc.trajectory = Trajectory::new(
+                    DIMENSIONS,
+                    points.iter().flatten().copied().collect(),
+                    last.to_vec(),
+                )?;
+                doc.source = PathSource::Drawn;
+                learn_both(doc)
+            }
+            Self::SetGoal(goal) => set_goal(doc, *goal),
+            Self::PlaceGoal(placement) => {
+                let t = &doc.trajectory;
+                let goal = match placement {
+                    GoalPlacement::End => t.point(t.len() - 1),
+                    GoalPlacement::Start => t.point(0),
+                    GoalPlacement::Origin => &[0.0, 0.0],
+                };
+                set_goal(doc, [goal[0], goal[1]])
+            }
+            Self::SetHandle {
+                model,
+                kernel,
+                point,
+            } => {
+                if !point.iter().all(|v| v.is_finite()) {
+                    return Err(AppError::Invalid("the handle position is not finite".into()));
+                }
+                let w = doc.weight_for_handle(*point);
+                let weights = doc.weights_mut(*model);
+                weights.set(0, *kernel, w[0])?;
+                weights.set(1, *kernel, w[1])?;
+                Ok(())
+            }
+            Self::Weights { target, action } => {
+                for kind in target.kinds() {
+                    let w = weights_for(*action, *kind, &doc.params, &doc.trajectory)?;
+                    *doc.weights_mut(*kind) = w;
+                }
+                Ok(())
+            }
+            Self::SetParams(params) => {
+                params.validate()?;
+                let reshape = params.kernels != doc.params.kernels;
+                doc.params = *params;
+                if reshape || params.relearn {
+                    learn_both(doc)?;
+                }
+                Ok(())
+            }
+            Self::Replace(new) => {
+                new.validate()?;
+                *doc = (**new).clone();
+                Ok(())
+            }
+        }
+    }
+
+    /// A short description for the status line.
+    #[must_use]
+    pub fn describe(&self) -> String {
+        match self {
+            Self::LoadPreset(p) => format!("Loaded the {p} path and learned both models"),
+            Self::SetPath(points) => format!("Drew a path of {} points; both models learned it", points.len()),
+            Self::SetGoal(_) | Self::PlaceGoal(_) => "Moved the goal".into(),
+            Self::SetHandle { model, kernel, .. } => {
+                format!("Moved {} weight {}", model.name().to_uppercase(), kernel + 1)
+            }
+            Self::Weights { target, action } => format!(
+                "{} weights for {}",
+                action.label(),
+                match target {
+                    Target::Dmp => "the DMP",
+                    Target::Smp => "the SMP",
+                    Target::Both => "both models",
+                }
+            ),
+            Self::SetParams(_) => "Changed the parameters".into(),
+            Self::Replace(_) => "Loaded a document".into(),
+        }
+    }
+}
+
+fn set_goal(doc: &mut Document, goal: [f64; 2]) -> AppResult<()> {
+    doc.trajectory = doc.trajectory.with_goal(goal.to_vec())?;
+    if doc.params.relearn {
+        learn_both(doc)?;
+    }
+    Ok(())
+}
+
+fn learn_both(doc: &mut Document) -> AppResult<()> {
+    Command::Weights {
+        target: Target::Both,
+        action: WeightAction::Learn,
+    }
+    .apply(doc)
+}
+
+/// An id shared by every command of one gesture (a drag), so undo takes the gesture back whole.
+pub type GestureId = u64;
+
+/// Undo and redo stacks of whole documents (documents are small: a path and `2 × 2K` weights).
+#[derive(Debug, Clone, Default)]
+pub struct History {
+    undo: Vec<Document>,
+    redo: Vec<Document>,
+    open_gesture: Option<GestureId>,
+}
+
+/// How many steps undo remembers.
+pub const HISTORY_LIMIT: usize = 200;
+
+impl History {
+    /// Records `before` as an undo step, unless it continues the open gesture.
+    pub fn record(&mut self, before: &Document, gesture: Option<GestureId>) {
+        if gesture.is_some() && gesture == self.open_gesture {
+            return;
+        }
+        self.undo.push(before.clone());
+        if self.undo.len() > HISTORY_LIMIT {
+            self.undo.remove(0);
+        }
+        self.redo.clear();
+        self.open_gesture = gesture;
+    }
+
+    /// Closes the open gesture: the next command starts a new undo step.
+    pub fn end_gesture(&mut self) {
+        self.open_gesture = None;
+    }
+
+    /// The document to go back to, given the current one.
+    pub fn undo(&mut self, current: &Document) -> Option<Document> {
+        let previous = self.undo.pop()?;
+        self.redo.push(current.clone());
+        self.open_gesture = None;
+        Some(previous)
+    }
+
+    /// The document to go forward to, given the current one.
+    pub fn redo(&mut self, current: &Document) -> Option<Document> {
+        let next = self.redo.pop()?;
+        self.undo.push(current.clone());
+        self.open_gesture = None;
+        Some(next)
+    }
+
+    /// True when there is something to undo.
+    #[must_use]
+    pub fn can_undo(&self) -> bool {
+        !self.undo.is_empty()
+    }
+
+    /// True when there is something to redo.
+    #[must_use]
+    pub fn can_redo(&self) -> bool {
+        !self.redo.is_empty()
+    }
+}

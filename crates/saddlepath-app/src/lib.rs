@@ -1,0 +1,30 @@
+//! Saddlepath's app: DMPs and SMPs side by side, in the browser (WebAssembly) and natively.
+//!
+//! The paper's point, at a glance: an SMP weight `w_i` is a place in task space,
+//! `p_i = g + w_i / (α_y β_y)` (eqs. 1 and 5), where the movement settles while saddle `i` is
+//! active, so its weights lie on the path; a DMP's weights (eq. 2) lie far from it (Fig. 6).
+//!
+//! # Shape
+//! - [`document`]: the persisted, versioned [`document::Document`] (no egui types).
+//! - [`command`]: every edit is a [`command::Command`]; undo merges a whole drag.
+//! - [`derived`]: activations, rollouts and costs, rebuilt only as far as a change needs.
+//! - [`session`]: document + derived + history; the one place edits are applied.
+//! - [`views`]: small egui functions, one per panel and figure.
+//! - [`app`]: the eframe glue; `web` (wasm32 only): `WebHandle` and the test hook.
+
+pub mod app;
+pub mod clock;
+pub mod command;
+pub mod derived;
+pub mod document;
+pub mod error;
+pub mod export;
+pub mod fit;
+pub mod platform;
+pub mod session;
+pub mod stroke;
+pub mod views;
+#[cfg(target_arch = "wasm32")]
+pub mod web;
+
+pub use app::SaddlepathApp;

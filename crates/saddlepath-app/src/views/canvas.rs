@@ -1,0 +1,510 @@
+//! The task-space canvas: the desired path, both rollouts coloured by their dominant kernel, and
+//! draggable weight handles (numbered), the goal, and freehand drawing.
+//!
+//! Handles are stored in model space (the document's weights) and mapped to the screen every
+//! frame through [`ScreenFromModel`], like egui's `paint_bezier` demo. Input is handled before
+//! painting, so a drag's update shows in the same frame.
+
+use egui::{Align2, Color32, FontId, Pos2, Rect, Sense, Shape, Stroke, StrokeKind, Ui, Vec2, pos2};
+use saddlepath::ModelKind;
+
+use super::transform::{ModelRect, ScreenFromModel};
+use super::{
+    HandleOnScreen, PATH_COLOUR, Tool, ViewState, kernel_colour, model_name,
+};
+use crate::command::{Command, GestureId};
+use crate::session::Session;
+use crate::stroke;
+
+/// Pointer distance (points) within which a handle is grabbed.
+pub const GRAB_RADIUS: f32 = 12.0;
+/// The shortest accepted stroke, in screen points.
+pub const MIN_STROKE_POINTS_LENGTH: f32 = 8.0;
+
+/// The canvas's own state: view, drag in progress, and where the handles were drawn.
+#[derive(Debug, Clone, Default)]
+pub struct CanvasState {
+    /// The visible task-space rectangle (refit when the path or parameters change).
+    pub view: Option<ModelRect>,
+    /// The derived generation the view was fitted to.
+    pub fitted_generation: Option<u64>,
+    /// The drag in progress.
+    pub drag: Option<Drag>,
+    /// Handles drawn this frame, in drawing order (topmost last).
+    pub handles: Vec<HandleOnScreen>,
+    /// The canvas rectangle this frame.
+    pub rect: Option<Rect>,
+    /// Set to refit on the next frame.
+    pub refit: bool,
+}
+
+/// What a drag on the canvas is doing.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Drag {
+    /// Moving a weight handle; `offset` is handle − pointer at the press, in model units.
+    Handle {
+        /// Which model.
+        model: ModelKind,
+        /// Which kernel.
+        kernel: usize,
+        /// The gesture's id (one undo step).
+        gesture: GestureId,
+        /// Handle minus pointer, model units.
+        offset: [f64; 2],
+    },
+    /// Moving the goal.
+    Goal {
+        /// The gesture's id.
+        gesture: GestureId,
+        /// Goal minus pointer, model units.
+        offset: [f64; 2],
+    },
+    /// Panning the view.
+    Pan,
+    /// Drawing a stroke (model-space samples).
+    Stroke(Vec<[f64; 2]>),
+}
+
+/// Draws the canvas and applies what the pointer does to it.
+pub fn canvas_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
+    let size = ui.available_size().max(Vec2::splat(100.0));
+    let (response, painter) = ui.allocate_painter(size, Sense::click_and_drag());
+    let rect = response.rect;
+    view.canvas.rect = Some(rect);
+    painter.rect_filled(rect, 4.0, Color32::from_rgb(252, 252, 250));
+
+    let generation = session.derived().generation;
+    if view.canvas.view.is_none()
+        || view.canvas.refit
+        || (view.canvas.fitted_generation != Some(generation) && view.canvas.drag.is_none())
+    {
+        view.canvas.view = Some(fit(session));
+        view.canvas.fitted_generation = Some(generation);
+        view.canvas.refit = false;
+    }
+    let Some(mut model_rect) = view.canvas.view else {
+        return;
+    };
+    let mut t = ScreenFromModel::new(model_rect, rect.shrink(8.0));
+
+    // Zoom around the pointer.
+    if response.hovered() {
+        let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
+        let factor = f64::from(zoom) * (f64::from(scroll) / 400.0).exp();
+        if (factor - 1.0).abs() > 1e-6 {
+            if let Some(p) = response.hover_pos() {
+                let anchor = t.model(p);
+                let visible = t.visible();
+                let scale = |v: f64, a: f64| a + (v - a) / factor;
+                model_rect = ModelRect {
+                    min: [scale(visible.min[0], anchor[0]), scale(visible.min[1], anchor[1])],
+                    max: [scale(visible.max[0], anchor[0]), scale(visible.max[1], anchor[1])],
+                };
+                view.canvas.view = Some(model_rect);
+                t = ScreenFromModel::new(model_rect, rect.shrink(8.0));
+            }
+        }
+    }
+
+    let handles = handle_positions(session, view, &t);
+    handle_input(ui, &response, session, view, &t, &handles);
+    // The view may have moved (pan) and the document changed: map again before painting.
+    if let Some(m) = view.canvas.view {
+        t = ScreenFromModel::new(m, rect.shrink(8.0));
+    }
+    let handles = handle_positions(session, view, &t);
+
+    let painter = painter.with_clip_rect(rect);
+    paint_grid(&painter, &t);
+    paint_scene(&painter, session, view, &t);
+    let hovered = hovered_handle(&response, &handles, view);
+    paint_handles(&painter, session, &handles, hovered);
+    paint_goal(&painter, session, &t);
+    if let Some(Drag::Stroke(samples)) = &view.canvas.drag {
+        let pts: Vec<Pos2> = samples.iter().map(|p| t.screen(*p)).collect();
+        painter.add(Shape::line(pts, Stroke::new(2.5, Color32::from_rgb(120, 40, 160))));
+    }
+    paint_legend(&painter, rect, view);
+    view.canvas.handles = handles
+        .into_iter()
+        .filter(|h| rect.contains(h.pos))
+        .collect();
+
+    if let Some(h) = hovered {
+        if view.canvas.drag.is_none() {
+            response.on_hover_ui_at_pointer(|ui| handle_tooltip(ui, session, h));
+        }
+    } else if view.tool == Tool::Draw {
+        response.on_hover_cursor(egui::CursorIcon::Crosshair);
+    }
+}
+
+/// The view that shows the path, the goal, the SMP handles and the SMP rollout.
+fn fit(session: &Session) -> ModelRect {
+    let doc = session.document();
+    let k = doc.params.kernels;
+    let smp = session.derived().smp.linear.rollout();
+    let stride = super::plot_stride(smp.steps(), 200);
+    let points = doc
+        .trajectory
+        .points()
+        .map(|p| [p[0], p[1]])
+        .chain([doc.goal()])
+        .chain((0..k).map(|i| doc.handle(ModelKind::Smp, i)))
+        .chain(
+            (0..=smp.steps())
+                .step_by(stride)
+                .map(|s| [smp.position(0)[s], smp.position(1)[s]]),
+        );
+    ModelRect::around(points, 0.08).unwrap_or(ModelRect {
+        min: [-1.0, -1.0],
+        max: [1.0, 1.0],
+    })
+}
+
+fn handle_positions(session: &Session, view: &ViewState, t: &ScreenFromModel) -> Vec<HandleOnScreen> {
+    let doc = session.document();
+    let mut out = Vec::new();
+    for (kind, shown) in [
+        (ModelKind::Dmp, view.layers.dmp_handles),
+        (ModelKind::Smp, view.layers.smp_handles),
+    ] {
+        if !shown {
+            continue;
+        }
+        for kernel in 0..doc.params.kernels {
+            out.push(HandleOnScreen {
+                model: kind,
+                kernel,
+                pos: t.screen(doc.handle(kind, kernel)),
+            });
+        }
+    }
+    out
+}
+
+fn nearest_handle(handles: &[HandleOnScreen], pos: Pos2) -> Option<HandleOnScreen> {
+    // Topmost (drawn last) wins among those within reach; SMP handles are drawn above DMP ones.
+    handles
+        .iter()
+        .rev()
+        .filter(|h| h.pos.distance(pos) <= GRAB_RADIUS)
+        .min_by(|a, b| a.pos.distance(pos).total_cmp(&b.pos.distance(pos)))
+        .copied()
+}
+
+fn hovered_handle(
+    response: &egui::Response,
+    handles: &[HandleOnScreen],
+    view: &ViewState,
+) -> Option<HandleOnScreen> {
+    if let Some(Drag::Handle { model, kernel, .. }) = &view.canvas.drag {
+        return handles
+            .iter()
+            .find(|h| h.model == *model && h.kernel == *kernel)
+            .copied();
+    }
+    if view.tool == Tool::Draw {
+        return None;
+    }
+    response.hover_pos().and_then(|p| nearest_handle(handles, p))
+}
+
+fn near_goal(session: &Session, t: &ScreenFromModel, pos: Pos2) -> bool {
+    t.screen(session.document().goal()).distance(pos) <= GRAB_RADIUS
+}
+
+fn handle_input(
+    ui: &Ui,
+    response: &egui::Response,
+    session: &mut Session,
+    view: &mut ViewState,
+    t: &ScreenFromModel,
+    handles: &[HandleOnScreen],
+) {
+    if response.drag_started() {
+        let origin = ui
+            .input(|i| i.pointer.press_origin())
+            .or_else(|| response.interact_pointer_pos());
+        if let Some(origin) = origin {
+            let pointer = t.model(origin);
+            view.canvas.drag = Some(if view.tool == Tool::Draw {
+                Drag::Stroke(vec![pointer])
+            } else if let Some(h) = nearest_handle(handles, origin) {
+                let p = session.document().handle(h.model, h.kernel);
+                Drag::Handle {
+                    model: h.model,
+                    kernel: h.kernel,
+                    gesture: view.new_gesture(),
+                    offset: [p[0] - pointer[0], p[1] - pointer[1]],
+                }
+            } else if near_goal(session, t, origin) {
+                let g = session.document().goal();
+                Drag::Goal {
+                    gesture: view.new_gesture(),
+                    offset: [g[0] - pointer[0], g[1] - pointer[1]],
+                }
+            } else {
+                Drag::Pan
+            });
+        }
+    }
+    if response.dragged() {
+        if let Some(pos) = response.interact_pointer_pos() {
+            let pointer = t.model(pos);
+            match &mut view.canvas.drag {
+                Some(Drag::Handle {
+                    model,
+                    kernel,
+                    gesture,
+                    offset,
+                }) => {
+                    let point = [pointer[0] + offset[0], pointer[1] + offset[1]];
+                    let command = Command::SetHandle {
+                        model: *model,
+                        kernel: *kernel,
+                        point,
+                    };
+                    // A refused move (it would diverge) keeps the last good state; the status
+                    // line says why.
+                    session.apply(command, Some(*gesture)).ok();
+                }
+                Some(Drag::Goal { gesture, offset }) => {
+                    let goal = [pointer[0] + offset[0], pointer[1] + offset[1]];
+                    session.apply(Command::SetGoal(goal), Some(*gesture)).ok();
+                }
+                Some(Drag::Pan) => {
+                    let delta = response.drag_delta();
+                    if let Some(m) = view.canvas.view.as_mut() {
+                        let dx = f64::from(delta.x) / t.scale;
+                        let dy = f64::from(delta.y) / t.scale;
+                        m.min = [m.min[0] - dx, m.min[1] + dy];
+                        m.max = [m.max[0] - dx, m.max[1] + dy];
+                    }
+                }
+                Some(Drag::Stroke(samples)) => {
+                    if samples.len() < 50_000 {
+                        samples.push(pointer);
+                    }
+                }
+                None => {}
+            }
+        }
+    }
+    if response.drag_stopped() {
+        match view.canvas.drag.take() {
+            Some(Drag::Handle { .. } | Drag::Goal { .. }) => session.end_gesture(),
+            Some(Drag::Stroke(samples)) => finish_stroke(session, &samples, t),
+            Some(Drag::Pan) | None => {}
+        }
+    } else if response.clicked() && view.tool == Tool::Draw {
+        // A click with no movement: say why nothing happened.
+        let p = response.interact_pointer_pos().map(|p| t.model(p));
+        finish_stroke(session, &p.into_iter().collect::<Vec<_>>(), t);
+    }
+}
+
+/// Resamples a finished stroke and makes it the path (refused strokes leave the path as it was).
+pub fn finish_stroke(session: &mut Session, samples: &[[f64; 2]], t: &ScreenFromModel) {
+    let count = session.document().params.stroke_points;
+    let min_length = f64::from(MIN_STROKE_POINTS_LENGTH) / t.scale;
+    let result = stroke::resample(samples, count, min_length);
+    if let Some(points) = session.report(result) {
+        session.apply(Command::SetPath(points), None).ok();
+    }
+}
+
+fn paint_grid(painter: &egui::Painter, t: &ScreenFromModel) {
+    let visible = t.visible();
+    let span = (visible.max[0] - visible.min[0]).max(visible.max[1] - visible.min[1]);
+    let step = nice_step(span / 8.0);
+    let grid = Stroke::new(1.0, Color32::from_gray(232));
+    let axis = Stroke::new(1.0, Color32::from_gray(190));
+    let font = FontId::proportional(10.0);
+    let label = Color32::from_gray(140);
+    let r = t.screen;
+    let mut x = (visible.min[0] / step).floor() * step;
+    while x <= visible.max[0] {
+        let sx = t.screen([x, 0.0]).x;
+        let stroke = if x.abs() < step * 1e-6 { axis } else { grid };
+        painter.line_segment([pos2(sx, r.top()), pos2(sx, r.bottom())], stroke);
+        painter.text(pos2(sx + 2.0, r.bottom() - 2.0), Align2::LEFT_BOTTOM, trim(x), font.clone(), label);
+        x += step;
+    }
+    let mut y = (visible.min[1] / step).floor() * step;
+    while y <= visible.max[1] {
+        let sy = t.screen([0.0, y]).y;
+        let stroke = if y.abs() < step * 1e-6 { axis } else { grid };
+        painter.line_segment([pos2(r.left(), sy), pos2(r.right(), sy)], stroke);
+        painter.text(pos2(r.left() + 2.0, sy - 1.0), Align2::LEFT_BOTTOM, trim(y), font.clone(), label);
+        y += step;
+    }
+}
+
+fn nice_step(raw: f64) -> f64 {
+    if !(raw > 0.0) || !raw.is_finite() {
+        return 1.0;
+    }
+    let magnitude = 10f64.powf(raw.log10().floor());
+    let f = raw / magnitude;
+    magnitude
+        * if f < 1.5 {
+            1.0
+        } else if f < 3.5 {
+            2.0
+        } else if f < 7.5 {
+            5.0
+        } else {
+            10.0
+        }
+}
+
+fn trim(v: f64) -> String {
+    let s = format!("{v:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.into() }
+}
+
+fn paint_scene(painter: &egui::Painter, session: &Session, view: &ViewState, t: &ScreenFromModel) {
+    let doc = session.document();
+    if view.layers.path {
+        let pts: Vec<Pos2> = doc.trajectory.points().map(|p| t.screen([p[0], p[1]])).collect();
+        painter.add(Shape::line(pts.clone(), Stroke::new(4.0, Color32::from_gray(200))));
+        painter.add(Shape::line(pts.clone(), Stroke::new(1.5, PATH_COLOUR)));
+        for p in pts {
+            painter.circle_filled(p, 1.8, PATH_COLOUR);
+        }
+    }
+    for (kind, shown) in [(ModelKind::Dmp, view.layers.dmp), (ModelKind::Smp, view.layers.smp)] {
+        if shown {
+            paint_rollout(painter, session, kind, t);
+        }
+    }
+}
+
+/// A rollout as runs of segments, each run in the colour of the kernel dominating it. The SMP is
+/// solid and thick, the DMP dashed and thin.
+fn paint_rollout(painter: &egui::Painter, session: &Session, kind: ModelKind, t: &ScreenFromModel) {
+    let view = session.derived().model(kind);
+    let r = view.linear.rollout();
+    let k = session.document().params.kernels;
+    let n = r.steps();
+    let (x, y) = (r.position(0), r.position(1));
+    let mut run: Vec<Pos2> = Vec::new();
+    let mut run_kernel = view.dominant.first().copied().unwrap_or(0);
+    let flush = |run: &mut Vec<Pos2>, kernel: usize| {
+        if run.len() < 2 {
+            return;
+        }
+        let colour = kernel_colour(kernel, k);
+        match kind {
+            ModelKind::Smp => {
+                painter.add(Shape::line(std::mem::take(run), Stroke::new(3.0, colour)));
+            }
+            ModelKind::Dmp => {
+                painter.extend(Shape::dashed_line(run, Stroke::new(2.0, colour), 6.0, 4.0));
+                run.clear();
+            }
+        }
+    };
+    for step in 0..=n {
+        let kernel = view.dominant.get(step.saturating_sub(1)).copied().unwrap_or(run_kernel);
+        let p = t.screen([x[step], y[step]]);
+        if kernel != run_kernel {
+            run.push(p);
+            let last = p;
+            flush(&mut run, run_kernel);
+            run.clear();
+            run.push(last);
+            run_kernel = kernel;
+        } else {
+            run.push(p);
+        }
+    }
+    flush(&mut run, run_kernel);
+    let end = t.screen([x[n], y[n]]);
+    painter.circle_stroke(end, 4.0, Stroke::new(1.5, super::model_colour(kind)));
+}
+
+fn paint_handles(
+    painter: &egui::Painter,
+    session: &Session,
+    handles: &[HandleOnScreen],
+    hovered: Option<HandleOnScreen>,
+) {
+    let k = session.document().params.kernels;
+    let font = FontId::proportional(if k > 30 { 8.0 } else { 10.0 });
+    let radius = if k > 30 { 6.5 } else { 8.5 };
+    for h in handles {
+        let colour = kernel_colour(h.kernel, k);
+        let is_hovered = hovered.is_some_and(|o| o.model == h.model && o.kernel == h.kernel);
+        let outline = Stroke::new(if is_hovered { 2.5 } else { 1.0 }, Color32::from_gray(30));
+        let label = format!("{}", h.kernel + 1);
+        match h.model {
+            ModelKind::Smp => {
+                painter.circle(h.pos, radius, colour, outline);
+                painter.text(h.pos, Align2::CENTER_CENTER, label, font.clone(), Color32::WHITE);
+            }
+            ModelKind::Dmp => {
+                let r = Rect::from_center_size(h.pos, Vec2::splat(radius * 1.8));
+                painter.rect(r, 1.0, Color32::WHITE, Stroke::new(outline.width + 1.0, colour), StrokeKind::Middle);
+                painter.text(h.pos, Align2::CENTER_CENTER, label, font.clone(), Color32::from_gray(30));
+            }
+        }
+    }
+}
+
+fn paint_goal(painter: &egui::Painter, session: &Session, t: &ScreenFromModel) {
+    let g = t.screen(session.document().goal());
+    let stroke = Stroke::new(2.0, Color32::from_rgb(20, 140, 60));
+    painter.circle_stroke(g, 9.0, stroke);
+    painter.line_segment([g - Vec2::new(13.0, 0.0), g + Vec2::new(13.0, 0.0)], stroke);
+    painter.line_segment([g - Vec2::new(0.0, 13.0), g + Vec2::new(0.0, 13.0)], stroke);
+    painter.text(g + Vec2::new(10.0, -10.0), Align2::LEFT_BOTTOM, "g", FontId::proportional(12.0), stroke.color);
+}
+
+fn paint_legend(painter: &egui::Painter, rect: Rect, view: &ViewState) {
+    let font = FontId::proportional(11.0);
+    let text = Color32::from_gray(60);
+    let origin = pos2(rect.right() - 205.0, rect.top() + 10.0);
+    let bg = Rect::from_min_size(origin - Vec2::new(8.0, 4.0), Vec2::new(205.0, 92.0));
+    painter.rect_filled(bg, 4.0, Color32::from_white_alpha(220));
+    let mut row = 0.0;
+    let mut line = |draw: &dyn Fn(Pos2), label: &str| {
+        let p = origin + Vec2::new(0.0, row);
+        draw(p + Vec2::new(0.0, 7.0));
+        painter.text(p + Vec2::new(34.0, 0.0), Align2::LEFT_TOP, label, font.clone(), text);
+        row += 17.0;
+    };
+    line(&|p| { painter.line_segment([p, p + Vec2::new(26.0, 0.0)], Stroke::new(1.5, PATH_COLOUR)); }, "desired path");
+    line(&|p| { painter.line_segment([p, p + Vec2::new(26.0, 0.0)], Stroke::new(3.0, kernel_colour(2, 10))); }, "SMP rollout (colour: kernel)");
+    line(&|p| { painter.extend(Shape::dashed_line(&[p, p + Vec2::new(26.0, 0.0)], Stroke::new(2.0, kernel_colour(6, 10)), 6.0, 4.0)); }, "DMP rollout (dashed)");
+    line(&|p| {
+        painter.circle(p + Vec2::new(6.0, 0.0), 6.0, kernel_colour(3, 10), Stroke::new(1.0, Color32::from_gray(30)));
+        painter.rect(Rect::from_center_size(p + Vec2::new(20.0, 0.0), Vec2::splat(10.0)), 1.0, Color32::WHITE, Stroke::new(2.0, kernel_colour(7, 10)), StrokeKind::Middle);
+    }, "SMP saddle · DMP weight");
+    let hint = match view.tool {
+        Tool::Edit => "drag handles · drag empty to pan · scroll to zoom",
+        Tool::Draw => "draw a path with the pointer",
+    };
+    painter.text(origin + Vec2::new(0.0, row), Align2::LEFT_TOP, hint, FontId::proportional(9.5), Color32::from_gray(110));
+}
+
+fn handle_tooltip(ui: &mut Ui, session: &Session, h: HandleOnScreen) {
+    let doc = session.document();
+    let p = doc.handle(h.model, h.kernel);
+    let w = doc.weights(h.model);
+    let (wx, wy) = (w.get(0, h.kernel), w.get(1, h.kernel));
+    let i = h.kernel + 1;
+    ui.strong(format!("{} weight {i}", model_name(h.model)));
+    ui.label(format!("w_{i} = ({wx:.3}, {wy:.3})"));
+    ui.label(format!("p_{i} = g + w_{i} / (α_y·β_y) = ({:.3}, {:.3})", p[0], p[1]));
+    match h.model {
+        ModelKind::Smp => ui.label(format!(
+            "While saddle {i} is active (a_{i} ≈ 1) the system settles at p_{i}.\nDrag to move it: the SMP rollout follows at once."
+        )),
+        ModelKind::Dmp => ui.label(format!(
+            "A DMP weight is not a place: kernel {i} is scaled by the decaying phase x,\nso its weight sits far from the path (Fig. 6). Drag to change it."
+        )),
+    };
+}

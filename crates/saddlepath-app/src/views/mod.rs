@@ -1,0 +1,186 @@
+//! The views: small egui functions, one per panel or figure, plus the per-view state that is not
+//! part of the document ([`ViewState`]: zoom, layers, the drag in progress).
+
+pub mod about;
+pub mod canvas;
+pub mod costs;
+pub mod forcing;
+pub mod kernels;
+pub mod params;
+pub mod taskspace;
+pub mod transform;
+
+use egui::Color32;
+use saddlepath::ModelKind;
+
+use crate::command::{GestureId, Target};
+
+/// Which figure the side panel shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Tab {
+    /// Fig. 2: unweighted kernels over time.
+    #[default]
+    Kernels,
+    /// Fig. 5: weighted kernels and the forcing function.
+    Forcing,
+    /// Fig. 6: forcing function and weights in task space.
+    TaskSpace,
+    /// Fig. 4: costs of the weight choices.
+    Costs,
+    /// DMP vs SMP in three sentences.
+    About,
+}
+
+impl Tab {
+    /// Every tab, in display order.
+    pub const ALL: [Self; 5] = [
+        Self::Kernels,
+        Self::Forcing,
+        Self::TaskSpace,
+        Self::Costs,
+        Self::About,
+    ];
+
+    /// The tab's label.
+    #[must_use]
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Kernels => "Kernels (Fig. 2)",
+            Self::Forcing => "Forcing (Fig. 5)",
+            Self::TaskSpace => "Task space (Fig. 6)",
+            Self::Costs => "Costs (Fig. 4)",
+            Self::About => "About",
+        }
+    }
+}
+
+/// What the canvas's primary drag on empty space does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Tool {
+    /// Drag handles and the goal; drag empty space to pan.
+    #[default]
+    Edit,
+    /// Draw a new path freehand.
+    Draw,
+}
+
+/// A handle as drawn on the screen this frame (for hit-testing and the web test hook).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HandleOnScreen {
+    /// Which model's weight.
+    pub model: ModelKind,
+    /// Kernel index (0-based).
+    pub kernel: usize,
+    /// Centre in egui points.
+    pub pos: egui::Pos2,
+}
+
+/// Which layers the canvas draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Layers {
+    /// The desired path.
+    pub path: bool,
+    /// The DMP rollout.
+    pub dmp: bool,
+    /// The SMP rollout.
+    pub smp: bool,
+    /// The DMP weight handles.
+    pub dmp_handles: bool,
+    /// The SMP saddle handles.
+    pub smp_handles: bool,
+}
+
+impl Default for Layers {
+    fn default() -> Self {
+        Self {
+            path: true,
+            dmp: true,
+            smp: true,
+            dmp_handles: true,
+            smp_handles: true,
+        }
+    }
+}
+
+/// Per-view state that is not saved with the document.
+#[derive(Debug, Clone, Default)]
+pub struct ViewState {
+    /// The figure tab.
+    pub tab: Tab,
+    /// What dragging empty canvas does.
+    pub tool: Tool,
+    /// What the canvas draws.
+    pub layers: Layers,
+    /// The canvas's pan and zoom, drag in progress and handle positions.
+    pub canvas: canvas::CanvasState,
+    /// Which models the weight buttons act on.
+    pub target: Option<Target>,
+    /// The seed of the next "Random" draw.
+    pub random_seed: u64,
+    /// The dimension (0 = x, 1 = y) Fig. 5 shows.
+    pub forcing_dimension: usize,
+    /// The import dialog's text, when open.
+    pub import_text: Option<String>,
+    /// The last share link made.
+    pub link: Option<String>,
+    /// The open gesture of a parameter slider, if any.
+    pub param_gesture: Option<GestureId>,
+    /// The next gesture id to hand out.
+    pub next_gesture: GestureId,
+}
+
+impl ViewState {
+    /// A fresh gesture id.
+    pub fn new_gesture(&mut self) -> GestureId {
+        self.next_gesture += 1;
+        self.next_gesture
+    }
+
+    /// The target of the weight buttons (both models unless chosen).
+    #[must_use]
+    pub fn target(&self) -> Target {
+        self.target.unwrap_or(Target::Both)
+    }
+}
+
+/// The desired path's colour.
+pub const PATH_COLOUR: Color32 = Color32::from_rgb(40, 40, 40);
+/// The DMP's identifying colour (legends, bars).
+pub const DMP_COLOUR: Color32 = Color32::from_rgb(214, 96, 32);
+/// The SMP's identifying colour (legends, bars).
+pub const SMP_COLOUR: Color32 = Color32::from_rgb(30, 110, 200);
+
+/// Kernel `i`'s colour out of `k`: a hue ramp from red to violet, as in the paper's figures.
+#[must_use]
+pub fn kernel_colour(i: usize, k: usize) -> Color32 {
+    let h = if k <= 1 {
+        0.0
+    } else {
+        0.82 * i as f32 / (k - 1) as f32
+    };
+    egui::ecolor::Hsva::new(h, 0.85, 0.8, 1.0).into()
+}
+
+/// A model's display name.
+#[must_use]
+pub fn model_name(kind: ModelKind) -> &'static str {
+    match kind {
+        ModelKind::Dmp => "DMP",
+        ModelKind::Smp => "SMP",
+    }
+}
+
+/// Every `stride`-th step so a plot draws at most about `max_points` points.
+#[must_use]
+pub fn plot_stride(steps: usize, max_points: usize) -> usize {
+    steps.div_ceil(max_points.max(1)).max(1)
+}
+
+/// A model's identifying colour.
+#[must_use]
+pub fn model_colour(kind: ModelKind) -> Color32 {
+    match kind {
+        ModelKind::Dmp => DMP_COLOUR,
+        ModelKind::Smp => SMP_COLOUR,
+    }
+}

@@ -1,0 +1,107 @@
+//! The browser entry: [`WebHandle`], the test hook, and the panic hook.
+//!
+//! `index.html` does `const h = new WebHandle(); await h.start(canvas);` and installs
+//! `window.saddlepath = { state: () => JSON.parse(h.state()), load_preset: (n) => h.load_preset(n) }`.
+//!
+//! # The test hook: `state()`
+//! A JSON object, kept small on purpose (it is a public test interface, not the app's internals):
+//! - `revision`: counts every change of the document (each drag move included);
+//! - `kernels`: `K`;
+//! - `goal`: `[x, y]`; `trajectory`: the desired points, `[[x, y], …]`;
+//! - `dmp`, `smp`: each `{ weights: [[w_x1 … w_xK], [w_y1 … w_yK]], cost: { total, goal,
+//!   velocity, acceleration, trajectory }, rollout_end: [x, y] }`;
+//! - `handles`: `[{ model: "dmp" | "smp", kernel: i (0-based), x, y }]` for the handles drawn inside
+//!   the canvas, `x, y` in CSS pixels relative to the page (press the mouse there to grab one);
+//! - `last_update_ms`: how long the last recompute took.
+
+use wasm_bindgen::prelude::*;
+
+use crate::app::SaddlepathApp;
+
+/// The app running on a canvas.
+#[wasm_bindgen]
+pub struct WebHandle {
+    runner: eframe::WebRunner,
+    canvas: std::cell::RefCell<Option<web_sys::HtmlCanvasElement>>,
+}
+
+#[wasm_bindgen]
+impl WebHandle {
+    /// Installs the panic hook and the logger; call [`WebHandle::start`] next.
+    #[wasm_bindgen(constructor)]
+    #[allow(clippy::new_without_default)]
+    pub fn new() -> Self {
+        install_panic_hook();
+        eframe::WebLogger::init(log::LevelFilter::Info).ok();
+        Self {
+            runner: eframe::WebRunner::new(),
+            canvas: std::cell::RefCell::new(None),
+        }
+    }
+
+    /// Starts the app on `canvas`.
+    ///
+    /// # Errors
+    /// When WebGL2 or the canvas is unavailable.
+    pub async fn start(&self, canvas: web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
+        self.canvas.replace(Some(canvas.clone()));
+        self.runner
+            .start(
+                canvas,
+                eframe::WebOptions::default(),
+                Box::new(|cc| Ok(Box::new(SaddlepathApp::new(cc)))),
+            )
+            .await
+    }
+
+    /// The test hook's state as a JSON string (see the module docs).
+    pub fn state(&self) -> String {
+        let offset = self.canvas.borrow().as_ref().map_or([0.0, 0.0], |c| {
+            let r = c.get_bounding_client_rect();
+            let (sx, sy) = web_sys::window().map_or((0.0, 0.0), |w| {
+                (w.scroll_x().unwrap_or(0.0), w.scroll_y().unwrap_or(0.0))
+            });
+            [r.left() + sx, r.top() + sy]
+        });
+        match self.runner.app_mut::<SaddlepathApp>() {
+            Some(app) => app.state_json(offset),
+            None => "null".into(),
+        }
+    }
+
+    /// Loads a preset: `convex`, `concave`, `circle`, `heart` or `elongated-heart`.
+    ///
+    /// # Errors
+    /// For an unknown name or before the app started.
+    pub fn load_preset(&self, name: &str) -> Result<(), JsValue> {
+        let mut app = self
+            .runner
+            .app_mut::<SaddlepathApp>()
+            .ok_or_else(|| JsValue::from_str("the app has not started"))?;
+        app.load_preset(name)
+            .map_err(|e| JsValue::from_str(&e.to_string()))
+    }
+
+    /// True once the app has panicked (the page shows the message in `#panic_message`).
+    pub fn has_panicked(&self) -> bool {
+        self.runner.has_panicked()
+    }
+}
+
+/// Shows any panic in the page's `#panic_message` element (un-hidden) instead of a frozen
+/// canvas, and logs it. eframe's own hook (installed after this one) chains to it.
+pub fn install_panic_hook() {
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let message = format!("Saddlepath stopped with an error: {info}. Reload the page; your last saved document will be restored.");
+        web_sys::console::error_1(&JsValue::from_str(&message));
+        if let Some(element) = web_sys::window()
+            .and_then(|w| w.document())
+            .and_then(|d| d.get_element_by_id("panic_message"))
+        {
+            element.set_text_content(Some(&message));
+            element.remove_attribute("hidden").ok();
+        }
+        previous(info);
+    }));
+}
