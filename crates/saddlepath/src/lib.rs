@@ -75,3 +75,8 @@ pub use smp::{Clamp, Smp, Topology};
 pub use system::TransformationSystem;
 pub use trajectory::Trajectory;
 pub use weights::Weights;
+
+/// The README's Rust snippets, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;
