@@ -191,10 +191,10 @@ impl SaddlepathApp {
             ui.separator();
             let history = self.session.history();
             let (can_undo, can_redo) = (history.can_undo(), history.can_redo());
-            if ui.add_enabled(can_undo, egui::Button::new("⟲ Undo")).on_hover_text("Ctrl+Z").clicked() {
+            if ui.add_enabled(can_undo, egui::Button::new("Undo")).on_hover_text("Ctrl+Z").clicked() {
                 self.session.undo();
             }
-            if ui.add_enabled(can_redo, egui::Button::new("⟳ Redo")).on_hover_text("Ctrl+Shift+Z").clicked() {
+            if ui.add_enabled(can_redo, egui::Button::new("Redo")).on_hover_text("Ctrl+Shift+Z").clicked() {
                 self.session.redo();
             }
             ui.separator();
@@ -222,7 +222,7 @@ impl SaddlepathApp {
                     },
                 )));
             }
-            if ui.button("🔗 Copy link").on_hover_text("A link that opens this exact document").clicked() {
+            if ui.button("Copy link").on_hover_text("A link that opens this exact document").clicked() {
                 self.copy_link(ui);
             }
         });
@@ -265,7 +265,7 @@ impl SaddlepathApp {
                     ui.label(text);
                 }
                 Status::Error(text) => {
-                    ui.colored_label(ui.visuals().error_fg_color, format!("⚠ {text}"));
+                    ui.colored_label(ui.visuals().error_fg_color, format!("Error: {text}"));
                 }
             }
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {

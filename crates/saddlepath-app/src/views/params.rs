@@ -41,9 +41,9 @@ fn path_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
         }
     });
     ui.horizontal(|ui| {
-        ui.selectable_value(&mut view.tool, Tool::Edit, "✋ Edit")
+        ui.selectable_value(&mut view.tool, Tool::Edit, "Edit")
             .on_hover_text("Drag handles and the goal; drag empty space to pan");
-        ui.selectable_value(&mut view.tool, Tool::Draw, "✏ Draw")
+        ui.selectable_value(&mut view.tool, Tool::Draw, "Draw")
             .on_hover_text("Draw a new path freehand on the canvas (mouse, pen or touch)");
     });
     let mut params = session.document().params;
@@ -123,8 +123,9 @@ fn weights_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
         act(ui, WeightAction::Zero, "All zero: both models roll out the unforced system");
     });
     ui.horizontal(|ui| {
-        ui.label("random seed");
-        ui.add(egui::DragValue::new(&mut view.random_seed));
+        let label = ui.label("random seed");
+        ui.add(egui::DragValue::new(&mut view.random_seed))
+            .labelled_by(label.id);
     });
     let mut params = session.document().params;
     let before = params;
@@ -202,8 +203,8 @@ fn parameters_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
             .smallest_positive(1e-12),
     );
     ui.horizontal(|ui| {
-        ui.label("noise seed");
-        ui.add(egui::DragValue::new(&mut p.seed));
+        let label = ui.label("noise seed");
+        ui.add(egui::DragValue::new(&mut p.seed)).labelled_by(label.id);
     });
     ui.horizontal(|ui| {
         ui.selectable_value(&mut p.smp.topology, Topology::Chain, "chain (paper)");
