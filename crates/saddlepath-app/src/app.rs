@@ -41,25 +41,29 @@ impl SaddlepathApp {
                     doc = Some(d);
                 }
                 Ok(None) => {}
-                Err(e) => notes.push(Status::Error(format!("The link's document was refused: {e}"))),
+                Err(e) => notes.push(Status::Error(format!(
+                    "The link's document was refused: {e}"
+                ))),
             }
             platform::clear_url_fragment();
         }
-        if doc.is_none() {
-            if let Some(text) = cc.storage.and_then(|s| s.get_string(STORAGE_KEY)) {
-                match Document::from_json(&text) {
-                    Ok(d) => doc = Some(d),
-                    Err(e) => notes.push(Status::Error(format!(
-                        "The saved document was refused ({e}); starting from the circle"
-                    ))),
-                }
+        if doc.is_none()
+            && let Some(text) = cc.storage.and_then(|s| s.get_string(STORAGE_KEY))
+        {
+            match Document::from_json(&text) {
+                Ok(d) => doc = Some(d),
+                Err(e) => notes.push(Status::Error(format!(
+                    "The saved document was refused ({e}); starting from the circle"
+                ))),
             }
         }
         let session = doc
             .and_then(|d| match Session::new(d) {
                 Ok(s) => Some(s),
                 Err(e) => {
-                    notes.push(Status::Error(format!("The document could not be opened: {e}")));
+                    notes.push(Status::Error(format!(
+                        "The document could not be opened: {e}"
+                    )));
                     None
                 }
             })
@@ -191,17 +195,35 @@ impl SaddlepathApp {
             ui.separator();
             let history = self.session.history();
             let (can_undo, can_redo) = (history.can_undo(), history.can_redo());
-            if ui.add_enabled(can_undo, egui::Button::new("Undo")).on_hover_text("Ctrl+Z").clicked() {
+            if ui
+                .add_enabled(can_undo, egui::Button::new("Undo"))
+                .on_hover_text("Ctrl+Z")
+                .clicked()
+            {
                 self.session.undo();
             }
-            if ui.add_enabled(can_redo, egui::Button::new("Redo")).on_hover_text("Ctrl+Shift+Z").clicked() {
+            if ui
+                .add_enabled(can_redo, egui::Button::new("Redo"))
+                .on_hover_text("Ctrl+Shift+Z")
+                .clicked()
+            {
                 self.session.redo();
             }
             ui.separator();
-            if ui.button("Export JSON").on_hover_text("The document: path, goal, parameters, weights").clicked() {
+            if ui
+                .button("Export JSON")
+                .on_hover_text("The document: path, goal, parameters, weights")
+                .clicked()
+            {
                 self.export_json();
             }
-            if ui.button("Import…").on_hover_text("Open a document (.json, at most 2 MB); you can also drop one on the window").clicked() {
+            if ui
+                .button("Import…")
+                .on_hover_text(
+                    "Open a document (.json, at most 2 MB); you can also drop one on the window",
+                )
+                .clicked()
+            {
                 self.start_import(ui);
             }
             if ui.button("Rollouts CSV").clicked() {
@@ -213,16 +235,21 @@ impl SaddlepathApp {
                 let slot = ScreenshotSlot::default();
                 let (target, ctx) = (slot.clone(), ui.ctx().clone());
                 self.screenshot = Some(slot);
-                ui.ctx().send_viewport_cmd(egui::ViewportCommand::Screenshot(egui::ScreenshotCallback::new(
-                    move |image| {
-                        if let Ok(mut slot) = target.lock() {
-                            *slot = Some(image);
-                        }
-                        ctx.request_repaint();
-                    },
-                )));
+                ui.ctx()
+                    .send_viewport_cmd(egui::ViewportCommand::Screenshot(
+                        egui::ScreenshotCallback::new(move |image| {
+                            if let Ok(mut slot) = target.lock() {
+                                *slot = Some(image);
+                            }
+                            ctx.request_repaint();
+                        }),
+                    ));
             }
-            if ui.button("Copy link").on_hover_text("A link that opens this exact document").clicked() {
+            if ui
+                .button("Copy link")
+                .on_hover_text("A link that opens this exact document")
+                .clicked()
+            {
                 self.copy_link(ui);
             }
         });
@@ -236,7 +263,11 @@ impl SaddlepathApp {
             ui.checkbox(&mut l.dmp, "DMP rollout");
             ui.checkbox(&mut l.smp_handles, "SMP saddles");
             ui.checkbox(&mut l.dmp_handles, "DMP weights");
-            if ui.button("Fit").on_hover_text("Fit the view to the path and the SMP saddles").clicked() {
+            if ui
+                .button("Fit")
+                .on_hover_text("Fit the view to the path and the SMP saddles")
+                .clicked()
+            {
                 self.view.canvas.refit = true;
             }
         });
@@ -290,11 +321,13 @@ impl SaddlepathApp {
     }
 
     fn export_json(&mut self) {
-        let result = self
-            .session
-            .document()
-            .to_json()
-            .and_then(|json| platform::download("saddlepath-document.json", "application/json", json.as_bytes()));
+        let result = self.session.document().to_json().and_then(|json| {
+            platform::download(
+                "saddlepath-document.json",
+                "application/json",
+                json.as_bytes(),
+            )
+        });
         self.report_io(result);
     }
 
@@ -303,7 +336,10 @@ impl SaddlepathApp {
             Ok(fragment) => {
                 let url = platform::share_url(&fragment);
                 platform::copy_text(ui.ctx(), &url);
-                self.session.set_status(Status::Info(format!("Copied a link of {} characters", url.len())));
+                self.session.set_status(Status::Info(format!(
+                    "Copied a link of {} characters",
+                    url.len()
+                )));
                 self.view.link = Some(url);
             }
             Err(e) => self.session.set_status(Status::Error(e.to_string())),
@@ -331,15 +367,19 @@ impl SaddlepathApp {
             .default_width(420.0)
             .show(ui.ctx(), |ui| {
                 ui.label("Paste a document's JSON (or drop a .json file on the window):");
-                egui::ScrollArea::vertical().max_height(260.0).show(ui, |ui| {
-                    ui.add(egui::TextEdit::multiline(&mut text).code_editor().desired_rows(10));
-                });
+                egui::ScrollArea::vertical()
+                    .max_height(260.0)
+                    .show(ui, |ui| {
+                        ui.add(
+                            egui::TextEdit::multiline(&mut text)
+                                .code_editor()
+                                .desired_rows(10),
+                        );
+                    });
                 import = ui.button("Import").clicked();
             });
-        if import {
-            if self.session.import_json(&text).is_ok() {
-                return;
-            }
+        if import && self.session.import_json(&text).is_ok() {
+            return;
         }
         if open {
             self.view.import_text = Some(text);
@@ -356,10 +396,14 @@ impl SaddlepathApp {
             match file.text {
                 Ok(text) => {
                     if self.session.import_json(&text).is_ok() {
-                        self.session.set_status(Status::Info(format!("Imported {}", file.name)));
+                        self.session
+                            .set_status(Status::Info(format!("Imported {}", file.name)));
                     }
                 }
-                Err(e) => self.session.set_status(Status::Error(format!("Import of {} refused: {e}", file.name))),
+                Err(e) => self.session.set_status(Status::Error(format!(
+                    "Import of {} refused: {e}",
+                    file.name
+                ))),
             }
         }
     }
@@ -387,10 +431,13 @@ impl SaddlepathApp {
                 storage.set_string(STORAGE_KEY, json.clone());
                 storage.flush();
                 if let Err(e) = platform::verify_saved(STORAGE_KEY, &json) {
-                    self.session.set_status(Status::Error(format!("Save failed: {e}")));
+                    self.session
+                        .set_status(Status::Error(format!("Save failed: {e}")));
                 }
             }
-            Err(e) => self.session.set_status(Status::Error(format!("Save failed: {e}"))),
+            Err(e) => self
+                .session
+                .set_status(Status::Error(format!("Save failed: {e}"))),
         }
     }
 
@@ -399,7 +446,10 @@ impl SaddlepathApp {
     /// canvas's offset on the page.
     #[must_use]
     pub fn state_json(&self, offset: [f64; 2]) -> String {
-        let zoom = self.ctx.as_ref().map_or(1.0, |c| f64::from(c.zoom_factor()));
+        let zoom = self
+            .ctx
+            .as_ref()
+            .map_or(1.0, |c| f64::from(c.zoom_factor()));
         let doc = self.session.document();
         let derived = self.session.derived();
         let model = |kind: ModelKind| {
@@ -445,10 +495,10 @@ impl SaddlepathApp {
 impl eframe::App for SaddlepathApp {
     fn ui(&mut self, ui: &mut Ui, frame: &mut eframe::Frame) {
         self.show(ui);
-        if self.session.take_needs_save() {
-            if let Some(storage) = frame.storage_mut() {
-                self.save_to(storage);
-            }
+        if self.session.take_needs_save()
+            && let Some(storage) = frame.storage_mut()
+        {
+            self.save_to(storage);
         }
     }
 

@@ -115,7 +115,9 @@ impl Command {
                 point,
             } => {
                 if !point.iter().all(|v| v.is_finite()) {
-                    return Err(AppError::Invalid("the handle position is not finite".into()));
+                    return Err(AppError::Invalid(
+                        "the handle position is not finite".into(),
+                    ));
                 }
                 let w = doc.weight_for_handle(*point);
                 let weights = doc.weights_mut(*model);
@@ -152,10 +154,17 @@ impl Command {
     pub fn describe(&self) -> String {
         match self {
             Self::LoadPreset(p) => format!("Loaded the {p} path and learned both models"),
-            Self::SetPath(points) => format!("Drew a path of {} points; both models learned it", points.len()),
+            Self::SetPath(points) => format!(
+                "Drew a path of {} points; both models learned it",
+                points.len()
+            ),
             Self::SetGoal(_) | Self::PlaceGoal(_) => "Moved the goal".into(),
             Self::SetHandle { model, kernel, .. } => {
-                format!("Moved {} weight {}", model.name().to_uppercase(), kernel + 1)
+                format!(
+                    "Moved {} weight {}",
+                    model.name().to_uppercase(),
+                    kernel + 1
+                )
             }
             Self::Weights { target, action } => format!(
                 "{} weights for {}",

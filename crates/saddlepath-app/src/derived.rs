@@ -127,7 +127,9 @@ impl Derived {
             if let Some(o) = reuse {
                 return Ok(o.model(kind).activations().clone());
             }
-            Ok(params.model(kind)?.activations(&params.system, params.seed)?)
+            Ok(params
+                .model(kind)?
+                .activations(&params.system, params.seed)?)
         };
         let dmp = ModelView::build(
             ModelKind::Dmp,
@@ -217,9 +219,12 @@ impl Derived {
         let mut bars = Vec::new();
         for (label, action) in [
             ("zero", WeightAction::Zero),
-            ("random", WeightAction::Random {
-                seed: self.params.seed,
-            }),
+            (
+                "random",
+                WeightAction::Random {
+                    seed: self.params.seed,
+                },
+            ),
             ("scaled", WeightAction::Scale),
             ("eq. 9", WeightAction::SampleEq9),
             ("learned", WeightAction::Learn),

@@ -230,7 +230,11 @@ impl Document {
     ///
     /// # Errors
     /// When the parameters or the path are refused.
-    pub fn unlearned(source: PathSource, trajectory: Trajectory, params: Params) -> AppResult<Self> {
+    pub fn unlearned(
+        source: PathSource,
+        trajectory: Trajectory,
+        params: Params,
+    ) -> AppResult<Self> {
         let doc = Self {
             version: DOCUMENT_VERSION,
             source,
@@ -336,7 +340,8 @@ impl Document {
     /// # Errors
     /// [`AppError::Io`] if serialization fails (it should not).
     pub fn to_json(&self) -> AppResult<String> {
-        serde_json::to_string_pretty(self).map_err(|e| AppError::Io(format!("cannot write JSON: {e}")))
+        serde_json::to_string_pretty(self)
+            .map_err(|e| AppError::Io(format!("cannot write JSON: {e}")))
     }
 
     /// Reads and validates a document: at most [`MAX_DOCUMENT_BYTES`], a `version` this app
@@ -408,7 +413,11 @@ mod tests {
         let mut doc = circle();
         doc.smp_weights.set(1, 3, 0.1 + 0.2).expect("in range");
         let text = doc.to_json().expect("serializes");
-        assert_eq!(Document::from_json(&text).expect("reads back"), doc, "round trip");
+        assert_eq!(
+            Document::from_json(&text).expect("reads back"),
+            doc,
+            "round trip"
+        );
     }
 
     #[test]
@@ -416,7 +425,10 @@ mod tests {
         let text = circle().to_json().expect("serializes");
         let newer = text.replacen("\"version\": 1", "\"version\": 2", 1);
         assert!(
-            matches!(Document::from_json(&newer), Err(AppError::Version { found: 2, .. })),
+            matches!(
+                Document::from_json(&newer),
+                Err(AppError::Version { found: 2, .. })
+            ),
             "newer version"
         );
         let none = text.replacen("\"version\": 1,", "", 1);
@@ -426,8 +438,14 @@ mod tests {
     #[test]
     fn corrupt_files_are_refused() {
         assert!(Document::from_json("").is_err(), "empty");
-        assert!(Document::from_json("{\"version\":1}").is_err(), "fields missing");
-        assert!(Document::from_json(&"x".repeat(MAX_DOCUMENT_BYTES + 1)).is_err(), "too large");
+        assert!(
+            Document::from_json("{\"version\":1}").is_err(),
+            "fields missing"
+        );
+        assert!(
+            Document::from_json(&"x".repeat(MAX_DOCUMENT_BYTES + 1)).is_err(),
+            "too large"
+        );
         let text = circle().to_json().expect("serializes");
         let k_bad = text.replacen("\"kernels\": 10", "\"kernels\": 500", 1);
         assert!(Document::from_json(&k_bad).is_err(), "K out of range");
@@ -442,12 +460,19 @@ mod tests {
         doc.smp_weights.set(0, 2, w[0]).expect("in range");
         doc.smp_weights.set(1, 2, w[1]).expect("in range");
         let p = doc.handle(ModelKind::Smp, 2);
-        assert!((p[0] - 0.3).abs() < 1e-12 && (p[1] + 0.2).abs() < 1e-12, "{p:?}");
+        assert!(
+            (p[0] - 0.3).abs() < 1e-12 && (p[1] + 0.2).abs() < 1e-12,
+            "{p:?}"
+        );
     }
 
     #[test]
     fn preset_names_parse() {
-        assert_eq!(preset_named("elongated-heart").ok(), Some(Preset::ElongatedHeart), "kebab");
+        assert_eq!(
+            preset_named("elongated-heart").ok(),
+            Some(Preset::ElongatedHeart),
+            "kebab"
+        );
         assert_eq!(preset_named("Circle").ok(), Some(Preset::Circle), "case");
         assert!(preset_named("square").is_err(), "unknown");
     }

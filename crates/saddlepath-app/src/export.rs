@@ -35,7 +35,9 @@ pub fn rollouts_csv(session: &Session) -> String {
             let kernel = if k == 0 {
                 String::new()
             } else {
-                view.dominant.get(k - 1).map_or(String::new(), |i| (i + 1).to_string())
+                view.dominant
+                    .get(k - 1)
+                    .map_or(String::new(), |i| (i + 1).to_string())
             };
             out.push_str(&format!(
                 ",{},{},{},{},{},{},{kernel}",
@@ -108,7 +110,11 @@ pub fn encode_png(width: u32, height: u32, rgba: &[u8]) -> AppResult<Vec<u8>> {
 ///
 /// # Errors
 /// As [`encode_png`], or when the rectangle is empty.
-pub fn canvas_png(image: &egui::ColorImage, rect: egui::Rect, pixels_per_point: f32) -> AppResult<Vec<u8>> {
+pub fn canvas_png(
+    image: &egui::ColorImage,
+    rect: egui::Rect,
+    pixels_per_point: f32,
+) -> AppResult<Vec<u8>> {
     let [w, h] = image.size;
     let px = |v: f32, max: usize| ((v * pixels_per_point).round().max(0.0) as usize).min(max);
     let (x0, x1) = (px(rect.left(), w), px(rect.right(), w));
@@ -143,9 +149,16 @@ mod tests {
         let fragment = share_fragment(&doc).expect("encodes");
         let back = document_from_fragment(&format!("#{fragment}")).expect("decodes");
         assert_eq!(back.as_ref(), Some(&doc), "same document");
-        assert_eq!(document_from_fragment("#other").expect("no doc"), None, "not ours");
+        assert_eq!(
+            document_from_fragment("#other").expect("no doc"),
+            None,
+            "not ours"
+        );
         assert!(document_from_fragment("#doc=!!!").is_err(), "damaged");
-        assert!(document_from_fragment("#doc=e30").is_err(), "`{{}}` is no document");
+        assert!(
+            document_from_fragment("#doc=e30").is_err(),
+            "`{{}}` is no document"
+        );
     }
 
     #[test]

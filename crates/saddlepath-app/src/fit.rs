@@ -78,7 +78,11 @@ pub fn weights_for(
 ///
 /// # Errors
 /// As [`weights_for`].
-pub fn learn_weights(kind: ModelKind, params: &Params, trajectory: &Trajectory) -> AppResult<Weights> {
+pub fn learn_weights(
+    kind: ModelKind,
+    params: &Params,
+    trajectory: &Trajectory,
+) -> AppResult<Weights> {
     let model = params.model(kind)?;
     Ok(match params.learner {
         Learner::Reference => {
@@ -88,8 +92,13 @@ pub fn learn_weights(kind: ModelKind, params: &Params, trajectory: &Trajectory) 
         }
         Learner::RolloutFit => {
             let act = model.activations(&params.system, params.seed)?;
-            learn::rollout_fit(&params.system, &act, &Task::reference(trajectory), trajectory)?
-                .weights
+            learn::rollout_fit(
+                &params.system,
+                &act,
+                &Task::reference(trajectory),
+                trajectory,
+            )?
+            .weights
         }
     })
 }

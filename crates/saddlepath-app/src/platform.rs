@@ -26,14 +26,17 @@ pub type Inbox = Rc<RefCell<Vec<IncomingFile>>>;
 pub fn download(name: &str, mime: &str, bytes: &[u8]) -> AppResult<String> {
     #[cfg(target_arch = "wasm32")]
     {
-        web::download(name, mime, bytes).map_err(|e| AppError::Io(format!("download failed: {e}")))?;
+        web::download(name, mime, bytes)
+            .map_err(|e| AppError::Io(format!("download failed: {e}")))?;
         Ok(format!("Downloaded {name}"))
     }
     #[cfg(not(target_arch = "wasm32"))]
     {
         let _ = mime; // The desktop names the type by the file's extension.
-        std::fs::write(name, bytes).map_err(|e| AppError::Io(format!("cannot write {name}: {e}")))?;
-        let path = std::env::current_dir().map_or_else(|_| name.to_owned(), |d| d.join(name).display().to_string());
+        std::fs::write(name, bytes)
+            .map_err(|e| AppError::Io(format!("cannot write {name}: {e}")))?;
+        let path = std::env::current_dir()
+            .map_or_else(|_| name.to_owned(), |d| d.join(name).display().to_string());
         Ok(format!("Saved {path}"))
     }
 }
@@ -92,25 +95,31 @@ pub fn can_pick_files() -> bool {
 pub fn pick_file(inbox: &Inbox, ctx: &egui::Context) -> AppResult<()> {
     #[cfg(target_arch = "wasm32")]
     {
-        web::pick_file(inbox.clone(), ctx.clone()).map_err(|e| AppError::Io(format!("cannot open the file picker: {e}")))
+        web::pick_file(inbox.clone(), ctx.clone())
+            .map_err(|e| AppError::Io(format!("cannot open the file picker: {e}")))
     }
     #[cfg(not(target_arch = "wasm32"))]
     {
         let _ = (inbox, ctx);
-        Err(AppError::Io("drop a .json file on the window or paste its text".into()))
+        Err(AppError::Io(
+            "drop a .json file on the window or paste its text".into(),
+        ))
     }
 }
 
 /// Reads a file dropped on the window into `inbox` (at once natively, asynchronously on the web),
 /// refusing files over the 2 MB limit.
 pub fn read_dropped(file: &egui::DroppedFileHandle, inbox: &Inbox, ctx: &egui::Context) {
-    let name = file
-        .path()
-        .file_name()
-        .map_or_else(|| "the dropped file".to_owned(), |n| n.to_string_lossy().into_owned());
+    let name = file.path().file_name().map_or_else(
+        || "the dropped file".to_owned(),
+        |n| n.to_string_lossy().into_owned(),
+    );
     let to_text = |bytes: Vec<u8>| -> Result<String, String> {
         if bytes.len() > crate::document::MAX_DOCUMENT_BYTES {
-            Err(format!("the file is {} KB, the limit is 2048 KB", bytes.len() / 1024))
+            Err(format!(
+                "the file is {} KB, the limit is 2048 KB",
+                bytes.len() / 1024
+            ))
         } else {
             String::from_utf8(bytes).map_err(|_| "not a text file".to_owned())
         }
@@ -149,7 +158,9 @@ pub fn verify_saved(key: &str, value: &str) -> AppResult<()> {
         if web::local_storage_get(key).as_deref() == Some(value) {
             Ok(())
         } else {
-            Err(AppError::Io("the browser did not save the document (storage full or disabled?)".into()))
+            Err(AppError::Io(
+                "the browser did not save the document (storage full or disabled?)".into(),
+            ))
         }
     }
     #[cfg(not(target_arch = "wasm32"))]
@@ -177,7 +188,8 @@ mod web {
         array.push(&js_sys::Uint8Array::from(bytes));
         let options = web_sys::BlobPropertyBag::new();
         options.set_type(mime);
-        let blob = web_sys::Blob::new_with_u8_array_sequence_and_options(&array, &options).map_err(|e| js_error(&e))?;
+        let blob = web_sys::Blob::new_with_u8_array_sequence_and_options(&array, &options)
+            .map_err(|e| js_error(&e))?;
         let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(|e| js_error(&e))?;
         let anchor: web_sys::HtmlAnchorElement = document
             .create_element("a")
@@ -210,19 +222,31 @@ mod web {
     }
 
     pub fn clear_hash() {
-        let Some(window) = web_sys::window() else { return };
-        let Some(address) = page_address() else { return };
+        let Some(window) = web_sys::window() else {
+            return;
+        };
+        let Some(address) = page_address() else {
+            return;
+        };
         if let Ok(history) = window.history() {
-            history.replace_state_with_url(&JsValue::NULL, "", Some(&address)).ok();
+            history
+                .replace_state_with_url(&JsValue::NULL, "", Some(&address))
+                .ok();
         }
     }
 
     pub fn local_storage_get(key: &str) -> Option<String> {
-        web_sys::window()?.local_storage().ok()??.get_item(key).ok()?
+        web_sys::window()?
+            .local_storage()
+            .ok()??
+            .get_item(key)
+            .ok()?
     }
 
     pub fn pick_file(inbox: Inbox, ctx: egui::Context) -> Result<(), String> {
-        let document = web_sys::window().and_then(|w| w.document()).ok_or("no document")?;
+        let document = web_sys::window()
+            .and_then(|w| w.document())
+            .ok_or("no document")?;
         let input: web_sys::HtmlInputElement = document
             .create_element("input")
             .map_err(|e| js_error(&e))?
@@ -232,13 +256,18 @@ mod web {
         input.set_accept(".json,application/json");
         let target = input.clone();
         let on_change = Closure::once_into_js(move || {
-            let Some(file) = target.files().and_then(|f| f.get(0)) else { return };
+            let Some(file) = target.files().and_then(|f| f.get(0)) else {
+                return;
+            };
             let name = file.name();
             let size = file.size();
             if size > crate::document::MAX_DOCUMENT_BYTES as f64 {
                 inbox.borrow_mut().push(IncomingFile {
                     name,
-                    text: Err(format!("the file is {:.0} KB, the limit is 2048 KB", size / 1024.0)),
+                    text: Err(format!(
+                        "the file is {:.0} KB, the limit is 2048 KB",
+                        size / 1024.0
+                    )),
                 });
                 ctx.request_repaint();
                 return;

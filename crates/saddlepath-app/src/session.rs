@@ -263,9 +263,20 @@ mod tests {
     #[test]
     fn starts_on_the_learned_circle() {
         let s = session();
-        assert_eq!(s.document().source, PathSource::Preset(Preset::Circle), "circle");
-        assert!(s.derived().smp.cost.total < 2000.0, "learned SMP fits: {}", s.derived().smp.cost.total);
-        assert!(s.document().smp_weights.as_flat().iter().any(|w| *w != 0.0), "learned");
+        assert_eq!(
+            s.document().source,
+            PathSource::Preset(Preset::Circle),
+            "circle"
+        );
+        assert!(
+            s.derived().smp.cost.total < 2000.0,
+            "learned SMP fits: {}",
+            s.derived().smp.cost.total
+        );
+        assert!(
+            s.document().smp_weights.as_flat().iter().any(|w| *w != 0.0),
+            "learned"
+        );
     }
 
     #[test]
@@ -274,7 +285,11 @@ mod tests {
         let before = s.document().clone();
         for i in 1..=5 {
             let point = [0.1 * f64::from(i), 0.2];
-            let c = Command::SetHandle { model: ModelKind::Smp, kernel: 3, point };
+            let c = Command::SetHandle {
+                model: ModelKind::Smp,
+                kernel: 3,
+                point,
+            };
             s.apply(c, Some(7)).expect("valid");
         }
         s.end_gesture();
@@ -284,14 +299,21 @@ mod tests {
         assert_eq!(s.document(), &before, "one undo restores the whole drag");
         assert!(s.redo(), "redo");
         let p = s.document().handle(ModelKind::Smp, 3);
-        assert!((p[0] - 0.5).abs() < 1e-12 && (p[1] - 0.2).abs() < 1e-12, "redo restores {p:?}");
+        assert!(
+            (p[0] - 0.5).abs() < 1e-12 && (p[1] - 0.2).abs() < 1e-12,
+            "redo restores {p:?}"
+        );
     }
 
     #[test]
     fn incremental_drag_equals_a_full_rollout() {
         let mut s = session();
         s.apply(
-            Command::SetHandle { model: ModelKind::Smp, kernel: 4, point: [0.3, -0.7] },
+            Command::SetHandle {
+                model: ModelKind::Smp,
+                kernel: 4,
+                point: [0.3, -0.7],
+            },
             Some(1),
         )
         .expect("valid");
@@ -302,7 +324,10 @@ mod tests {
                 assert!((x - y).abs() < 1e-9, "incremental {x} vs full {y}");
             }
         }
-        assert!((s.derived().smp.cost.total - fresh.smp.cost.total).abs() < 1e-6, "same cost");
+        assert!(
+            (s.derived().smp.cost.total - fresh.smp.cost.total).abs() < 1e-6,
+            "same cost"
+        );
     }
 
     #[test]
@@ -311,7 +336,10 @@ mod tests {
         let before = s.document().clone();
         let mut p = before.params;
         p.kernels = 500;
-        assert!(s.apply(Command::SetParams(p), None).is_err(), "K out of range");
+        assert!(
+            s.apply(Command::SetParams(p), None).is_err(),
+            "K out of range"
+        );
         let mut p = before.params;
         p.system.alpha_y = f64::NAN;
         assert!(s.apply(Command::SetParams(p), None).is_err(), "NaN");
@@ -321,34 +349,82 @@ mod tests {
         // A huge dt makes the system unstable: refused, not a NaN rollout.
         let r = s.apply(Command::SetParams(p), None);
         if r.is_ok() {
-            assert!(s.derived().smp.linear.rollout().end().iter().all(|v| v.is_finite()), "finite");
+            assert!(
+                s.derived()
+                    .smp
+                    .linear
+                    .rollout()
+                    .end()
+                    .iter()
+                    .all(|v| v.is_finite()),
+                "finite"
+            );
             assert!(s.undo(), "undo");
         }
-        let far = Command::SetHandle { model: ModelKind::Smp, kernel: 0, point: [1e300, 0.0] };
+        let far = Command::SetHandle {
+            model: ModelKind::Smp,
+            kernel: 0,
+            point: [1e300, 0.0],
+        };
         assert!(s.apply(far, Some(3)).is_err(), "diverging weight");
-        assert!(s.apply(Command::SetPath(vec![]), None).is_err(), "empty stroke");
-        assert!(s.apply(Command::SetPath(vec![[0.0, 0.0]; 4]), None).is_err(), "one distinct point");
+        assert!(
+            s.apply(Command::SetPath(vec![]), None).is_err(),
+            "empty stroke"
+        );
+        assert!(
+            s.apply(Command::SetPath(vec![[0.0, 0.0]; 4]), None)
+                .is_err(),
+            "one distinct point"
+        );
         assert!(s.import_json("{not json").is_err(), "corrupt import");
         assert!(s.load_preset_named("square").is_err(), "unknown preset");
         assert_eq!(s.document(), &before, "nothing changed");
-        assert!(matches!(s.status(), Status::Error(_)), "and the status says why");
+        assert!(
+            matches!(s.status(), Status::Error(_)),
+            "and the status says why"
+        );
     }
 
     #[test]
     fn weight_actions_set_the_targets_only() {
         let mut s = session();
         let dmp = s.document().dmp_weights.clone();
-        s.apply(Command::Weights { target: Target::Smp, action: WeightAction::Zero }, None)
-            .expect("valid");
-        assert!(s.document().smp_weights.as_flat().iter().all(|w| *w == 0.0), "SMP zero");
+        s.apply(
+            Command::Weights {
+                target: Target::Smp,
+                action: WeightAction::Zero,
+            },
+            None,
+        )
+        .expect("valid");
+        assert!(
+            s.document().smp_weights.as_flat().iter().all(|w| *w == 0.0),
+            "SMP zero"
+        );
         assert_eq!(s.document().dmp_weights, dmp, "DMP untouched");
-        for action in [WeightAction::SampleEq9, WeightAction::Scale, WeightAction::Random { seed: 3 }, WeightAction::Learn] {
-            s.apply(Command::Weights { target: Target::Both, action }, None).expect("valid");
+        for action in [
+            WeightAction::SampleEq9,
+            WeightAction::Scale,
+            WeightAction::Random { seed: 3 },
+            WeightAction::Learn,
+        ] {
+            s.apply(
+                Command::Weights {
+                    target: Target::Both,
+                    action,
+                },
+                None,
+            )
+            .expect("valid");
         }
         let mut p = s.document().params;
         p.kernels = 25;
         s.apply(Command::SetParams(p), None).expect("K = 25");
-        assert_eq!(s.document().smp_weights.kernels(), 25, "re-learned with the new K");
+        assert_eq!(
+            s.document().smp_weights.kernels(),
+            25,
+            "re-learned with the new K"
+        );
     }
 
     #[test]
@@ -360,17 +436,36 @@ mod tests {
         }
         let learned = table[1].bars[4].1.total;
         let zero = table[1].bars[0].1.total;
-        assert!(learned < zero, "learning beats zero weights: {learned} vs {zero}");
+        assert!(
+            learned < zero,
+            "learning beats zero weights: {learned} vs {zero}"
+        );
     }
 
     #[test]
     fn json_restores_the_same_session_state() {
         let mut s = session();
-        s.apply(Command::SetHandle { model: ModelKind::Smp, kernel: 2, point: [0.123, 0.456] }, Some(1))
-            .expect("valid");
+        s.apply(
+            Command::SetHandle {
+                model: ModelKind::Smp,
+                kernel: 2,
+                point: [0.123, 0.456],
+            },
+            Some(1),
+        )
+        .expect("valid");
         let json = s.document().to_json().expect("json");
         let restored = Session::new(Document::from_json(&json).expect("reads")).expect("opens");
         assert_eq!(restored.document(), s.document(), "same document");
-        assert_eq!(restored.derived().smp.cost.total.to_bits(), Derived::build(s.document()).expect("b").smp.cost.total.to_bits(), "same cost");
+        assert_eq!(
+            restored.derived().smp.cost.total.to_bits(),
+            Derived::build(s.document())
+                .expect("b")
+                .smp
+                .cost
+                .total
+                .to_bits(),
+            "same cost"
+        );
     }
 }

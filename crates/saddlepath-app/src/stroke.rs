@@ -42,7 +42,7 @@ pub fn resample(raw: &[[f64; 2]], count: usize, min_length: f64) -> AppResult<Ve
         length += distance(w[0], w[1]);
         cumulative.push(length);
     }
-    if !(length >= min_length) || length <= 0.0 {
+    if length.is_nan() || length < min_length || length <= 0.0 {
         return Err(AppError::Stroke(
             "the stroke is too short: draw a longer path".into(),
         ));
@@ -88,10 +88,10 @@ fn thin(raw: &[[f64; 2]]) -> Vec<[f64; 2]> {
     }
     let step = raw.len().div_ceil(MAX_RAW_SAMPLES);
     let mut out: Vec<[f64; 2]> = raw.iter().step_by(step).copied().collect();
-    if let Some(last) = raw.last() {
-        if out.last() != Some(last) {
-            out.push(*last);
-        }
+    if let Some(last) = raw.last()
+        && out.last() != Some(last)
+    {
+        out.push(*last);
     }
     out
 }
@@ -120,12 +120,18 @@ mod tests {
     fn a_click_is_refused() {
         assert!(resample(&[[0.5, 0.5]; 3], 10, 0.0).is_err(), "no movement");
         assert!(resample(&[], 10, 0.0).is_err(), "empty");
-        assert!(resample(&[[0.0, 0.0], [1e-6, 0.0]], 10, 0.01).is_err(), "too short");
+        assert!(
+            resample(&[[0.0, 0.0], [1e-6, 0.0]], 10, 0.01).is_err(),
+            "too short"
+        );
     }
 
     #[test]
     fn nan_is_refused() {
-        assert!(resample(&[[0.0, 0.0], [f64::NAN, 1.0], [1.0, 1.0]], 10, 0.0).is_err(), "NaN");
+        assert!(
+            resample(&[[0.0, 0.0], [f64::NAN, 1.0], [1.0, 1.0]], 10, 0.0).is_err(),
+            "NaN"
+        );
     }
 
     #[test]

@@ -93,7 +93,9 @@ impl WebHandle {
 pub fn install_panic_hook() {
     let previous = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
-        let message = format!("Saddlepath stopped with an error: {info}. Reload the page; your last saved document will be restored.");
+        let message = format!(
+            "Saddlepath stopped with an error: {info}. Reload the page; your last saved document will be restored."
+        );
         web_sys::console::error_1(&JsValue::from_str(&message));
         if let Some(element) = web_sys::window()
             .and_then(|w| w.document())

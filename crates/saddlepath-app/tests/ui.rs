@@ -47,8 +47,18 @@ fn drag(h: &mut Harness<'_, SaddlepathApp>, from: Pos2, by: Vec2, moves: usize) 
 fn starts_on_the_learned_circle_with_handles() {
     let h = harness();
     let app = h.state();
-    assert_eq!(app.session().document().source, PathSource::Preset(Preset::Circle), "circle");
-    let smp = app.view().canvas.handles.iter().filter(|x| x.model == ModelKind::Smp).count();
+    assert_eq!(
+        app.session().document().source,
+        PathSource::Preset(Preset::Circle),
+        "circle"
+    );
+    let smp = app
+        .view()
+        .canvas
+        .handles
+        .iter()
+        .filter(|x| x.model == ModelKind::Smp)
+        .count();
     assert_eq!(smp, 10, "all ten SMP saddles are on the canvas");
 }
 
@@ -60,7 +70,10 @@ fn picking_a_preset_loads_and_learns_it() {
     let doc = h.state().session().document();
     assert_eq!(doc.source, PathSource::Preset(Preset::Heart), "heart");
     assert_eq!(doc.trajectory, Preset::Heart.trajectory(), "its path");
-    assert!(doc.smp_weights.as_flat().iter().any(|w| *w != 0.0), "learned");
+    assert!(
+        doc.smp_weights.as_flat().iter().any(|w| *w != 0.0),
+        "learned"
+    );
 }
 
 #[test]
@@ -74,18 +87,43 @@ fn dragging_a_handle_changes_the_smp_and_undo_restores_it() {
 
     let app = h.state();
     let doc = app.session().document();
-    assert_ne!(doc.smp_weights.get(0, 4), before.smp_weights.get(0, 4), "w_x changed");
-    assert_ne!(doc.smp_weights.get(1, 4), before.smp_weights.get(1, 4), "w_y changed");
+    assert_ne!(
+        doc.smp_weights.get(0, 4),
+        before.smp_weights.get(0, 4),
+        "w_x changed"
+    );
+    assert_ne!(
+        doc.smp_weights.get(1, 4),
+        before.smp_weights.get(1, 4),
+        "w_y changed"
+    );
     assert_eq!(doc.dmp_weights, before.dmp_weights, "the DMP is untouched");
-    assert!(app.session().revision() > revision + 3, "every move recomputed");
-    assert_ne!(app.session().derived().smp.cost.total, cost, "the cost followed");
+    assert!(
+        app.session().revision() > revision + 3,
+        "every move recomputed"
+    );
+    assert_ne!(
+        app.session().derived().smp.cost.total,
+        cost,
+        "the cost followed"
+    );
     let moved = smp_handle(&h, 4);
-    assert!((moved - (from + Vec2::new(30.0, -40.0))).length() < 1.5, "the handle follows the pointer: {moved:?}");
-    assert!(app.session().last_update_ms() < 50.0, "a drag update is fast");
+    assert!(
+        (moved - (from + Vec2::new(30.0, -40.0))).length() < 1.5,
+        "the handle follows the pointer: {moved:?}"
+    );
+    assert!(
+        app.session().last_update_ms() < 50.0,
+        "a drag update is fast"
+    );
 
     h.get_by_label("Undo").click();
     h.run();
-    assert_eq!(h.state().session().document(), &before, "one undo takes the whole drag back");
+    assert_eq!(
+        h.state().session().document(),
+        &before,
+        "one undo takes the whole drag back"
+    );
     h.get_by_label("Redo").click();
     h.run();
     assert_ne!(h.state().session().document(), &before, "redo");
@@ -123,5 +161,8 @@ fn a_click_is_not_a_stroke() {
     h.drop_at(p);
     h.run();
     assert_eq!(h.state().session().document(), &before, "nothing changed");
-    assert!(matches!(h.state().session().status(), Status::Error(_)), "and the status line says why");
+    assert!(
+        matches!(h.state().session().status(), Status::Error(_)),
+        "and the status line says why"
+    );
 }

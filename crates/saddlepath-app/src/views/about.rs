@@ -19,9 +19,18 @@ pub fn about_ui(ui: &mut Ui, view: &mut ViewState) {
     ui.strong("The views and the paper's figures");
     for (tab, text) in [
         (Tab::Kernels, "the unweighted kernels over time (Fig. 2)"),
-        (Tab::Forcing, "the weighted kernels and their sum, the forcing function (Fig. 5)"),
-        (Tab::TaskSpace, "the forcing function and the weights in task space (Fig. 6)"),
-        (Tab::Costs, "the cost of zero, random, scaled, eq. (9) and learned weights (Fig. 4)"),
+        (
+            Tab::Forcing,
+            "the weighted kernels and their sum, the forcing function (Fig. 5)",
+        ),
+        (
+            Tab::TaskSpace,
+            "the forcing function and the weights in task space (Fig. 6)",
+        ),
+        (
+            Tab::Costs,
+            "the cost of zero, random, scaled, eq. (9) and learned weights (Fig. 4)",
+        ),
     ] {
         ui.horizontal(|ui| {
             if ui.link(tab.label()).clicked() {
@@ -32,5 +41,8 @@ pub fn about_ui(ui: &mut Ui, view: &mut ViewState) {
     }
     ui.label("The canvas shows Fig. 3: the desired path (black) and both rollouts, coloured by the kernel that dominates each moment.");
     ui.add_space(8.0);
-    ui.hyperlink_to("The authors' MATLAB code", "https://github.com/NatRouse/DMPandSMP");
+    ui.hyperlink_to(
+        "The authors' MATLAB code",
+        "https://github.com/NatRouse/DMPandSMP",
+    );
 }

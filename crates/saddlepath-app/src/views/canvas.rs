@@ -9,9 +9,7 @@ use egui::{Align2, Color32, FontId, Pos2, Rect, Sense, Shape, Stroke, StrokeKind
 use saddlepath::ModelKind;
 
 use super::transform::{ModelRect, ScreenFromModel};
-use super::{
-    HandleOnScreen, PATH_COLOUR, Tool, ViewState, kernel_colour, model_name,
-};
+use super::{HandleOnScreen, PATH_COLOUR, Tool, ViewState, kernel_colour, model_name};
 use crate::command::{Command, GestureId};
 use crate::session::Session;
 use crate::stroke;
@@ -91,18 +89,24 @@ pub fn canvas_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     if response.hovered() {
         let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
         let factor = f64::from(zoom) * (f64::from(scroll) / 400.0).exp();
-        if (factor - 1.0).abs() > 1e-6 {
-            if let Some(p) = response.hover_pos() {
-                let anchor = t.model(p);
-                let visible = t.visible();
-                let scale = |v: f64, a: f64| a + (v - a) / factor;
-                model_rect = ModelRect {
-                    min: [scale(visible.min[0], anchor[0]), scale(visible.min[1], anchor[1])],
-                    max: [scale(visible.max[0], anchor[0]), scale(visible.max[1], anchor[1])],
-                };
-                view.canvas.view = Some(model_rect);
-                t = ScreenFromModel::new(model_rect, rect.shrink(8.0));
-            }
+        if (factor - 1.0).abs() > 1e-6
+            && let Some(p) = response.hover_pos()
+        {
+            let anchor = t.model(p);
+            let visible = t.visible();
+            let scale = |v: f64, a: f64| a + (v - a) / factor;
+            model_rect = ModelRect {
+                min: [
+                    scale(visible.min[0], anchor[0]),
+                    scale(visible.min[1], anchor[1]),
+                ],
+                max: [
+                    scale(visible.max[0], anchor[0]),
+                    scale(visible.max[1], anchor[1]),
+                ],
+            };
+            view.canvas.view = Some(model_rect);
+            t = ScreenFromModel::new(model_rect, rect.shrink(8.0));
         }
     }
 
@@ -122,7 +126,10 @@ pub fn canvas_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     paint_goal(&painter, session, &t);
     if let Some(Drag::Stroke(samples)) = &view.canvas.drag {
         let pts: Vec<Pos2> = samples.iter().map(|p| t.screen(*p)).collect();
-        painter.add(Shape::line(pts, Stroke::new(2.5, Color32::from_rgb(120, 40, 160))));
+        painter.add(Shape::line(
+            pts,
+            Stroke::new(2.5, Color32::from_rgb(120, 40, 160)),
+        ));
     }
     paint_legend(&painter, rect, view);
     view.canvas.handles = handles
@@ -162,7 +169,11 @@ fn fit(session: &Session) -> ModelRect {
     })
 }
 
-fn handle_positions(session: &Session, view: &ViewState, t: &ScreenFromModel) -> Vec<HandleOnScreen> {
+fn handle_positions(
+    session: &Session,
+    view: &ViewState,
+    t: &ScreenFromModel,
+) -> Vec<HandleOnScreen> {
     let doc = session.document();
     let mut out = Vec::new();
     for (kind, shown) in [
@@ -207,7 +218,9 @@ fn hovered_handle(
     if view.tool == Tool::Draw {
         return None;
     }
-    response.hover_pos().and_then(|p| nearest_handle(handles, p))
+    response
+        .hover_pos()
+        .and_then(|p| nearest_handle(handles, p))
 }
 
 fn near_goal(session: &Session, t: &ScreenFromModel, pos: Pos2) -> bool {
@@ -249,46 +262,42 @@ fn handle_input(
             });
         }
     }
-    if response.dragged() {
-        if let Some(pos) = response.interact_pointer_pos() {
-            let pointer = t.model(pos);
-            match &mut view.canvas.drag {
-                Some(Drag::Handle {
-                    model,
-                    kernel,
-                    gesture,
-                    offset,
-                }) => {
-                    let point = [pointer[0] + offset[0], pointer[1] + offset[1]];
-                    let command = Command::SetHandle {
-                        model: *model,
-                        kernel: *kernel,
-                        point,
-                    };
-                    // A refused move (it would diverge) keeps the last good state; the status
-                    // line says why.
-                    session.apply(command, Some(*gesture)).ok();
-                }
-                Some(Drag::Goal { gesture, offset }) => {
-                    let goal = [pointer[0] + offset[0], pointer[1] + offset[1]];
-                    session.apply(Command::SetGoal(goal), Some(*gesture)).ok();
-                }
-                Some(Drag::Pan) => {
-                    let delta = response.drag_delta();
-                    if let Some(m) = view.canvas.view.as_mut() {
-                        let dx = f64::from(delta.x) / t.scale;
-                        let dy = f64::from(delta.y) / t.scale;
-                        m.min = [m.min[0] - dx, m.min[1] + dy];
-                        m.max = [m.max[0] - dx, m.max[1] + dy];
-                    }
-                }
-                Some(Drag::Stroke(samples)) => {
-                    if samples.len() < 50_000 {
-                        samples.push(pointer);
-                    }
-                }
-                None => {}
+    if response.dragged()
+        && let Some(pos) = response.interact_pointer_pos()
+    {
+        let pointer = t.model(pos);
+        match &mut view.canvas.drag {
+            Some(Drag::Handle {
+                model,
+                kernel,
+                gesture,
+                offset,
+            }) => {
+                let point = [pointer[0] + offset[0], pointer[1] + offset[1]];
+                let command = Command::SetHandle {
+                    model: *model,
+                    kernel: *kernel,
+                    point,
+                };
+                // A refused move (it would diverge) keeps the last good state; the status
+                // line says why.
+                session.apply(command, Some(*gesture)).ok();
             }
+            Some(Drag::Goal { gesture, offset }) => {
+                let goal = [pointer[0] + offset[0], pointer[1] + offset[1]];
+                session.apply(Command::SetGoal(goal), Some(*gesture)).ok();
+            }
+            Some(Drag::Pan) => {
+                let delta = response.drag_delta();
+                if let Some(m) = view.canvas.view.as_mut() {
+                    let dx = f64::from(delta.x) / t.scale;
+                    let dy = f64::from(delta.y) / t.scale;
+                    m.min = [m.min[0] - dx, m.min[1] + dy];
+                    m.max = [m.max[0] - dx, m.max[1] + dy];
+                }
+            }
+            Some(Drag::Stroke(samples)) if samples.len() < 50_000 => samples.push(pointer),
+            Some(Drag::Stroke(_)) | None => {}
         }
     }
     if response.drag_stopped() {
@@ -328,7 +337,13 @@ fn paint_grid(painter: &egui::Painter, t: &ScreenFromModel) {
         let sx = t.screen([x, 0.0]).x;
         let stroke = if x.abs() < step * 1e-6 { axis } else { grid };
         painter.line_segment([pos2(sx, r.top()), pos2(sx, r.bottom())], stroke);
-        painter.text(pos2(sx + 2.0, r.bottom() - 2.0), Align2::LEFT_BOTTOM, trim(x), font.clone(), label);
+        painter.text(
+            pos2(sx + 2.0, r.bottom() - 2.0),
+            Align2::LEFT_BOTTOM,
+            trim(x),
+            font.clone(),
+            label,
+        );
         x += step;
     }
     let mut y = (visible.min[1] / step).floor() * step;
@@ -336,13 +351,19 @@ fn paint_grid(painter: &egui::Painter, t: &ScreenFromModel) {
         let sy = t.screen([0.0, y]).y;
         let stroke = if y.abs() < step * 1e-6 { axis } else { grid };
         painter.line_segment([pos2(r.left(), sy), pos2(r.right(), sy)], stroke);
-        painter.text(pos2(r.left() + 2.0, sy - 1.0), Align2::LEFT_BOTTOM, trim(y), font.clone(), label);
+        painter.text(
+            pos2(r.left() + 2.0, sy - 1.0),
+            Align2::LEFT_BOTTOM,
+            trim(y),
+            font.clone(),
+            label,
+        );
         y += step;
     }
 }
 
 fn nice_step(raw: f64) -> f64 {
-    if !(raw > 0.0) || !raw.is_finite() {
+    if raw.is_nan() || raw <= 0.0 || !raw.is_finite() {
         return 1.0;
     }
     let magnitude = 10f64.powf(raw.log10().floor());
@@ -368,14 +389,24 @@ fn trim(v: f64) -> String {
 fn paint_scene(painter: &egui::Painter, session: &Session, view: &ViewState, t: &ScreenFromModel) {
     let doc = session.document();
     if view.layers.path {
-        let pts: Vec<Pos2> = doc.trajectory.points().map(|p| t.screen([p[0], p[1]])).collect();
-        painter.add(Shape::line(pts.clone(), Stroke::new(4.0, Color32::from_gray(200))));
+        let pts: Vec<Pos2> = doc
+            .trajectory
+            .points()
+            .map(|p| t.screen([p[0], p[1]]))
+            .collect();
+        painter.add(Shape::line(
+            pts.clone(),
+            Stroke::new(4.0, Color32::from_gray(200)),
+        ));
         painter.add(Shape::line(pts.clone(), Stroke::new(1.5, PATH_COLOUR)));
         for p in pts {
             painter.circle_filled(p, 1.8, PATH_COLOUR);
         }
     }
-    for (kind, shown) in [(ModelKind::Dmp, view.layers.dmp), (ModelKind::Smp, view.layers.smp)] {
+    for (kind, shown) in [
+        (ModelKind::Dmp, view.layers.dmp),
+        (ModelKind::Smp, view.layers.smp),
+    ] {
         if shown {
             paint_rollout(painter, session, kind, t);
         }
@@ -408,7 +439,11 @@ fn paint_rollout(painter: &egui::Painter, session: &Session, kind: ModelKind, t:
         }
     };
     for step in 0..=n {
-        let kernel = view.dominant.get(step.saturating_sub(1)).copied().unwrap_or(run_kernel);
+        let kernel = view
+            .dominant
+            .get(step.saturating_sub(1))
+            .copied()
+            .unwrap_or(run_kernel);
         let p = t.screen([x[step], y[step]]);
         if kernel != run_kernel {
             run.push(p);
@@ -443,12 +478,30 @@ fn paint_handles(
         match h.model {
             ModelKind::Smp => {
                 painter.circle(h.pos, radius, colour, outline);
-                painter.text(h.pos, Align2::CENTER_CENTER, label, font.clone(), Color32::WHITE);
+                painter.text(
+                    h.pos,
+                    Align2::CENTER_CENTER,
+                    label,
+                    font.clone(),
+                    Color32::WHITE,
+                );
             }
             ModelKind::Dmp => {
                 let r = Rect::from_center_size(h.pos, Vec2::splat(radius * 1.8));
-                painter.rect(r, 1.0, Color32::WHITE, Stroke::new(outline.width + 1.0, colour), StrokeKind::Middle);
-                painter.text(h.pos, Align2::CENTER_CENTER, label, font.clone(), Color32::from_gray(30));
+                painter.rect(
+                    r,
+                    1.0,
+                    Color32::WHITE,
+                    Stroke::new(outline.width + 1.0, colour),
+                    StrokeKind::Middle,
+                );
+                painter.text(
+                    h.pos,
+                    Align2::CENTER_CENTER,
+                    label,
+                    font.clone(),
+                    Color32::from_gray(30),
+                );
             }
         }
     }
@@ -460,7 +513,13 @@ fn paint_goal(painter: &egui::Painter, session: &Session, t: &ScreenFromModel) {
     painter.circle_stroke(g, 9.0, stroke);
     painter.line_segment([g - Vec2::new(13.0, 0.0), g + Vec2::new(13.0, 0.0)], stroke);
     painter.line_segment([g - Vec2::new(0.0, 13.0), g + Vec2::new(0.0, 13.0)], stroke);
-    painter.text(g + Vec2::new(10.0, -10.0), Align2::LEFT_BOTTOM, "g", FontId::proportional(12.0), stroke.color);
+    painter.text(
+        g + Vec2::new(10.0, -10.0),
+        Align2::LEFT_BOTTOM,
+        "g",
+        FontId::proportional(12.0),
+        stroke.color,
+    );
 }
 
 fn paint_legend(painter: &egui::Painter, rect: Rect, view: &ViewState) {
@@ -473,21 +532,70 @@ fn paint_legend(painter: &egui::Painter, rect: Rect, view: &ViewState) {
     let mut line = |draw: &dyn Fn(Pos2), label: &str| {
         let p = origin + Vec2::new(0.0, row);
         draw(p + Vec2::new(0.0, 7.0));
-        painter.text(p + Vec2::new(34.0, 0.0), Align2::LEFT_TOP, label, font.clone(), text);
+        painter.text(
+            p + Vec2::new(34.0, 0.0),
+            Align2::LEFT_TOP,
+            label,
+            font.clone(),
+            text,
+        );
         row += 17.0;
     };
-    line(&|p| { painter.line_segment([p, p + Vec2::new(26.0, 0.0)], Stroke::new(1.5, PATH_COLOUR)); }, "desired path");
-    line(&|p| { painter.line_segment([p, p + Vec2::new(26.0, 0.0)], Stroke::new(3.0, kernel_colour(2, 10))); }, "SMP rollout (colour: kernel)");
-    line(&|p| { painter.extend(Shape::dashed_line(&[p, p + Vec2::new(26.0, 0.0)], Stroke::new(2.0, kernel_colour(6, 10)), 6.0, 4.0)); }, "DMP rollout (dashed)");
-    line(&|p| {
-        painter.circle(p + Vec2::new(6.0, 0.0), 6.0, kernel_colour(3, 10), Stroke::new(1.0, Color32::from_gray(30)));
-        painter.rect(Rect::from_center_size(p + Vec2::new(20.0, 0.0), Vec2::splat(10.0)), 1.0, Color32::WHITE, Stroke::new(2.0, kernel_colour(7, 10)), StrokeKind::Middle);
-    }, "SMP saddle · DMP weight");
+    line(
+        &|p| {
+            painter.line_segment([p, p + Vec2::new(26.0, 0.0)], Stroke::new(1.5, PATH_COLOUR));
+        },
+        "desired path",
+    );
+    line(
+        &|p| {
+            painter.line_segment(
+                [p, p + Vec2::new(26.0, 0.0)],
+                Stroke::new(3.0, kernel_colour(2, 10)),
+            );
+        },
+        "SMP rollout (colour: kernel)",
+    );
+    line(
+        &|p| {
+            painter.extend(Shape::dashed_line(
+                &[p, p + Vec2::new(26.0, 0.0)],
+                Stroke::new(2.0, kernel_colour(6, 10)),
+                6.0,
+                4.0,
+            ));
+        },
+        "DMP rollout (dashed)",
+    );
+    line(
+        &|p| {
+            painter.circle(
+                p + Vec2::new(6.0, 0.0),
+                6.0,
+                kernel_colour(3, 10),
+                Stroke::new(1.0, Color32::from_gray(30)),
+            );
+            painter.rect(
+                Rect::from_center_size(p + Vec2::new(20.0, 0.0), Vec2::splat(10.0)),
+                1.0,
+                Color32::WHITE,
+                Stroke::new(2.0, kernel_colour(7, 10)),
+                StrokeKind::Middle,
+            );
+        },
+        "SMP saddle · DMP weight",
+    );
     let hint = match view.tool {
         Tool::Edit => "drag handles · drag empty to pan · scroll to zoom",
         Tool::Draw => "draw a path with the pointer",
     };
-    painter.text(origin + Vec2::new(0.0, row), Align2::LEFT_TOP, hint, FontId::proportional(9.5), Color32::from_gray(110));
+    painter.text(
+        origin + Vec2::new(0.0, row),
+        Align2::LEFT_TOP,
+        hint,
+        FontId::proportional(9.5),
+        Color32::from_gray(110),
+    );
 }
 
 fn handle_tooltip(ui: &mut Ui, session: &Session, h: HandleOnScreen) {
@@ -498,7 +606,10 @@ fn handle_tooltip(ui: &mut Ui, session: &Session, h: HandleOnScreen) {
     let i = h.kernel + 1;
     ui.strong(format!("{} weight {i}", model_name(h.model)));
     ui.label(format!("w_{i} = ({wx:.3}, {wy:.3})"));
-    ui.label(format!("p_{i} = g + w_{i} / (α_y·β_y) = ({:.3}, {:.3})", p[0], p[1]));
+    ui.label(format!(
+        "p_{i} = g + w_{i} / (α_y·β_y) = ({:.3}, {:.3})",
+        p[0], p[1]
+    ));
     match h.model {
         ModelKind::Smp => ui.label(format!(
             "While saddle {i} is active (a_{i} ≈ 1) the system settles at p_{i}.\nDrag to move it: the SMP rollout follows at once."

@@ -15,7 +15,10 @@ pub fn costs_ui(ui: &mut Ui, session: &mut Session) {
     let table = session.derived_mut().cost_table().clone();
     match table {
         Err(e) => {
-            ui.colored_label(ui.visuals().error_fg_color, format!("cannot compute the table: {e}"));
+            ui.colored_label(
+                ui.visuals().error_fg_color,
+                format!("cannot compute the table: {e}"),
+            );
         }
         Ok([dmp, smp]) => {
             let labels: Vec<&'static str> = dmp.bars.iter().map(|(l, _)| *l).collect();
@@ -42,7 +45,10 @@ pub fn costs_ui(ui: &mut Ui, session: &mut Session) {
                 .x_axis_formatter(move |mark, _| {
                     let i = mark.value.round();
                     if (mark.value - i).abs() < 1e-6 && i >= 0.0 {
-                        labels.get(i as usize).map(|s| (*s).to_owned()).unwrap_or_default()
+                        labels
+                            .get(i as usize)
+                            .map(|s| (*s).to_owned())
+                            .unwrap_or_default()
                     } else {
                         String::new()
                     }

@@ -30,7 +30,11 @@ fn weighted_plot(ui: &mut Ui, session: &Session, kind: ModelKind, d: usize, heig
     let dt = session.document().params.system.dt_secs;
     let k = act.kernels();
     let stride = plot_stride(act.steps(), 400);
-    ui.strong(format!("{} weighted kernels and f_{}", model_name(kind), ["x", "y"][d]));
+    ui.strong(format!(
+        "{} weighted kernels and f_{}",
+        model_name(kind),
+        ["x", "y"][d]
+    ));
     Plot::new(("forcing", kind.name()))
         .height(height)
         .x_axis_label("t (s)")
@@ -43,7 +47,9 @@ fn weighted_plot(ui: &mut Ui, session: &Session, kind: ModelKind, d: usize, heig
                     .step_by(stride)
                     .map(|s| [(s + 1) as f64 * dt, w * series[s]])
                     .collect();
-                plot.line(Line::new(format!("w{} φ{}", i + 1, i + 1), points).color(kernel_colour(i, k)));
+                plot.line(
+                    Line::new(format!("w{} φ{}", i + 1, i + 1), points).color(kernel_colour(i, k)),
+                );
             }
             let points: PlotPoints<'_> = (0..forcing.len())
                 .step_by(stride)

@@ -36,9 +36,7 @@ fn kernel_plot(ui: &mut Ui, session: &Session, kind: ModelKind, height: f32) {
                     .step_by(stride)
                     .map(|s| [(s + 1) as f64 * dt, series[s]])
                     .collect();
-                plot.line(
-                    Line::new(format!("{}", i + 1), points).color(kernel_colour(i, k)),
-                );
+                plot.line(Line::new(format!("{}", i + 1), points).color(kernel_colour(i, k)));
             }
         });
 }

@@ -49,9 +49,12 @@ fn path_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     let mut params = session.document().params;
     let changed = ui
         .add(
-            Slider::new(&mut params.stroke_points, MIN_STROKE_POINTS..=MAX_STROKE_POINTS)
-                .clamping(SliderClamping::Never)
-                .text("points per stroke"),
+            Slider::new(
+                &mut params.stroke_points,
+                MIN_STROKE_POINTS..=MAX_STROKE_POINTS,
+            )
+            .clamping(SliderClamping::Never)
+            .text("points per stroke"),
         )
         .on_hover_text("A drawn stroke is resampled to this many evenly spaced points")
         .changed();
@@ -65,8 +68,14 @@ fn path_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
             let pts: Vec<[f64; 2]> = t.points().map(|p| [p[0], p[1]]).collect();
             stroke::is_closed(&pts)
         };
-        if ui.button("at end").on_hover_text("Put g at the path's last point").clicked() {
-            session.apply(Command::PlaceGoal(GoalPlacement::End), None).ok();
+        if ui
+            .button("at end")
+            .on_hover_text("Put g at the path's last point")
+            .clicked()
+        {
+            session
+                .apply(Command::PlaceGoal(GoalPlacement::End), None)
+                .ok();
         }
         ui.add_enabled_ui(closed, |ui| {
             if ui
@@ -75,7 +84,9 @@ fn path_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
                 .on_disabled_hover_text("Only for closed paths")
                 .clicked()
             {
-                session.apply(Command::PlaceGoal(GoalPlacement::Start), None).ok();
+                session
+                    .apply(Command::PlaceGoal(GoalPlacement::Start), None)
+                    .ok();
             }
             if ui
                 .button("at origin")
@@ -83,7 +94,9 @@ fn path_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
                 .on_disabled_hover_text("Only for closed paths")
                 .clicked()
             {
-                session.apply(Command::PlaceGoal(GoalPlacement::Origin), None).ok();
+                session
+                    .apply(Command::PlaceGoal(GoalPlacement::Origin), None)
+                    .ok();
             }
         });
     });
@@ -113,14 +126,38 @@ fn weights_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     ui.horizontal_wrapped(|ui| {
         let mut act = |ui: &mut Ui, action: WeightAction, tip: &str| {
             if ui.button(action.label()).on_hover_text(tip).clicked() {
-                session.apply(Command::Weights { target, action }, None).ok();
+                session
+                    .apply(Command::Weights { target, action }, None)
+                    .ok();
             }
         };
-        act(ui, WeightAction::Learn, "Fit the weights to the path (batch learning, Sec. II-C)");
-        act(ui, WeightAction::SampleEq9, "Eq. (9): the path sampled at K points, scaled by speed and curvature");
-        act(ui, WeightAction::Scale, "The path sampled at K points, times (α_y + β_y)");
-        act(ui, WeightAction::Random { seed: view.random_seed }, "The script's random start, U(−5, 5), from the seed");
-        act(ui, WeightAction::Zero, "All zero: both models roll out the unforced system");
+        act(
+            ui,
+            WeightAction::Learn,
+            "Fit the weights to the path (batch learning, Sec. II-C)",
+        );
+        act(
+            ui,
+            WeightAction::SampleEq9,
+            "Eq. (9): the path sampled at K points, scaled by speed and curvature",
+        );
+        act(
+            ui,
+            WeightAction::Scale,
+            "The path sampled at K points, times (α_y + β_y)",
+        );
+        act(
+            ui,
+            WeightAction::Random {
+                seed: view.random_seed,
+            },
+            "The script's random start, U(−5, 5), from the seed",
+        );
+        act(
+            ui,
+            WeightAction::Zero,
+            "All zero: both models roll out the unforced system",
+        );
     });
     ui.horizontal(|ui| {
         let label = ui.label("random seed");
@@ -136,7 +173,10 @@ fn weights_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
                 ui.selectable_value(&mut params.learner, l, l.label());
             }
         });
-    ui.checkbox(&mut params.relearn, "re-learn when the path or a parameter changes");
+    ui.checkbox(
+        &mut params.relearn,
+        "re-learn when the path or a parameter changes",
+    );
     if params != before {
         apply_params(ui, session, view, params);
     }
@@ -189,7 +229,11 @@ fn parameters_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
             KernelSpacing::EqualTime => "equal time",
         })
         .show_ui(ui, |ui| {
-            ui.selectable_value(&mut p.dmp.spacing, KernelSpacing::Logarithmic, "logarithmic (paper)");
+            ui.selectable_value(
+                &mut p.dmp.spacing,
+                KernelSpacing::Logarithmic,
+                "logarithmic (paper)",
+            );
             ui.selectable_value(&mut p.dmp.spacing, KernelSpacing::EqualTime, "equal time");
         });
 
@@ -204,7 +248,8 @@ fn parameters_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     );
     ui.horizontal(|ui| {
         let label = ui.label("noise seed");
-        ui.add(egui::DragValue::new(&mut p.seed)).labelled_by(label.id);
+        ui.add(egui::DragValue::new(&mut p.seed))
+            .labelled_by(label.id);
     });
     ui.horizontal(|ui| {
         ui.selectable_value(&mut p.smp.topology, Topology::Chain, "chain (paper)");
@@ -224,7 +269,12 @@ fn number<'a>(value: &'a mut f64, range: std::ops::RangeInclusive<f64>, label: &
 
 /// Applies edited parameters; while the pointer is down (a slider drag) every change is one
 /// undo step.
-fn apply_params(ui: &Ui, session: &mut Session, view: &mut ViewState, params: crate::document::Params) {
+fn apply_params(
+    ui: &Ui,
+    session: &mut Session,
+    view: &mut ViewState,
+    params: crate::document::Params,
+) {
     let dragging = ui.input(|i| i.pointer.any_down());
     let gesture = if dragging {
         Some(*view.param_gesture.get_or_insert_with(|| {

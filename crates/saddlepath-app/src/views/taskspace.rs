@@ -23,7 +23,10 @@ fn plot(ui: &mut Ui, session: &Session, kind: ModelKind, height: f32) {
     let (fx, fy) = (r.forcing(0), r.forcing(1));
     let stride = plot_stride(fx.len(), 500);
     let largest = w.as_flat().iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    ui.strong(format!("{}: f and w (largest |w| = {largest:.1})", model_name(kind)));
+    ui.strong(format!(
+        "{}: f and w (largest |w| = {largest:.1})",
+        model_name(kind)
+    ));
     Plot::new(("taskspace", kind.name()))
         .height(height)
         .data_aspect(1.0)
@@ -31,15 +34,28 @@ fn plot(ui: &mut Ui, session: &Session, kind: ModelKind, height: f32) {
         .y_axis_label("y")
         .allow_scroll(false)
         .show(ui, |plot| {
-            let f: PlotPoints<'_> = (0..fx.len()).step_by(stride).map(|s| [fx[s], fy[s]]).collect();
+            let f: PlotPoints<'_> = (0..fx.len())
+                .step_by(stride)
+                .map(|s| [fx[s], fy[s]])
+                .collect();
             plot.line(Line::new("forcing f", f).color(Color32::BLACK).width(1.5));
-            let pts: PlotPoints<'_> = (0..w.kernels()).map(|i| [w.get(0, i), w.get(1, i)]).collect();
-            plot.points(Points::new("weights w", pts).radius(4.0).color(Color32::from_gray(130)));
+            let pts: PlotPoints<'_> = (0..w.kernels())
+                .map(|i| [w.get(0, i), w.get(1, i)])
+                .collect();
+            plot.points(
+                Points::new("weights w", pts)
+                    .radius(4.0)
+                    .color(Color32::from_gray(130)),
+            );
             for i in 0..w.kernels() {
                 plot.text(
-                    Text::new(format!("n{i}"), PlotPoint::new(w.get(0, i), w.get(1, i)), format!("  {}", i + 1))
-                        .color(Color32::from_gray(90))
-                        .anchor(egui::Align2::LEFT_BOTTOM),
+                    Text::new(
+                        format!("n{i}"),
+                        PlotPoint::new(w.get(0, i), w.get(1, i)),
+                        format!("  {}", i + 1),
+                    )
+                    .color(Color32::from_gray(90))
+                    .anchor(egui::Align2::LEFT_BOTTOM),
                 );
             }
         });

@@ -116,7 +116,10 @@ mod tests {
         );
         let p = [0.25, -0.3];
         let q = t.model(t.screen(p));
-        assert!((p[0] - q[0]).abs() < 1e-5 && (p[1] - q[1]).abs() < 1e-5, "{q:?}");
+        assert!(
+            (p[0] - q[0]).abs() < 1e-5 && (p[1] - q[1]).abs() < 1e-5,
+            "{q:?}"
+        );
         assert!(t.screen([0.0, 1.0]).y < t.screen([0.0, 0.0]).y, "y is up");
     }
 }
