@@ -410,13 +410,21 @@ pub struct Budget {
 }
 
 impl Budget {
-    /// The default: 0.3 s of timed runs per case, at least 5.
+    /// The default: 0.3 s of timed runs per case, at least 5 (at least 3 for cases slower than
+    /// [`Budget::slow_run`]).
     pub const DEFAULT: Self = Self {
         warm_up: Duration::from_millis(50),
         measure: Duration::from_millis(300),
         min_runs: 5,
         max_runs: 200_000,
     };
+
+    /// Runs longer than this (the warm-up run tells) need only [`SLOW_MIN_RUNS`] timed runs,
+    /// which keeps the whole default bench under a minute.
+    #[must_use]
+    pub fn slow_run(&self) -> Duration {
+        self.measure
+    }
 
     /// A smoke run: a few runs per case.
     pub const QUICK: Self = Self {
@@ -426,6 +434,9 @@ impl Budget {
         max_runs: 1000,
     };
 }
+
+/// The fewest timed runs of a case slower than [`Budget::slow_run`].
+pub const SLOW_MIN_RUNS: usize = 3;
 
 /// The timing of one case.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -446,16 +457,24 @@ pub struct Measurement {
 /// A library error from the case.
 pub fn measure(case: &mut Prepared, budget: &Budget) -> saddlepath::Result<Measurement> {
     let start = Instant::now();
+    let mut slowest_warm_up = Duration::ZERO;
     loop {
+        let t = Instant::now();
         black_box(case.run()?);
+        slowest_warm_up = slowest_warm_up.max(t.elapsed());
         if start.elapsed() >= budget.warm_up {
             break;
         }
     }
+    let min_runs = if slowest_warm_up > budget.slow_run() {
+        budget.min_runs.min(SLOW_MIN_RUNS)
+    } else {
+        budget.min_runs
+    };
     let mut samples: Vec<u64> = Vec::new();
     let start = Instant::now();
     while samples.len() < budget.max_runs
-        && (samples.len() < budget.min_runs || start.elapsed() < budget.measure)
+        && (samples.len() < min_runs || start.elapsed() < budget.measure)
     {
         let t = Instant::now();
         black_box(case.run()?);

@@ -326,4 +326,10 @@ pub struct BenchArgs {
     /// Only this case.
     #[arg(long, value_enum)]
     pub case: Option<CaseKind>,
+    /// Only this model.
+    #[arg(long, value_enum)]
+    pub model: Option<ModelArg>,
+    /// Only this number of kernels.
+    #[arg(long, short = 'k')]
+    pub kernels: Option<usize>,
 }

@@ -55,6 +55,17 @@ pub fn measure_all(args: &BenchArgs) -> CliResult<Vec<Measurement>> {
     } else {
         (bench::specs(&kinds), Budget::DEFAULT)
     };
+    let model = args.model.map(ModelKind::from);
+    let specs: Vec<_> = specs
+        .into_iter()
+        .filter(|s| model.is_none_or(|m| s.model == m))
+        .filter(|s| args.kernels.is_none_or(|k| s.kernels == k))
+        .collect();
+    if specs.is_empty() {
+        return Err(CliError::new(
+            "bench: no case matches --case, --model and --kernels (see saddlepath bench --help)",
+        ));
+    }
     specs
         .into_iter()
         .map(|spec| {
