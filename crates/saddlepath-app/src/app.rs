@@ -270,6 +270,13 @@ impl SaddlepathApp {
             {
                 self.view.canvas.refit = true;
             }
+            if ui
+                .button("Fit all")
+                .on_hover_text("Fit the view to the DMP weights too")
+                .clicked()
+            {
+                self.view.canvas.fit_all = true;
+            }
         });
     }
 

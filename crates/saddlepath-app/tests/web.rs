@@ -22,13 +22,21 @@ fn session() -> Session {
 fn commands_apply_and_undo() {
     let mut s = session();
     let before = s.document().clone();
-    s.apply(Command::LoadPreset(Preset::Heart), None).expect("preset");
-    assert_eq!(s.document().source, PathSource::Preset(Preset::Heart), "heart");
+    s.apply(Command::LoadPreset(Preset::Heart), None)
+        .expect("preset");
+    assert_eq!(
+        s.document().source,
+        PathSource::Preset(Preset::Heart),
+        "heart"
+    );
     assert!(s.undo(), "undo");
     assert_eq!(s.document(), &before, "undo restores");
     let mut p = before.params;
     p.kernels = 1000;
-    assert!(s.apply(Command::SetParams(p), None).is_err(), "K out of range refused");
+    assert!(
+        s.apply(Command::SetParams(p), None).is_err(),
+        "K out of range refused"
+    );
     assert_eq!(s.document(), &before, "nothing changed");
 }
 
@@ -36,14 +44,32 @@ fn commands_apply_and_undo() {
 fn json_and_links_restore_exactly() {
     let mut s = session();
     let point = [0.1 + 0.2, -1.0 / 3.0];
-    s.apply(Command::SetHandle { model: ModelKind::Smp, kernel: 5, point }, Some(1))
-        .expect("drag");
+    s.apply(
+        Command::SetHandle {
+            model: ModelKind::Smp,
+            kernel: 5,
+            point,
+        },
+        Some(1),
+    )
+    .expect("drag");
     let doc = s.document().clone();
     let json = doc.to_json().expect("json");
-    assert_eq!(Document::from_json(&json).expect("reads"), doc, "JSON round trip");
+    assert_eq!(
+        Document::from_json(&json).expect("reads"),
+        doc,
+        "JSON round trip"
+    );
     let link = share_fragment(&doc).expect("link");
-    assert_eq!(document_from_fragment(&link).expect("decodes"), Some(doc), "link round trip");
-    assert!(Document::from_json("{\"version\": 99}").is_err(), "newer version refused");
+    assert_eq!(
+        document_from_fragment(&link).expect("decodes"),
+        Some(doc),
+        "link round trip"
+    );
+    assert!(
+        Document::from_json("{\"version\": 99}").is_err(),
+        "newer version refused"
+    );
 }
 
 #[wasm_bindgen_test]
@@ -51,8 +77,15 @@ fn a_drag_updates_incrementally_like_a_full_rollout() {
     let mut s = session();
     for i in 0..20 {
         let point = [0.02 * f64::from(i), 0.4];
-        s.apply(Command::SetHandle { model: ModelKind::Smp, kernel: 3, point }, Some(9))
-            .expect("drag");
+        s.apply(
+            Command::SetHandle {
+                model: ModelKind::Smp,
+                kernel: 3,
+                point,
+            },
+            Some(9),
+        )
+        .expect("drag");
     }
     assert!(s.last_update_ms() < 20.0, "fast: {} ms", s.last_update_ms());
     let doc = s.document();

@@ -34,6 +34,8 @@ pub struct CanvasState {
     pub rect: Option<Rect>,
     /// Set to refit on the next frame.
     pub refit: bool,
+    /// Set to fit the DMP weights too on the next frame.
+    pub fit_all: bool,
 }
 
 /// What a drag on the canvas is doing.
@@ -76,9 +78,13 @@ pub fn canvas_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
         || view.canvas.refit
         || (view.canvas.fitted_generation != Some(generation) && view.canvas.drag.is_none())
     {
-        view.canvas.view = Some(fit(session));
+        view.canvas.view = Some(fit(session, false));
         view.canvas.fitted_generation = Some(generation);
         view.canvas.refit = false;
+    }
+    if view.canvas.fit_all {
+        view.canvas.view = Some(fit(session, true));
+        view.canvas.fit_all = false;
     }
     let Some(mut model_rect) = view.canvas.view else {
         return;
@@ -131,6 +137,7 @@ pub fn canvas_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
             Stroke::new(2.5, Color32::from_rgb(120, 40, 160)),
         ));
     }
+    paint_offscreen(&painter, session, rect, &handles);
     paint_legend(&painter, rect, view);
     view.canvas.handles = handles
         .into_iter()
@@ -147,7 +154,7 @@ pub fn canvas_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
 }
 
 /// The view that shows the path, the goal, the SMP handles and the SMP rollout.
-fn fit(session: &Session) -> ModelRect {
+fn fit(session: &Session, with_dmp: bool) -> ModelRect {
     let doc = session.document();
     let k = doc.params.kernels;
     let smp = session.derived().smp.linear.rollout();
@@ -158,6 +165,7 @@ fn fit(session: &Session) -> ModelRect {
         .map(|p| [p[0], p[1]])
         .chain([doc.goal()])
         .chain((0..k).map(|i| doc.handle(ModelKind::Smp, i)))
+        .chain((0..if with_dmp { k } else { 0 }).map(|i| doc.handle(ModelKind::Dmp, i)))
         .chain(
             (0..=smp.steps())
                 .step_by(stride)
@@ -504,6 +512,64 @@ fn paint_handles(
                 );
             }
         }
+    }
+}
+
+/// Handles outside the view: a numbered marker on the border pointing at each, and a note.
+/// DMP weights usually lie far from the path (the paper's Fig. 6 point).
+fn paint_offscreen(
+    painter: &egui::Painter,
+    session: &Session,
+    rect: Rect,
+    handles: &[HandleOnScreen],
+) {
+    let k = session.document().params.kernels;
+    let inner = rect.shrink(14.0);
+    let centre = rect.center();
+    let mut outside = [0usize; 2];
+    for h in handles.iter().filter(|h| !rect.contains(h.pos)) {
+        outside[usize::from(h.model == ModelKind::Smp)] += 1;
+        let dir = h.pos - centre;
+        if !(dir.x.is_finite() && dir.y.is_finite()) || dir.length() < 1e-3 {
+            continue;
+        }
+        // Where the ray from the centre leaves the inner rectangle.
+        let sx = if dir.x.abs() > 1e-6 {
+            (inner.width() / 2.0) / dir.x.abs()
+        } else {
+            f32::INFINITY
+        };
+        let sy = if dir.y.abs() > 1e-6 {
+            (inner.height() / 2.0) / dir.y.abs()
+        } else {
+            f32::INFINITY
+        };
+        let p = centre + dir * sx.min(sy);
+        let n = dir.normalized();
+        let colour = kernel_colour(h.kernel, k);
+        let tip = p + n * 9.0;
+        let side = n.rot90() * 5.0;
+        painter.add(Shape::convex_polygon(
+            vec![tip, p + side, p - side],
+            colour,
+            Stroke::new(1.0, Color32::from_gray(40)),
+        ));
+        painter.text(
+            p - n * 8.0,
+            Align2::CENTER_CENTER,
+            format!("{}", h.kernel + 1),
+            FontId::proportional(9.0),
+            Color32::from_gray(40),
+        );
+    }
+    if outside[0] > 0 {
+        painter.text(
+            pos2(rect.left() + 10.0, rect.top() + 10.0),
+            Align2::LEFT_TOP,
+            format!("{} DMP weight(s) lie outside the view, far from the path (Fig. 6): \"Fit all\" shows them", outside[0]),
+            FontId::proportional(11.0),
+            super::DMP_COLOUR,
+        );
     }
 }
 

@@ -2,7 +2,7 @@
 //! (Lotka-Volterra saddle activations) below.
 
 use egui::Ui;
-use egui_plot::{Legend, Line, Plot, PlotPoints};
+use egui_plot::{Line, Plot, PlotPoints};
 use saddlepath::ModelKind;
 
 use super::{kernel_colour, model_name, plot_stride};
@@ -26,7 +26,6 @@ fn kernel_plot(ui: &mut Ui, session: &Session, kind: ModelKind, height: f32) {
     ui.strong(format!("{} kernels", model_name(kind)));
     Plot::new(("kernels", kind.name()))
         .height(height)
-        .legend(Legend::default())
         .x_axis_label("t (s)")
         .allow_scroll(false)
         .show(ui, |plot| {
