@@ -19,8 +19,15 @@ fn drag_update_at_k50() {
     let mut total = 0.0;
     for i in 0..moves {
         let point = [0.001 * f64::from(i), 0.3];
-        s.apply(Command::SetHandle { model: ModelKind::Smp, kernel: 20, point }, Some(1))
-            .expect("drag");
+        s.apply(
+            Command::SetHandle {
+                model: ModelKind::Smp,
+                kernel: 20,
+                point,
+            },
+            Some(1),
+        )
+        .expect("drag");
         worst = worst.max(s.last_update_ms());
         total += s.last_update_ms();
     }

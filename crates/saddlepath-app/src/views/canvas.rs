@@ -24,8 +24,9 @@ pub const MIN_STROKE_POINTS_LENGTH: f32 = 8.0;
 pub struct CanvasState {
     /// The visible task-space rectangle (refit when the path or parameters change).
     pub view: Option<ModelRect>,
-    /// The derived generation the view was fitted to.
-    pub fitted_generation: Option<u64>,
+    /// The path and `K` the view was fitted to (a new path or K refits; a goal move or a
+    /// weight edit does not, so the view never jumps under the pointer).
+    pub fitted_to: Option<(Vec<f64>, usize)>,
     /// The drag in progress.
     pub drag: Option<Drag>,
     /// Handles drawn this frame, in drawing order (topmost last).
@@ -73,13 +74,13 @@ pub fn canvas_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     view.canvas.rect = Some(rect);
     painter.rect_filled(rect, 4.0, Color32::from_rgb(252, 252, 250));
 
-    let generation = session.derived().generation;
-    if view.canvas.view.is_none()
-        || view.canvas.refit
-        || (view.canvas.fitted_generation != Some(generation) && view.canvas.drag.is_none())
-    {
+    let doc = session.document();
+    let fitted = view.canvas.fitted_to.as_ref().is_some_and(|(path, k)| {
+        *k == doc.params.kernels && path.as_slice() == doc.trajectory.as_flat()
+    });
+    if view.canvas.view.is_none() || view.canvas.refit || (!fitted && view.canvas.drag.is_none()) {
         view.canvas.view = Some(fit(session, false));
-        view.canvas.fitted_generation = Some(generation);
+        view.canvas.fitted_to = Some((doc.trajectory.as_flat().to_vec(), doc.params.kernels));
         view.canvas.refit = false;
     }
     if view.canvas.fit_all {
