@@ -108,8 +108,16 @@ pub fn test(root: &Path, long: bool) -> Result {
         }
         cmd::run(&mut command)
     })?;
+    // `--bench '*'`: only the bench targets. Plain `--workspace` would also build every lib and bin
+    // as a bench harness, with dev-dependencies (egui_kittest, wgpu) in release: minutes for nothing.
     steps.run("benches compile", || {
-        cmd::run(&mut cargo(&["bench", "--workspace", "--no-run"]))
+        cmd::run(&mut cargo(&[
+            "bench",
+            "--workspace",
+            "--bench",
+            "*",
+            "--no-run",
+        ]))
     })?;
     let wasm_opt = steps.run("setup: npm tools", || setup::npm_tools(root))?;
     let tools = WebTools {
@@ -124,14 +132,15 @@ pub fn test(root: &Path, long: bool) -> Result {
     Ok(())
 }
 
-/// The `cargo xtask bench` command: the library's criterion benches, then the browser benchmark
-/// (`tests/e2e/bench.mjs`) if there is one.
+/// The `cargo xtask bench` command: every criterion bench target in the workspace (the library's
+/// benchmark cases live with the CLI, which shares them with `saddlepath bench`), then the browser
+/// benchmark (`tests/e2e/bench.mjs`) if there is one.
 pub fn bench(root: &Path) -> Result {
     let mut steps = Steps::new();
-    steps.run("cargo bench -p saddlepath", || {
+    steps.run("cargo bench", || {
         cmd::run(
             cmd::cargo()
-                .args(["bench", "-p", "saddlepath"])
+                .args(["bench", "--workspace", "--bench", "*"])
                 .current_dir(root),
         )
     })?;
