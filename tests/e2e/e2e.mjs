@@ -194,7 +194,7 @@ try {
     await page.waitForTimeout(50);
     await page.mouse.down();
     for (let i = 1; i <= DRAG_MOVES; i++) {
-      await page.mouse.move(handle.x, handle.y + (dy * i) / DRAG_MOVES, { steps: 2 });
+      await page.mouse.move(handle.x, handle.y + (dy * i) / DRAG_MOVES, { steps: 1 });
       await page.waitForTimeout(16);
       if (i === DRAG_MOVES / 2) await screenshot(page, "2-during-drag");
     }
