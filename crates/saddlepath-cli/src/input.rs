@@ -100,6 +100,14 @@ pub fn read_trajectory(path: &Path, goal: Option<&str>) -> CliResult<Trajectory>
 /// A [`CliError`] naming the flag.
 pub fn parse_goal(text: &str, dimensions: usize, path_label: &str) -> CliResult<Vec<f64>> {
     let goal = csv::parse_list(text).map_err(|e| CliError::flag("--goal", text, e))?;
+    let limit = saddlepath::error::DIVERGENCE_LIMIT;
+    if goal.iter().any(|g| g.abs() > limit) {
+        return Err(CliError::flag(
+            "--goal",
+            text,
+            format_args!("coordinates must lie within ±{limit:e}"),
+        ));
+    }
     if goal.len() != dimensions {
         return Err(CliError::flag(
             "--goal",
@@ -157,6 +165,12 @@ mod tests {
         let path = temp_file("goal.csv", b"0,0\n1,2\n");
         let t = read_trajectory(&path, Some("3,4")).expect("valid");
         assert_eq!(t.goal(), [3.0, 4.0], "goal from the flag");
+        let e = read_trajectory(&path, Some("1e13,0")).expect_err("too far");
+        assert!(
+            e.message()
+                .starts_with("--goal 1e13,0: coordinates must lie within"),
+            "{e}"
+        );
         let e = read_trajectory(&path, Some("3")).expect_err("wrong size");
         assert!(
             e.message().starts_with("--goal 3: has 1 coordinate,"),

@@ -712,3 +712,57 @@ fn bench_quick_reports_every_case() {
         "--case filters"
     );
 }
+
+#[test]
+fn extreme_flag_values_fail_cleanly_or_succeed() {
+    let base = [
+        "--trajectory",
+        "convex",
+        "--steps",
+        "50",
+        "--format",
+        "json",
+    ];
+    let extremes: &[&[&str]] = &[
+        &["--dt", "1e-300"],
+        &["--dt", "1e300"],
+        &["--tau", "1e-300"],
+        &["--alpha-y", "1e300"],
+        &["--beta-y", "1e-300"],
+        &["--alpha-x", "1e300"],
+        &["--smp-alpha", "1e300"],
+        &["--smp-beta", "1e-300"],
+        &["--smp-nu", "1e-300"],
+        &["--noise", "1e300"],
+        &["--topology", "cycle", "--kernels", "1"],
+        &["--kernels", "1", "--dt", "10"],
+        &["--goal", "1e300,-1e300"],
+        &["--goal", "1e13,0"],
+    ];
+    for extra in extremes {
+        for (command, model) in [("learn", "dmp"), ("learn", "smp"), ("rollout", "smp")] {
+            let mut args = vec![command, "--model", model];
+            args.extend_from_slice(&base);
+            args.extend_from_slice(extra);
+            if command == "rollout" {
+                args.push("--learn");
+            }
+            let out = run(&args);
+            let what = args.join(" ");
+            assert!(
+                !out.stderr.contains("panicked"),
+                "{what}: panicked: {}",
+                out.stderr
+            );
+            match out.code {
+                Some(0) => {
+                    assert!(out.stderr.is_empty(), "{what}: quiet on success");
+                    let v: Value = serde_json::from_str(&out.stdout).expect("valid JSON");
+                    assert!(v.is_object(), "{what}: a JSON object");
+                }
+                Some(2) => assert_bad(&out, &what, &[]),
+                other => panic!("{what}: exit status {other:?}, stderr {}", out.stderr),
+            }
+        }
+    }
+}
