@@ -256,12 +256,13 @@ impl SaddlepathApp {
     }
 
     fn layers_ui(&mut self, ui: &mut Ui) {
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             let l = &mut self.view.layers;
-            ui.checkbox(&mut l.path, "desired path");
-            ui.checkbox(&mut l.smp, "SMP rollout");
-            ui.checkbox(&mut l.dmp, "DMP rollout");
-            ui.checkbox(&mut l.smp_handles, "SMP saddles");
+            ui.label("Show:");
+            ui.checkbox(&mut l.path, "path");
+            ui.checkbox(&mut l.smp, "SMP");
+            ui.checkbox(&mut l.dmp, "DMP");
+            ui.checkbox(&mut l.smp_handles, "saddles");
             ui.checkbox(&mut l.dmp_handles, "DMP weights");
             if ui
                 .button("Fit")
@@ -308,9 +309,15 @@ impl SaddlepathApp {
             }
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
                 let d = self.session.derived();
+                let ms = self.session.last_update_ms();
+                // Browsers round the clock to 0.1 ms.
+                let update = if ms < 0.1 {
+                    "< 0.1 ms".to_owned()
+                } else {
+                    format!("{ms:.2} ms")
+                };
                 ui.monospace(format!(
-                    "update {:.2} ms · rev {} · cost DMP {:.1} SMP {:.1}",
-                    self.session.last_update_ms(),
+                    "update {update} · rev {} · cost DMP {:.1} SMP {:.1}",
                     self.session.revision(),
                     d.dmp.cost.total,
                     d.smp.cost.total

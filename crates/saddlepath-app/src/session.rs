@@ -144,6 +144,11 @@ impl Session {
             .and_then(|()| candidate.validate())
             .and_then(|()| self.derived.sync(&candidate));
         match result {
+            Ok(_) if candidate == self.doc => {
+                // Nothing changed (a drag frame without movement): no revision, no undo step.
+                self.last_update_ms = now_ms() - start;
+                Ok(())
+            }
             Ok(_) => {
                 self.history.record(&self.doc, gesture);
                 self.doc = candidate;

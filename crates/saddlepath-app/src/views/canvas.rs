@@ -565,9 +565,12 @@ fn paint_offscreen(
     }
     if outside[0] > 0 {
         painter.text(
-            pos2(rect.left() + 10.0, rect.top() + 10.0),
-            Align2::LEFT_TOP,
-            format!("{} DMP weight(s) lie outside the view, far from the path (Fig. 6): \"Fit all\" shows them", outside[0]),
+            pos2(rect.left() + 24.0, rect.bottom() - 22.0),
+            Align2::LEFT_BOTTOM,
+            format!(
+                "{} of {k} DMP weights lie off the view, far from the path (Fig. 6): try Fit all",
+                outside[0]
+            ),
             FontId::proportional(11.0),
             super::DMP_COLOUR,
         );
@@ -592,7 +595,7 @@ fn paint_goal(painter: &egui::Painter, session: &Session, t: &ScreenFromModel) {
 fn paint_legend(painter: &egui::Painter, rect: Rect, view: &ViewState) {
     let font = FontId::proportional(11.0);
     let text = Color32::from_gray(60);
-    let origin = pos2(rect.right() - 205.0, rect.top() + 10.0);
+    let origin = pos2(rect.right() - 205.0, rect.bottom() - 118.0);
     let bg = Rect::from_min_size(origin - Vec2::new(8.0, 4.0), Vec2::new(205.0, 92.0));
     painter.rect_filled(bg, 4.0, Color32::from_white_alpha(220));
     let mut row = 0.0;
