@@ -32,7 +32,7 @@ pub fn about_ui(ui: &mut Ui, view: &mut ViewState) {
             "the cost of zero, random, scaled, eq. (9) and learned weights (Fig. 4)",
         ),
     ] {
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             if ui.link(tab.label()).clicked() {
                 view.tab = tab;
             }

@@ -565,7 +565,7 @@ fn paint_offscreen(
     }
     if outside[0] > 0 {
         painter.text(
-            pos2(rect.left() + 24.0, rect.bottom() - 22.0),
+            pos2(rect.left() + 24.0, rect.bottom() - 34.0),
             Align2::LEFT_BOTTOM,
             format!(
                 "{} of {k} DMP weights lie off the view, far from the path (Fig. 6): try Fit all",
