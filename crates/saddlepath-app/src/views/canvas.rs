@@ -127,6 +127,8 @@ pub fn canvas_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
 
     let painter = painter.with_clip_rect(rect);
     paint_grid(&painter, &t);
+    // Under the scene, so it never hides a handle.
+    paint_legend(&painter, rect, view);
     paint_scene(&painter, session, view, &t);
     let hovered = hovered_handle(&response, &handles, view);
     paint_handles(&painter, session, &handles, hovered);
@@ -139,7 +141,6 @@ pub fn canvas_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
         ));
     }
     paint_offscreen(&painter, session, rect, &handles);
-    paint_legend(&painter, rect, view);
     view.canvas.handles = handles
         .into_iter()
         .filter(|h| rect.contains(h.pos))
@@ -568,7 +569,7 @@ fn paint_offscreen(
             pos2(rect.left() + 24.0, rect.bottom() - 34.0),
             Align2::LEFT_BOTTOM,
             format!(
-                "{} of {k} DMP weights lie off the view, far from the path (Fig. 6): try Fit all",
+                "{} of {k} DMP weights are off the view (Fig. 6): Fit all",
                 outside[0]
             ),
             FontId::proportional(11.0),
