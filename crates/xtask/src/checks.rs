@@ -9,8 +9,9 @@ use crate::setup::{self, WASM_TARGET, WebTools};
 use crate::steps::Steps;
 use crate::{Result, cmd, e2e, site};
 
-/// Test-size knobs for `--long`. Without `--long` nothing is set: the tests pick their own defaults.
-const LONG_ENV: [(&str, &str); 2] = [("PROPTEST_CASES", "100000"), ("SADDLEPATH_LONG_TESTS", "1")];
+/// Test-size knobs for `--long` (the property suites read `PROPTEST_CASES`). Without `--long`
+/// nothing is set: the tests pick their own defaults.
+const LONG_ENV: [(&str, &str); 1] = [("PROPTEST_CASES", "100000")];
 
 /// The `cargo xtask test` pipeline.
 pub fn test(root: &Path, long: bool) -> Result {
