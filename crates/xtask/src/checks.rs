@@ -92,21 +92,8 @@ pub fn test(root: &Path, long: bool) -> Result {
             "--target",
             WASM_TARGET,
         ]);
-        command
-            .env(
-                "CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER",
-                &wasm_bindgen.test_runner,
-            )
-            .env("CHROMEDRIVER", &browser.chromedriver)
-            .env(
-                "WASM_BINDGEN_TEST_WEBDRIVER_JSON",
-                root.join("webdriver.json"),
-            )
-            .env("XDG_RUNTIME_DIR", &runtime_dir.0);
-        if std::env::var_os("WASM_BINDGEN_TEST_TIMEOUT").is_none() {
-            // The default 20 s is tight for a first Chromium start on a loaded 2-core machine.
-            command.env("WASM_BINDGEN_TEST_TIMEOUT", "120");
-        }
+        with_browser_test_env(&mut command, root, &wasm_bindgen, &browser);
+        command.env("XDG_RUNTIME_DIR", &runtime_dir.0);
         cmd::run(&mut command)
     })?;
     // `--bench '*'`: only the bench targets. Plain `--workspace` would also build every lib and bin
@@ -134,8 +121,9 @@ pub fn test(root: &Path, long: bool) -> Result {
 }
 
 /// The `cargo xtask bench` command: every criterion bench target in the workspace (the library's
-/// benchmark cases live with the CLI, which shares them with `saddlepath bench`), then the browser
-/// benchmark (`tests/e2e/bench.mjs`) if there is one.
+/// benchmark cases live with the CLI, which shares them with `saddlepath bench`), then the same
+/// cases compiled to wasm in headless Chromium (`crates/saddlepath-cli/tests/browser_bench.rs`),
+/// then the page benchmark (`tests/e2e/bench.mjs`) if there is one.
 pub fn bench(root: &Path) -> Result {
     let mut steps = Steps::new();
     steps.run("cargo bench", || {
@@ -145,9 +133,28 @@ pub fn bench(root: &Path) -> Result {
                 .current_dir(root),
         )
     })?;
+    let browser = steps.run("setup: Chromium", setup::browser)?;
+    let wasm_bindgen = steps.run("setup: wasm-bindgen-cli", || setup::wasm_bindgen(root))?;
+    steps.run("browser benchmark (wasm, headless Chromium)", || {
+        let mut command = cmd::cargo();
+        command.current_dir(root).args([
+            "test",
+            "--release",
+            "-p",
+            "saddlepath-cli",
+            "--target",
+            WASM_TARGET,
+            "--test",
+            "browser_bench",
+            "--",
+            "--include-ignored",
+            "--nocapture",
+        ]);
+        with_browser_test_env(&mut command, root, &wasm_bindgen, &browser);
+        cmd::run(&mut command)
+    })?;
     if root.join("tests/e2e/bench.mjs").exists() {
         let tools = setup::web_tools(&mut steps, root)?;
-        let browser = steps.run("setup: Chromium", setup::browser)?;
         let dist = steps.run("build dist/", || site::build(root, &tools))?;
         steps.run("browser benchmark", || {
             e2e::run_script(root, &dist, &browser, "bench.mjs")
@@ -155,6 +162,30 @@ pub fn bench(root: &Path) -> Result {
     }
     steps.print_summary();
     Ok(())
+}
+
+/// Points `cargo test --target wasm32-unknown-unknown` at wasm-bindgen-test-runner and headless
+/// Chromium.
+fn with_browser_test_env(
+    command: &mut std::process::Command,
+    root: &Path,
+    wasm_bindgen: &setup::WasmBindgen,
+    browser: &setup::Browser,
+) {
+    command
+        .env(
+            "CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER",
+            &wasm_bindgen.test_runner,
+        )
+        .env("CHROMEDRIVER", &browser.chromedriver)
+        .env(
+            "WASM_BINDGEN_TEST_WEBDRIVER_JSON",
+            root.join("webdriver.json"),
+        );
+    if std::env::var_os("WASM_BINDGEN_TEST_TIMEOUT").is_none() {
+        // The default 20 s is tight for a first Chromium start on a loaded 2-core machine.
+        command.env("WASM_BINDGEN_TEST_TIMEOUT", "120");
+    }
 }
 
 /// A private `XDG_RUNTIME_DIR` (mode 0700) for the test processes. It lives at a fixed place under

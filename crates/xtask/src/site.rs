@@ -1,7 +1,9 @@
 //! Building the static site in `dist/`: the app's release wasm, wasm-bindgen's JS glue, wasm-opt,
 //! then `index.html` and `web/` copied next to them. Everything in `dist/` uses relative URLs.
 
+use std::collections::hash_map::DefaultHasher;
 use std::fs;
+use std::hash::{Hash, Hasher};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -29,10 +31,12 @@ pub fn build(root: &Path, tools: &WebTools) -> Result<PathBuf> {
             ])
             .current_dir(root),
     )?;
-    let wasm = target_dir(root)?
+    let target = target_dir(root)?;
+    let wasm = target
         .join(WASM_TARGET)
         .join("release")
         .join(format!("{}.wasm", APP_PACKAGE.replace('-', "_")));
+    let bundle = bundle(&wasm, &target.join("saddlepath-site"), tools)?;
 
     let dist = root.join("dist");
     if dist.exists() {
@@ -40,29 +44,9 @@ pub fn build(root: &Path, tools: &WebTools) -> Result<PathBuf> {
             .map_err(|error| format!("cannot clear {}: {error}", dist.display()))?;
     }
     create_dir(&dist)?;
-
-    cmd::run(
-        Command::new(&tools.wasm_bindgen)
-            .arg(&wasm)
-            .args([
-                "--target",
-                "web",
-                "--no-typescript",
-                "--out-name",
-                OUT_NAME,
-                "--out-dir",
-            ])
-            .arg(&dist),
-    )?;
-    let bundle = dist.join(format!("{OUT_NAME}_bg.wasm"));
-    cmd::run(
-        Command::new(&tools.wasm_opt)
-            .arg("-O2")
-            .arg(&bundle)
-            .arg("-o")
-            .arg(&bundle),
-    )?;
-
+    for name in bundle_files() {
+        copy_file(&bundle.join(&name), &dist.join(&name))?;
+    }
     copy_file(&root.join("index.html"), &dist.join("index.html"))?;
     copy_dir(&root.join("web"), &dist.join("web"))?;
     check_relative_urls(&dist)?;
@@ -77,6 +61,69 @@ pub fn build(root: &Path, tools: &WebTools) -> Result<PathBuf> {
         println!("  dist/{shown:<32} {:>10.1} KiB", size as f64 / 1024.0);
     }
     Ok(dist)
+}
+
+/// The files wasm-bindgen writes for the app (with `--no-typescript`).
+fn bundle_files() -> [String; 2] {
+    [format!("{OUT_NAME}.js"), format!("{OUT_NAME}_bg.wasm")]
+}
+
+/// Runs wasm-bindgen and wasm-opt on `wasm` into `cache`, unless `cache` already holds the bundle
+/// made from the same wasm by the same tools (wasm-opt alone takes a minute or more).
+fn bundle(wasm: &Path, cache: &Path, tools: &WebTools) -> Result<PathBuf> {
+    let input =
+        fs::read(wasm).map_err(|error| format!("cannot read {}: {error}", wasm.display()))?;
+    let mut hasher = DefaultHasher::new();
+    input.hash(&mut hasher);
+    for tool in [&tools.wasm_bindgen, &tools.wasm_opt] {
+        // A reinstalled or upgraded tool has a new size or time stamp.
+        let meta = fs::metadata(tool).ok();
+        (
+            tool,
+            meta.as_ref().map(fs::Metadata::len),
+            meta.and_then(|m| m.modified().ok()),
+        )
+            .hash(&mut hasher);
+    }
+    let stamp = format!("{:016x}\n", hasher.finish());
+    let stamp_path = cache.join("stamp");
+    let complete = bundle_files().iter().all(|name| cache.join(name).is_file());
+    if complete && fs::read_to_string(&stamp_path).is_ok_and(|old| old == stamp) {
+        println!(
+            "the app's wasm is unchanged: reusing the bundle in {}",
+            cache.display()
+        );
+        return Ok(cache.to_path_buf());
+    }
+    if cache.exists() {
+        fs::remove_dir_all(cache)
+            .map_err(|error| format!("cannot clear {}: {error}", cache.display()))?;
+    }
+    create_dir(cache)?;
+    cmd::run(
+        Command::new(&tools.wasm_bindgen)
+            .arg(wasm)
+            .args([
+                "--target",
+                "web",
+                "--no-typescript",
+                "--out-name",
+                OUT_NAME,
+                "--out-dir",
+            ])
+            .arg(cache),
+    )?;
+    let optimised = cache.join(format!("{OUT_NAME}_bg.wasm"));
+    cmd::run(
+        Command::new(&tools.wasm_opt)
+            .arg("-O2")
+            .arg(&optimised)
+            .arg("-o")
+            .arg(&optimised),
+    )?;
+    fs::write(&stamp_path, stamp)
+        .map_err(|error| format!("cannot write {}: {error}", stamp_path.display()))?;
+    Ok(cache.to_path_buf())
 }
 
 /// Cargo's target directory for this workspace (honours `CARGO_TARGET_DIR` and config files).

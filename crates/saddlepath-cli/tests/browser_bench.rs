@@ -1,0 +1,67 @@
+//! The benchmark cases in the browser: the same `bench` cases as `saddlepath bench` and the
+//! criterion benches, timed with `performance.now()` in headless Chromium.
+//!
+//! A benchmark, not a test: it is `#[ignore]`d, so the wasm test run skips it, and
+//! `cargo xtask bench` runs it with `--include-ignored`. Chromium rounds `performance.now()` to
+//! 0.1 ms, so each sample times a batch of runs long enough to make that rounding negligible,
+//! after a warm-up that lets V8 tier up to optimised code.
+#![cfg(target_arch = "wasm32")]
+
+use saddlepath::ModelKind;
+use saddlepath_cli::bench::{CaseKind, CaseSpec, Prepared};
+use wasm_bindgen_test::{console_log, wasm_bindgen_test, wasm_bindgen_test_configure};
+
+wasm_bindgen_test_configure!(run_in_browser);
+
+fn now_ms() -> f64 {
+    web_sys::window()
+        .and_then(|w| w.performance())
+        .map_or(0.0, |p| p.now())
+}
+
+/// The median per-run time in nanoseconds over `samples` batches of `batch` runs.
+fn median_ns(case: &mut Prepared, batch: usize, samples: usize) -> f64 {
+    // Warm up for a second: V8 first runs wasm through its baseline compiler and only later
+    // switches to optimised code.
+    let warm_up_until = now_ms() + 1000.0;
+    while now_ms() < warm_up_until {
+        case.run().expect("warm-up run");
+    }
+    let mut per_run: Vec<f64> = (0..samples)
+        .map(|_| {
+            let start = now_ms();
+            for _ in 0..batch {
+                std::hint::black_box(case.run().expect("timed run"));
+            }
+            (now_ms() - start) * 1e6 / batch as f64
+        })
+        .collect();
+    per_run.sort_by(f64::total_cmp);
+    per_run[per_run.len() / 2]
+}
+
+#[wasm_bindgen_test]
+#[ignore = "a benchmark: run by `cargo xtask bench`"]
+fn browser_benchmarks() {
+    let cases = [
+        (CaseKind::Pipeline, ModelKind::Dmp, 10, 20),
+        (CaseKind::Pipeline, ModelKind::Smp, 10, 20),
+        (CaseKind::Rollout, ModelKind::Smp, 10, 20),
+        (CaseKind::DragUpdate, ModelKind::Smp, 50, 2000),
+        (CaseKind::DragUpdate, ModelKind::Dmp, 50, 2000),
+        (CaseKind::CanonicalFast, ModelKind::Smp, 100, 10),
+    ];
+    for (kind, model, kernels, batch) in cases {
+        let mut case = Prepared::new(CaseSpec {
+            kind,
+            model,
+            kernels,
+        })
+        .expect("case builds");
+        let ns = median_ns(&mut case, batch, 15);
+        console_log!(
+            "browser-bench {kind} {model} K={kernels}: median {:.1} µs per run",
+            ns / 1e3
+        );
+    }
+}
