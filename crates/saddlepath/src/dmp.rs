@@ -122,14 +122,34 @@ impl Dmp {
             .collect()
     }
 
+    /// `1 / (2σ_i²)` for every kernel: the exponent of eq. (4) is `−(x − c_i)² · this`.
+    #[must_use]
+    pub fn inverse_twice_variances(&self) -> Vec<f64> {
+        self.widths.iter().map(|s| 1.0 / (2.0 * s * s)).collect()
+    }
+
     /// The normalised kernels `ψ_i(x) x / Σ_j ψ_j(x)` at one phase value, into `out` (`K` values).
     ///
     /// The Gaussians are scaled by the largest one before normalising, which leaves the ratio
     /// unchanged but keeps it defined when every `ψ_i` underflows.
     pub fn normalised_kernels(&self, x: f64, out: &mut [f64]) {
+        self.normalised_kernels_with(x, &self.inverse_twice_variances(), out);
+    }
+
+    /// [`Dmp::normalised_kernels`] with [`Dmp::inverse_twice_variances`] precomputed.
+    pub fn normalised_kernels_with(
+        &self,
+        x: f64,
+        inverse_twice_variances: &[f64],
+        out: &mut [f64],
+    ) {
         let mut max_exponent = f64::NEG_INFINITY;
-        for ((o, c), s) in out.iter_mut().zip(&self.centres).zip(&self.widths) {
-            let e = -(x - c) * (x - c) / (2.0 * s * s);
+        for ((o, c), w) in out
+            .iter_mut()
+            .zip(&self.centres)
+            .zip(inverse_twice_variances)
+        {
+            let e = -(x - c) * (x - c) * w;
             *o = e;
             max_exponent = max_exponent.max(e);
         }
@@ -144,10 +164,15 @@ impl Dmp {
         }
     }
 
-    /// The unnormalised Gaussians `ψ_i(x)` (eq. 4), into `out` (`K` values).
-    pub fn gaussians(&self, x: f64, out: &mut [f64]) {
-        for ((o, c), s) in out.iter_mut().zip(&self.centres).zip(&self.widths) {
-            *o = exp_or_underflow(-(x - c) * (x - c) / (2.0 * s * s));
+    /// The unnormalised Gaussians `ψ_i(x)` (eq. 4), into `out` (`K` values), with
+    /// [`Dmp::inverse_twice_variances`] precomputed.
+    pub fn gaussians_with(&self, x: f64, inverse_twice_variances: &[f64], out: &mut [f64]) {
+        for ((o, c), w) in out
+            .iter_mut()
+            .zip(&self.centres)
+            .zip(inverse_twice_variances)
+        {
+            *o = exp_or_underflow(-(x - c) * (x - c) * w);
         }
     }
 
@@ -161,8 +186,9 @@ impl Dmp {
         let k = self.kernels();
         let mut act = Activations::zeroed(k, system.steps);
         let mut column = alloc::vec![0.0; k];
+        let inverse = self.inverse_twice_variances();
         for (step, x) in self.phase(system).into_iter().enumerate() {
-            self.normalised_kernels(x, &mut column);
+            self.normalised_kernels_with(x, &inverse, &mut column);
             act.set_column(step, &column);
         }
         Ok(act)

@@ -52,13 +52,17 @@ pub fn desired_forcing(system: &TransformationSystem, trajectory: &Trajectory) -
         }
     }
     let g = trajectory.goal();
-    (0..l * dims)
-        .map(|idx| {
-            let (j, d) = (idx / dims, idx % dims);
-            system.tau * acceleration[idx]
-                - system.alpha_y * (system.beta_y * (g[d] - trajectory.point(j)[d]) - velocity[idx])
-        })
-        .collect()
+    let mut forcing = Vec::with_capacity(l * dims);
+    for (j, p) in trajectory.points().enumerate() {
+        for d in 0..dims {
+            let idx = j * dims + d;
+            forcing.push(
+                system.tau * acceleration[idx]
+                    - system.alpha_y * (system.beta_y * (g[d] - p[d]) - velocity[idx]),
+            );
+        }
+    }
+    forcing
 }
 
 /// The script's DMP learning: `A = x̂ ⊙ Ψ`, `b = (Σ_i Ψ_i) fd`, `W = A \ b`, with the continuous
@@ -78,9 +82,10 @@ pub fn reference_dmp(
     let mut a = DMatrix::<f64>::zeros(l, k);
     let mut b = DMatrix::<f64>::zeros(l, dims);
     let mut psi = vec![0.0; k];
+    let inverse = dmp.inverse_twice_variances();
     for (j, t) in learning_times(system, l).into_iter().enumerate() {
         let x = dmp.x0 * math::exp(-dmp.alpha_x * t / system.tau);
-        dmp.gaussians(x, &mut psi);
+        dmp.gaussians_with(x, &inverse, &mut psi);
         let sum: f64 = psi.iter().sum();
         for (i, p) in psi.iter().enumerate() {
             a[(j, i)] = x * p;
@@ -194,13 +199,14 @@ pub fn rollout_fit(
 ///
 /// With QR the residual comes for free: `‖A X − B‖² = ‖(Qᵀ B)_{K..L}‖²`.
 fn solve(a: DMatrix<f64>, b: DMatrix<f64>) -> Result<Learned> {
-    if a.iter().chain(b.iter()).any(|v| !v.is_finite()) {
+    let finite = |m: &DMatrix<f64>| m.as_slice().iter().all(|v| v.is_finite());
+    if !finite(&a) || !finite(&b) {
         return Err(Error::Degenerate {
             reason: "the learning problem holds non-finite values (is the path too fast for dt?)",
         });
     }
     let (rows, k) = a.shape();
-    if a.iter().all(|v| *v == 0.0) {
+    if a.as_slice().iter().all(|v| *v == 0.0) {
         return Err(Error::Degenerate {
             reason: "every kernel is zero on the learning grid",
         });

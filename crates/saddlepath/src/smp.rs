@@ -222,6 +222,8 @@ pub struct SaddleNetwork {
     /// The saddle feeding row `i`'s band entry; `i` itself (with `band_i = 0`) where there is none.
     band_source: Vec<usize>,
     noise: Vec<f64>,
+    /// Whether any `ε_i` is non-zero (no draws at all otherwise).
+    noisy: bool,
     clamp: Option<Clamp>,
 }
 
@@ -263,6 +265,7 @@ impl SaddleNetwork {
             band,
             band_source,
             noise: smp.epsilon.clone(),
+            noisy: smp.epsilon.iter().any(|e| *e != 0.0),
             clamp: smp.clamp,
         }
     }
@@ -333,7 +336,6 @@ impl SaddleNetwork {
 pub struct Channel {
     a: Vec<f64>,
     product: Vec<f64>,
-    noise: Vec<f64>,
     dense: Option<Vec<f64>>,
 }
 
@@ -345,7 +347,6 @@ impl Channel {
         Self {
             a: smp.a0.clone(),
             product: vec![0.0; k],
-            noise: vec![0.0; k],
             dense: None,
         }
     }
@@ -375,26 +376,26 @@ impl Channel {
                 SaddleNetwork::product_dense(matrix, &self.a, &mut self.product);
             }
         }
-        let noisy = network.noise.iter().any(|e| *e != 0.0);
-        if noisy {
-            let sqrt_dt = math::sqrt(dt);
-            for (n, e) in self.noise.iter_mut().zip(&network.noise) {
-                let z: f64 = StandardNormal.sample(rng);
-                *n = e * sqrt_dt * z;
-            }
-        }
+        // One pass: drift, noise (one draw per saddle, in order), clamp.
+        let (lower, upper) = network
+            .clamp
+            .map_or((f64::NEG_INFINITY, f64::INFINITY), |c| (c.lower, c.upper));
+        let sqrt_dt = math::sqrt(dt);
         let mut bad = false;
-        for i in 0..self.a.len() {
-            let a = self.a[i];
-            let mut next = a + a * (network.alpha[i] - self.product[i]) * dt;
-            if noisy {
-                next += self.noise[i];
+        let rows = self
+            .a
+            .iter_mut()
+            .zip(&self.product)
+            .zip(network.alpha.iter().zip(&network.noise));
+        for ((a, p), (alpha, epsilon)) in rows {
+            let mut next = *a + *a * (alpha - p) * dt;
+            if network.noisy {
+                let z: f64 = StandardNormal.sample(rng);
+                next += epsilon * sqrt_dt * z;
             }
-            if let Some(c) = network.clamp {
-                next = next.max(c.lower).min(c.upper);
-            }
+            next = next.max(lower).min(upper);
             bad |= crate::error::diverged(next);
-            self.a[i] = next;
+            *a = next;
         }
         if bad {
             return Err(Error::Diverged {
