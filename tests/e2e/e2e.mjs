@@ -4,7 +4,8 @@
 //
 // `cargo xtask test` (or `cargo xtask e2e`) serves dist/ on a free port and runs this. It loads the page,
 // checks that the canvas drew, drags an SMP handle and checks the document changed, then reloads and
-// checks the document was restored. Every wait is bounded. Screenshots and the browser console go to
+// checks the document was restored; last, it checks that a browser without WebAssembly or WebGL2
+// gets a readable message. Every wait is bounded. Screenshots and the browser console go to
 // $E2E_ARTIFACTS (default tests/artifacts/). The last line is `e2e: N passed, M failed`; the exit code
 // is non-zero on any failure.
 
@@ -34,7 +35,7 @@ const DRAG_MOVES = 20;
 const DRAG_PIXELS = 40;
 const RESTORE_TOLERANCE = 1e-9;
 /** The number of checks below; any that did not run count as failed. */
-const CHECKS = 5;
+const CHECKS = 7;
 
 // Backstop: never hang, whatever the browser does.
 setTimeout(() => {
@@ -231,6 +232,36 @@ try {
     });
     assert(pageErrors.length === 0, `uncaught page errors: ${pageErrors.join(" | ")}`);
   });
+
+  // A browser without WebAssembly or WebGL2 must get a readable message, not a blank page.
+  const unsupported = [
+    ["WebAssembly", () => { delete globalThis.WebAssembly; }],
+    ["WebGL2", () => {
+      const getContext = HTMLCanvasElement.prototype.getContext;
+      HTMLCanvasElement.prototype.getContext = function (kind, ...rest) {
+        return kind === "webgl2" ? null : getContext.call(this, kind, ...rest);
+      };
+    }],
+  ];
+  for (const [feature, removeFeature] of unsupported) {
+    await check(`without ${feature} the page says so`, async () => {
+      const bare = await browser.newContext({ viewport: VIEWPORT });
+      try {
+        await bare.addInitScript(removeFeature);
+        const barePage = await bare.newPage();
+        barePage.setDefaultTimeout(STEP_TIMEOUT_MS);
+        await barePage.goto(url);
+        await barePage.waitForFunction(() => window.saddlepathStarted === true || window.saddlepathError !== undefined);
+        assert(!(await barePage.evaluate(() => window.saddlepathStarted)), `the app claims it started without ${feature}`);
+        const message = await barePage.locator("#status").innerText();
+        assert(await barePage.locator("#status").isVisible(), "no message is showing");
+        assert(message.includes(feature), `the message does not name ${feature}: ${message}`);
+        await barePage.screenshot({ path: join(artifacts, `5-without-${feature}.png`) });
+      } finally {
+        await bare.close();
+      }
+    });
+  }
 } catch (error) {
   console.log(`FAIL e2e stopped early: ${error?.stack ?? error}`);
 } finally {
