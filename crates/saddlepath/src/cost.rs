@@ -61,15 +61,9 @@ pub fn cost(kind: CostKind, rollout: &Rollout, trajectory: &Trajectory) -> Resul
 /// [`Error::SizeMismatch`](crate::Error::SizeMismatch) when the rollout and trajectory differ in
 /// dimensions.
 pub fn script_cost(rollout: &Rollout, trajectory: &Trajectory) -> Result<CostBreakdown> {
-    ensure_len(
-        "rollout dimensions",
-        trajectory.dimensions(),
-        rollout.dimensions(),
-    )?;
-    let (d_count, n, dt) = (rollout.dimensions(), rollout.steps(), rollout.dt_secs());
-    let goal_term: f64 = (0..d_count)
-        .map(|d| math::abs(rollout.position(d)[n] - trajectory.goal()[d]))
-        .sum();
+    ensure_same_dimensions(rollout, trajectory)?;
+    let (d_count, dt) = (rollout.dimensions(), rollout.dt_secs());
+    let goal_term = goal_error(rollout, trajectory);
     let velocity_term: f64 = (0..d_count)
         .map(|d| math::sqrt(rollout.velocity(d).iter().map(|v| v * v).sum()))
         .sum::<f64>()
@@ -85,6 +79,22 @@ pub fn script_cost(rollout: &Rollout, trajectory: &Trajectory) -> Result<CostBre
         acceleration: acceleration_term,
         trajectory,
     })
+}
+
+/// `Σ_d |y_N,d − g_d|`: the L1 distance of the last position from the goal.
+fn goal_error(rollout: &Rollout, trajectory: &Trajectory) -> f64 {
+    let n = rollout.steps();
+    (0..rollout.dimensions())
+        .map(|d| math::abs(rollout.position(d)[n] - trajectory.goal()[d]))
+        .sum()
+}
+
+fn ensure_same_dimensions(rollout: &Rollout, trajectory: &Trajectory) -> Result<()> {
+    ensure_len(
+        "rollout dimensions",
+        trajectory.dimensions(),
+        rollout.dimensions(),
+    )
 }
 
 /// `Σ_k ‖ÿ_k‖₂` over the steps.
@@ -128,11 +138,7 @@ fn nearest_distance_sum(rollout: &Rollout, trajectory: &Trajectory) -> f64 {
 /// # Errors
 /// As [`script_cost`].
 pub fn paper_eq8(rollout: &Rollout, trajectory: &Trajectory) -> Result<CostBreakdown> {
-    ensure_len(
-        "rollout dimensions",
-        trajectory.dimensions(),
-        rollout.dimensions(),
-    )?;
+    ensure_same_dimensions(rollout, trajectory)?;
     let (d_count, n, dt) = (rollout.dimensions(), rollout.steps(), rollout.dt_secs());
     let desired = sample_in_time(trajectory, n, dt);
     let trajectory_term: f64 = (0..d_count)
@@ -145,9 +151,7 @@ pub fn paper_eq8(rollout: &Rollout, trajectory: &Trajectory) -> Result<CostBreak
             )
         })
         .sum();
-    let goal_term: f64 = (0..d_count)
-        .map(|d| math::abs(rollout.position(d)[n] - trajectory.goal()[d]))
-        .sum();
+    let goal_term = goal_error(rollout, trajectory);
     let velocity_term: f64 = (0..=n)
         .map(|k| math::sqrt((0..d_count).map(|d| rollout.velocity(d)[k].powi(2)).sum()))
         .sum::<f64>()
