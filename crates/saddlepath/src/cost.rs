@@ -89,6 +89,11 @@ fn goal_error(rollout: &Rollout, trajectory: &Trajectory) -> f64 {
         .sum()
 }
 
+/// `x²` (`f64::powi` is not in `core`).
+fn square(x: f64) -> f64 {
+    x * x
+}
+
 fn ensure_same_dimensions(rollout: &Rollout, trajectory: &Trajectory) -> Result<()> {
     ensure_len(
         "rollout dimensions",
@@ -146,14 +151,14 @@ pub fn paper_eq8(rollout: &Rollout, trajectory: &Trajectory) -> Result<CostBreak
             let y = rollout.position(d);
             math::sqrt(
                 (0..=n)
-                    .map(|k| (y[k] - desired[k * d_count + d]).powi(2))
+                    .map(|k| square(y[k] - desired[k * d_count + d]))
                     .sum(),
             )
         })
         .sum();
     let goal_term = goal_error(rollout, trajectory);
     let velocity_term: f64 = (0..=n)
-        .map(|k| math::sqrt((0..d_count).map(|d| rollout.velocity(d)[k].powi(2)).sum()))
+        .map(|k| math::sqrt((0..d_count).map(|d| square(rollout.velocity(d)[k])).sum()))
         .sum::<f64>()
         * dt;
     let trajectory = 100.0 * trajectory_term;
