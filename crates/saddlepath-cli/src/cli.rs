@@ -239,9 +239,9 @@ pub struct ReproduceArgs {
     pub params: Params,
 }
 
-/// `learn`.
+/// What `learn`, `eval` and `rollout` share: a model and a desired path with its goal.
 #[derive(Debug, Clone, Args)]
-pub struct LearnArgs {
+pub struct TaskArgs {
     /// Which model.
     #[arg(long, value_enum)]
     pub model: ModelArg,
@@ -251,6 +251,14 @@ pub struct LearnArgs {
     /// The goal, one coordinate per dimension (default: the path's last point).
     #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
     pub goal: Option<String>,
+}
+
+/// `learn`.
+#[derive(Debug, Clone, Args)]
+pub struct LearnArgs {
+    /// The model and the path it follows.
+    #[command(flatten)]
+    pub task: TaskArgs,
     /// Number of kernels K.
     #[arg(long, short = 'k', default_value_t = 10)]
     pub kernels: usize,
@@ -265,15 +273,9 @@ pub struct LearnArgs {
 /// `eval`.
 #[derive(Debug, Clone, Args)]
 pub struct EvalArgs {
-    /// Which model.
-    #[arg(long, value_enum)]
-    pub model: ModelArg,
-    /// The desired path.
+    /// The model and the path it follows.
     #[command(flatten)]
-    pub source: Source,
-    /// The goal, one coordinate per dimension (default: the path's last point).
-    #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
-    pub goal: Option<String>,
+    pub task: TaskArgs,
     /// The weights: JSON `{"weights": [[...], ...]}` or CSV with one row per dimension.
     #[arg(long, value_name = "FILE")]
     pub weights: PathBuf,
@@ -291,15 +293,9 @@ pub struct EvalArgs {
 /// `rollout`.
 #[derive(Debug, Clone, Args)]
 pub struct RolloutArgs {
-    /// Which model.
-    #[arg(long, value_enum)]
-    pub model: ModelArg,
-    /// The desired path.
+    /// The model and the path it follows.
     #[command(flatten)]
-    pub source: Source,
-    /// The goal, one coordinate per dimension (default: the path's last point).
-    #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
-    pub goal: Option<String>,
+    pub task: TaskArgs,
     /// The weights file (JSON or CSV); without it or --learn the weights are zero.
     #[arg(long, value_name = "FILE", conflicts_with = "learn")]
     pub weights: Option<PathBuf>,

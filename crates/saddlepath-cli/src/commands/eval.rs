@@ -46,11 +46,13 @@ pub fn run(args: &EvalArgs, format: Format) -> CliResult<String> {
         params::kernels(k)?;
     }
     let system = args.params.system()?;
-    let desired = load(&args.source, args.goal.as_deref())?;
+    let desired = load(&args.task.source, args.task.goal.as_deref())?;
     let weights = weights_file::read(&args.weights, desired.trajectory.dimensions(), args.kernels)?;
     let kernels = weights.kernels();
     check_work(kernels, system.steps, desired.trajectory.len())?;
-    let model = args.params.model(args.model.into(), kernels, &system)?;
+    let model = args
+        .params
+        .model(args.task.model.into(), kernels, &system)?;
     let kind = CostKind::from(args.cost);
     let c = evaluate(
         &model,

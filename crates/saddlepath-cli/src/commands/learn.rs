@@ -51,9 +51,11 @@ pub fn method_name(method: MethodArg) -> &'static str {
 pub fn run(args: &LearnArgs, format: Format) -> CliResult<String> {
     let kernels = params::kernels(args.kernels)?;
     let system = args.params.system()?;
-    let desired = load(&args.source, args.goal.as_deref())?;
+    let desired = load(&args.task.source, args.task.goal.as_deref())?;
     check_work(kernels, system.steps, desired.trajectory.len())?;
-    let model = args.params.model(args.model.into(), kernels, &system)?;
+    let model = args
+        .params
+        .model(args.task.model.into(), kernels, &system)?;
     let learned = learn(
         &model,
         &system,

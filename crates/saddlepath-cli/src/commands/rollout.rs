@@ -48,7 +48,7 @@ pub fn run(args: &RolloutArgs, format: Format) -> CliResult<String> {
         params::kernels(k)?;
     }
     let system = args.params.system()?;
-    let desired = load(&args.source, args.goal.as_deref())?;
+    let desired = load(&args.task.source, args.task.goal.as_deref())?;
     let dims = desired.trajectory.dimensions();
     let file_weights = match &args.weights {
         Some(path) => Some(weights_file::read(path, dims, args.kernels)?),
@@ -58,7 +58,9 @@ pub fn run(args: &RolloutArgs, format: Format) -> CliResult<String> {
         .as_ref()
         .map_or(args.kernels.unwrap_or(DEFAULT_KERNELS), Weights::kernels);
     check_work(kernels, system.steps, desired.trajectory.len())?;
-    let model = args.params.model(args.model.into(), kernels, &system)?;
+    let model = args
+        .params
+        .model(args.task.model.into(), kernels, &system)?;
     let weights = match file_weights {
         Some(w) => w,
         None if args.learn => {
