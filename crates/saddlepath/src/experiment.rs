@@ -8,24 +8,7 @@ use crate::noise::{Stream, seeded};
 use crate::rollout::{Task, rollout};
 use crate::system::TransformationSystem;
 use crate::trajectory::Trajectory;
-use crate::weights::{Weights, eq9_factor};
-
-/// How the weights of one Fig. 4 bar were chosen.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum WeightChoice {
-    /// All zero.
-    Zero,
-    /// The script's `U(−5, 5)`.
-    RandomUniform,
-    /// The paper's `N(5, variance 10)`.
-    RandomNormal,
-    /// `(α_y + β_y)·p` at `K` evenly spaced points (the script's coarse start).
-    Scaled,
-    /// Eq. (9) with `v` and `r` from the path.
-    Eq9,
-    /// The script's batch least squares.
-    Learned,
-}
+use crate::weights::Weights;
 
 /// One model's row of the Fig. 4 table.
 #[derive(Debug, Clone, PartialEq)]
@@ -148,11 +131,7 @@ impl Experiment {
             random_uniform: eval(&uniform)?,
             random_normal: eval(&normal)?,
             scaled: eval(&Weights::scaled_from_trajectory(trajectory, k, factor)?)?,
-            eq9: eval(&Weights::scaled_from_trajectory(
-                trajectory,
-                k,
-                eq9_factor(trajectory, &self.system),
-            )?)?,
+            eq9: eval(&Weights::sampled_eq9(trajectory, k, &self.system)?)?,
             learned: eval(&learned.weights)?,
             learned_weights: learned,
         })

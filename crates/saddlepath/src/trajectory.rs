@@ -101,9 +101,8 @@ impl Trajectory {
             points,
             goal,
         };
-        let distinct = trajectory.distinct_points_up_to(2);
-        if distinct < 2 {
-            return Err(Error::TooFewPoints { distinct });
+        if !trajectory.has_two_distinct_points() {
+            return Err(Error::TooFewPoints { distinct: 1 });
         }
         Ok(trajectory)
     }
@@ -238,14 +237,10 @@ impl Trajectory {
         merged
     }
 
-    /// Counts distinct points, stopping once `limit` are found.
-    fn distinct_points_up_to(&self, limit: usize) -> usize {
+    /// True when some point differs from the first.
+    fn has_two_distinct_points(&self) -> bool {
         let first = self.point(0);
-        if self.points().any(|p| p != first) {
-            limit.min(2)
-        } else {
-            1
-        }
+        self.points().any(|p| p != first)
     }
 }
 
