@@ -3,6 +3,7 @@
 use alloc::vec::Vec;
 
 use crate::activations::Activations;
+use crate::batch_exp;
 use crate::error::{Error, Result, ensure_finite, ensure_len, ensure_positive};
 use crate::grid::logspace;
 use crate::math;
@@ -111,12 +112,16 @@ impl Dmp {
     }
 
     /// The phase after each step: `x_{k+1} = x_k − α_x x_k / τ · dt` for `k = 0 .. N`.
+    ///
+    /// `/ τ` is a multiplication by `1/τ`: the same bits for the paper's `τ = 1`, and no division
+    /// in the chain from one step to the next.
     #[must_use]
     pub fn phase(&self, system: &TransformationSystem) -> Vec<f64> {
         let mut x = self.x0;
+        let inverse_tau = 1.0 / system.tau;
         (0..system.steps)
             .map(|_| {
-                x += -self.alpha_x * x / system.tau * system.dt_secs;
+                x += -self.alpha_x * x * inverse_tau * system.dt_secs;
                 x
             })
             .collect()
@@ -155,7 +160,7 @@ impl Dmp {
         }
         let mut sum = 0.0;
         for o in out.iter_mut() {
-            *o = exp_or_underflow(*o - max_exponent);
+            *o = batch_exp::exp(*o - max_exponent);
             sum += *o;
         }
         let scale = x / sum;
@@ -172,37 +177,56 @@ impl Dmp {
             .zip(&self.centres)
             .zip(inverse_twice_variances)
         {
-            *o = exp_or_underflow(-(x - c) * (x - c) * w);
+            *o = batch_exp::exp(-(x - c) * (x - c) * w);
         }
     }
 
     /// The activations `ψ_i x / Σ ψ` at every step, at the updated phase (spec a.3).
+    ///
+    /// Computed kernel-major in whole-series passes (exponents and their maximum per step, one
+    /// batch `exp`, the sums, the scale), which gives the same bits as
+    /// [`Dmp::normalised_kernels_with`] at every step, in a fraction of the time.
     ///
     /// # Errors
     /// Any validation error of the DMP or the system.
     pub fn activations(&self, system: &TransformationSystem) -> Result<Activations> {
         self.validate()?;
         system.validate()?;
-        let k = self.kernels();
-        let mut act = Activations::zeroed(k, system.steps);
-        let mut column = alloc::vec![0.0; k];
-        let inverse = self.inverse_twice_variances();
-        for (step, x) in self.phase(system).into_iter().enumerate() {
-            self.normalised_kernels_with(x, &inverse, &mut column);
-            act.set_column(step, &column);
+        let (k, n) = (self.kernels(), system.steps);
+        let phase = self.phase(system);
+        let mut values = alloc::vec![0.0; k * n];
+        let mut largest = alloc::vec![f64::NEG_INFINITY; n];
+        let kernels = self.centres.iter().zip(self.inverse_twice_variances());
+        for (series, (c, w)) in values.chunks_exact_mut(n).zip(kernels) {
+            for ((v, x), m) in series.iter_mut().zip(&phase).zip(&mut largest) {
+                let e = -(x - c) * (x - c) * w;
+                *v = e;
+                *m = m.max(e);
+            }
         }
-        Ok(act)
+        for series in values.chunks_exact_mut(n) {
+            for (v, m) in series.iter_mut().zip(&largest) {
+                *v -= m;
+            }
+            batch_exp::exp_in_place(series);
+        }
+        // `largest` becomes the scale `x / Σ ψ`, summed in kernel order as in the pointwise form.
+        let mut sums = alloc::vec![0.0; n];
+        for series in values.chunks_exact(n) {
+            for (s, v) in sums.iter_mut().zip(series) {
+                *s += v;
+            }
+        }
+        for ((scale, x), s) in largest.iter_mut().zip(&phase).zip(&sums) {
+            *scale = x / s;
+        }
+        for series in values.chunks_exact_mut(n) {
+            for (v, scale) in series.iter_mut().zip(&largest) {
+                *v *= scale;
+            }
+        }
+        Activations::from_kernel_major(k, n, values)
     }
-}
-
-/// Below this, `exp` rounds to exactly 0 (the smallest subnormal is `exp(−744.44)`).
-const EXP_UNDERFLOW: f64 = -746.0;
-
-/// `exp(x)`, skipping the call where the result is exactly 0 anyway: far-away kernels cost
-/// nothing and the numbers are bit-for-bit those of `exp`.
-#[inline]
-fn exp_or_underflow(x: f64) -> f64 {
-    if x < EXP_UNDERFLOW { 0.0 } else { math::exp(x) }
 }
 
 #[cfg(test)]
@@ -220,6 +244,27 @@ mod tests {
             (x[999] - 0.995f64.powi(1000)).abs() < 1e-15,
             "Euler phase 0.995^1000"
         );
+    }
+
+    #[test]
+    fn batch_activations_are_the_pointwise_kernels_bit_for_bit() {
+        let system = TransformationSystem::default();
+        for k in [1, 10, 57] {
+            let dmp = Dmp::paper(k).expect("valid");
+            let act = dmp.activations(&system).expect("valid");
+            let inverse = dmp.inverse_twice_variances();
+            let mut column = alloc::vec![0.0; k];
+            for (step, x) in dmp.phase(&system).into_iter().enumerate() {
+                dmp.normalised_kernels_with(x, &inverse, &mut column);
+                for (i, expected) in column.iter().enumerate() {
+                    assert_eq!(
+                        act.at(step, i).to_bits(),
+                        expected.to_bits(),
+                        "K={k} step {step} kernel {i}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

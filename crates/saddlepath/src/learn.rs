@@ -6,6 +6,7 @@ use alloc::vec::Vec;
 use nalgebra::DMatrix;
 
 use crate::activations::Activations;
+use crate::batch_exp;
 use crate::cost::sample_in_time;
 use crate::dmp::Dmp;
 use crate::error::{Error, Result, ensure_len};
@@ -79,19 +80,33 @@ pub fn reference_dmp(
     system.validate()?;
     let (l, k, dims) = (trajectory.len(), dmp.kernels(), trajectory.dimensions());
     let fd = desired_forcing(system, trajectory);
+    // The continuous phase and the Gaussians, column by column (`A` is column-major), with the
+    // batch `exp`; `Σ_i ψ_i` accumulates in kernel order.
+    let mut phase: Vec<f64> = learning_times(system, l)
+        .into_iter()
+        .map(|t| -dmp.alpha_x * t / system.tau)
+        .collect();
+    batch_exp::exp_in_place(&mut phase);
+    for x in &mut phase {
+        *x *= dmp.x0;
+    }
     let mut a = DMatrix::<f64>::zeros(l, k);
-    let mut b = DMatrix::<f64>::zeros(l, dims);
-    let mut psi = vec![0.0; k];
-    let inverse = dmp.inverse_twice_variances();
-    for (j, t) in learning_times(system, l).into_iter().enumerate() {
-        let x = dmp.x0 * math::exp(-dmp.alpha_x * t / system.tau);
-        dmp.gaussians_with(x, &inverse, &mut psi);
-        let sum: f64 = psi.iter().sum();
-        for (i, p) in psi.iter().enumerate() {
-            a[(j, i)] = x * p;
+    let mut sums = vec![0.0; l];
+    let kernels = dmp.centres.iter().zip(dmp.inverse_twice_variances());
+    for (column, (c, w)) in a.as_mut_slice().chunks_exact_mut(l).zip(kernels) {
+        for (v, x) in column.iter_mut().zip(&phase) {
+            *v = -(x - c) * (x - c) * w;
         }
+        batch_exp::exp_in_place(column);
+        for ((v, x), s) in column.iter_mut().zip(&phase).zip(&mut sums) {
+            *s += *v;
+            *v *= x;
+        }
+    }
+    let mut b = DMatrix::<f64>::zeros(l, dims);
+    for (j, s) in sums.iter().enumerate() {
         for d in 0..dims {
-            b[(j, d)] = sum * fd[j * dims + d];
+            b[(j, d)] = s * fd[j * dims + d];
         }
     }
     solve(a, b)

@@ -45,6 +45,7 @@ extern crate std;
 mod math;
 
 pub mod activations;
+pub mod batch_exp;
 pub mod cost;
 pub mod dmp;
 pub mod error;

@@ -40,20 +40,25 @@ impl LinearRollout {
         let k = activations.kernels();
         let n = system.steps;
         let mut unit = Rollout::zeroed(k, n, system.dt_secs);
-        let mut unit_peak = alloc::vec![0.0; k];
-        for (i, peak_out) in unit_peak.iter_mut().enumerate() {
+        for i in 0..k {
             unit.forcing[i * n..(i + 1) * n].copy_from_slice(activations.kernel(i));
-            if let Some(step) = unit.integrate_dimension(&system, i, (0.0, 0.0), 0.0) {
-                return Err(Error::Diverged {
-                    step,
-                    quantity: "unit response",
-                });
-            }
-            let peak = |s: &[f64]| s.iter().fold(0.0f64, |m, v| m.max(math::abs(*v)));
-            *peak_out = peak(unit.position(i))
-                .max(peak(unit.velocity(i)))
-                .max(peak(unit.acceleration(i)));
         }
+        if let Some(step) =
+            unit.integrate_all(&system, &alloc::vec![(0.0, 0.0); k], &alloc::vec![0.0; k])
+        {
+            return Err(Error::Diverged {
+                step,
+                quantity: "unit response",
+            });
+        }
+        let peak = |s: &[f64]| s.iter().fold(0.0f64, |m, v| m.max(math::abs(*v)));
+        let unit_peak = (0..k)
+            .map(|i| {
+                peak(unit.position(i))
+                    .max(peak(unit.velocity(i)))
+                    .max(peak(unit.acceleration(i)))
+            })
+            .collect();
         Ok(Self {
             system,
             task,

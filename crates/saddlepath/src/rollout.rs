@@ -145,24 +145,61 @@ impl Rollout {
         }
     }
 
-    /// Integrates dimension `d` from its stored forcing; returns the first diverged step.
-    pub(crate) fn integrate_dimension(
+    /// Integrates every dimension from its stored forcing, up to four at a time
+    /// ([`TransformationSystem::integrate_lanes`]); returns the first diverged step.
+    ///
+    /// `start[d]` is dimension `d`'s position and velocity at step 0, `goal[d]` its goal.
+    pub(crate) fn integrate_all(
         &mut self,
         system: &TransformationSystem,
-        d: usize,
-        start: (f64, f64),
-        goal: f64,
+        start: &[(f64, f64)],
+        goal: &[f64],
+    ) -> Option<usize> {
+        let mut first_bad: Option<usize> = None;
+        let mut d = 0;
+        while d < self.dimensions {
+            let bad = match self.dimensions - d {
+                1 => self.integrate_block::<1>(system, d, start, goal),
+                2 | 3 => self.integrate_block::<2>(system, d, start, goal),
+                _ => self.integrate_block::<4>(system, d, start, goal),
+            };
+            d += match self.dimensions - d {
+                1 => 1,
+                2 | 3 => 2,
+                _ => 4,
+            };
+            first_bad = match (first_bad, bad) {
+                (Some(a), Some(b)) => Some(a.min(b)),
+                (a, b) => a.or(b),
+            };
+        }
+        first_bad
+    }
+
+    /// Integrates dimensions `first .. first + L` together.
+    fn integrate_block<const L: usize>(
+        &mut self,
+        system: &TransformationSystem,
+        first: usize,
+        start: &[(f64, f64)],
+        goal: &[f64],
     ) -> Option<usize> {
         let (n, m) = (self.steps, self.steps + 1);
-        system.integrate(
-            start,
-            goal,
-            &self.forcing[d * n..(d + 1) * n],
-            Trace {
-                position: &mut self.position[d * m..(d + 1) * m],
-                velocity: &mut self.velocity[d * m..(d + 1) * m],
-                acceleration: &mut self.acceleration[d * n..(d + 1) * n],
-            },
+        let block = first..first + L;
+        let mut positions = self.position[first * m..(first + L) * m].chunks_exact_mut(m);
+        let mut velocities = self.velocity[first * m..(first + L) * m].chunks_exact_mut(m);
+        let mut accelerations = self.acceleration[first * n..(first + L) * n].chunks_exact_mut(n);
+        let mut forcing = self.forcing[first * n..(first + L) * n].chunks_exact(n);
+        let traces: [Trace<'_>; L] = core::array::from_fn(|_| Trace {
+            position: positions.next().unwrap_or_default(),
+            velocity: velocities.next().unwrap_or_default(),
+            acceleration: accelerations.next().unwrap_or_default(),
+        });
+        system.integrate_lanes(
+            core::array::from_fn(|l| start[block.start + l]),
+            core::array::from_fn(|l| goal[block.start + l]),
+            core::array::from_fn(|_| forcing.next().unwrap_or_default()),
+            traces,
         )
     }
 }
@@ -198,20 +235,16 @@ pub fn rollout(
     )?;
     let mut out = Rollout::zeroed(task.dimensions(), system.steps, system.dt_secs);
     let n = system.steps;
-    let mut first_bad: Option<usize> = None;
     for d in 0..task.dimensions() {
         activations.forcing_into(weights.row(d), &mut out.forcing[d * n..(d + 1) * n]);
-        let bad = out.integrate_dimension(
-            system,
-            d,
-            (task.start[d], task.start_velocity[d]),
-            task.goal[d],
-        );
-        first_bad = match (first_bad, bad) {
-            (Some(a), Some(b)) => Some(a.min(b)),
-            (a, b) => a.or(b),
-        };
     }
+    let start: Vec<(f64, f64)> = task
+        .start
+        .iter()
+        .zip(&task.start_velocity)
+        .map(|(y, v)| (*y, *v))
+        .collect();
+    let first_bad = out.integrate_all(system, &start, &task.goal);
     match first_bad {
         Some(step) => Err(Error::Diverged {
             step,

@@ -79,37 +79,68 @@ impl TransformationSystem {
     }
 
     /// The acceleration of eq. (1) for one dimension.
+    ///
+    /// It multiplies by `1/τ` rather than dividing by `τ`: the same bits for the paper's `τ = 1`,
+    /// and no division in the chain from one step to the next.
     #[inline]
     #[must_use]
     pub fn acceleration(&self, position: f64, velocity: f64, goal: f64, forcing: f64) -> f64 {
-        (self.alpha_y * (self.beta_y * (goal - position) - velocity) + forcing) / self.tau
+        self.acceleration_with(1.0 / self.tau, position, velocity, goal, forcing)
     }
 
-    /// Integrates one dimension (spec a.3): `ÿ_k` from `y_k, ẏ_k, f_k`; `ẏ_{k+1} = ẏ_k + ÿ_k dt`;
-    /// `y_{k+1} = y_k + ẏ_{k+1} dt` (the new velocity moves the position).
-    ///
-    /// `forcing` has `steps` values; `position` and `velocity` get `steps + 1`, `acceleration`
-    /// `steps`. Returns the first step whose state is not finite or beyond 1e12, if any.
-    pub(crate) fn integrate(
+    #[inline]
+    fn acceleration_with(
         &self,
-        start: (f64, f64),
+        inverse_tau: f64,
+        position: f64,
+        velocity: f64,
         goal: f64,
-        forcing: &[f64],
-        out: Trace<'_>,
+        forcing: f64,
+    ) -> f64 {
+        (self.alpha_y * (self.beta_y * (goal - position) - velocity) + forcing) * inverse_tau
+    }
+
+    /// Integrates `L` independent dimensions together (spec a.3): for each, `ÿ_k` from
+    /// `y_k, ẏ_k, f_k`; `ẏ_{k+1} = ẏ_k + ÿ_k dt`; `y_{k+1} = y_k + ẏ_{k+1} dt` (the new velocity
+    /// moves the position).
+    ///
+    /// Each step of one dimension waits on the one before it, so a single dimension runs at the
+    /// latency of that chain; `L` interleaved chains fill the pipeline instead. The numbers are
+    /// those of integrating each dimension alone.
+    ///
+    /// `forcing[l]` has `steps` values; `out[l]` gets `steps + 1` positions and velocities and
+    /// `steps` accelerations. Returns the first step at which any state is not finite or beyond
+    /// 1e12, if any.
+    pub(crate) fn integrate_lanes<const L: usize>(
+        &self,
+        start: [(f64, f64); L],
+        goal: [f64; L],
+        forcing: [&[f64]; L],
+        out: [Trace<'_>; L],
     ) -> Option<usize> {
-        let (mut y, mut yd) = start;
-        out.position[0] = y;
-        out.velocity[0] = yd;
-        let dt = self.dt_secs;
+        let mut y: [f64; L] = core::array::from_fn(|l| start[l].0);
+        let mut yd: [f64; L] = core::array::from_fn(|l| start[l].1);
+        for l in 0..L {
+            out[l].position[0] = y[l];
+            out[l].velocity[0] = yd[l];
+        }
+        let steps = forcing.iter().map(|f| f.len()).min().unwrap_or(0);
+        let (dt, inverse_tau) = (self.dt_secs, 1.0 / self.tau);
         let mut bad = None;
-        for (k, &f) in forcing.iter().enumerate() {
-            let ydd = self.acceleration(y, yd, goal, f);
-            yd += ydd * dt;
-            y += yd * dt;
-            out.acceleration[k] = ydd;
-            out.velocity[k + 1] = yd;
-            out.position[k + 1] = y;
-            if bad.is_none() && (crate::error::diverged(y) || crate::error::diverged(yd)) {
+        // Step `k` reads lane `l`'s forcing and writes its traces: one index into `L` buffers.
+        #[allow(clippy::needless_range_loop)]
+        for k in 0..steps {
+            let mut diverged = false;
+            for l in 0..L {
+                let ydd = self.acceleration_with(inverse_tau, y[l], yd[l], goal[l], forcing[l][k]);
+                yd[l] += ydd * dt;
+                y[l] += yd[l] * dt;
+                out[l].acceleration[k] = ydd;
+                out[l].velocity[k + 1] = yd[l];
+                out[l].position[k + 1] = y[l];
+                diverged |= crate::error::diverged(y[l]) || crate::error::diverged(yd[l]);
+            }
+            if diverged && bad.is_none() {
                 bad = Some(k);
             }
         }
@@ -134,15 +165,15 @@ mod tests {
         let system = TransformationSystem::default();
         let n = system.steps;
         let (mut p, mut v, mut a) = (vec![0.0; n + 1], vec![0.0; n + 1], vec![0.0; n]);
-        let bad = system.integrate(
-            (0.3, 0.0),
-            -1.0,
-            &vec![0.0; n],
-            Trace {
+        let bad = system.integrate_lanes(
+            [(0.3, 0.0)],
+            [-1.0],
+            [&vec![0.0; n]],
+            [Trace {
                 position: &mut p,
                 velocity: &mut v,
                 acceleration: &mut a,
-            },
+            }],
         );
         assert_eq!(bad, None, "no divergence");
         assert!((p[n] + 1.0).abs() < 1e-6, "reaches the goal, got {}", p[n]);
