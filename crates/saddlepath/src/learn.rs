@@ -11,8 +11,8 @@ use crate::cost::sample_in_time;
 use crate::dmp::Dmp;
 use crate::error::{Error, Result, ensure_len};
 use crate::grid::linspace;
+use crate::least_squares;
 use crate::linear::LinearRollout;
-use crate::math;
 use crate::rollout::Task;
 use crate::smp::Smp;
 use crate::system::TransformationSystem;
@@ -209,10 +209,9 @@ pub fn rollout_fit(
     solve(a, b)
 }
 
-/// Least squares `A X = B` (`L × K`, `L × D`): Householder QR when `A` has full column rank,
-/// otherwise the SVD's minimum-norm solution. Returns `Xᵀ` as weights.
-///
-/// With QR the residual comes for free: `‖A X − B‖² = ‖(Qᵀ B)_{K..L}‖²`.
+/// Least squares `A X = B` (`L × K`, `L × D`): Householder QR when `A` has full column rank
+/// ([`least_squares`](crate::least_squares)), otherwise the SVD's minimum-norm solution. Returns
+/// `Xᵀ` as weights.
 fn solve(a: DMatrix<f64>, b: DMatrix<f64>) -> Result<Learned> {
     let finite = |m: &DMatrix<f64>| m.as_slice().iter().all(|v| v.is_finite());
     if !finite(&a) || !finite(&b) {
@@ -227,30 +226,20 @@ fn solve(a: DMatrix<f64>, b: DMatrix<f64>) -> Result<Learned> {
         });
     }
     let tolerance = (rows.max(k) as f64) * f64::EPSILON;
-    let (x, residual, rank) = if rows >= k {
-        let qr = a.qr();
-        let r = qr.r();
-        let diag_max = (0..k).fold(0.0f64, |m, i| m.max(math::abs(r[(i, i)])));
-        let full_rank = (0..k).all(|i| math::abs(r[(i, i)]) > tolerance * diag_max);
-        let mut qtb = b.clone();
-        qr.q_tr_mul(&mut qtb);
-        let solved = if full_rank {
-            r.rows(0, k)
-                .into_owned()
-                .solve_upper_triangular(&qtb.rows(0, k).into_owned())
-        } else {
-            None
-        };
-        match solved {
-            Some(x) => {
-                let residual = qtb.rows(k, rows - k).norm_squared();
-                (x, residual, k)
-            }
-            // Rank-deficient: rebuild A (rare) and take the minimum-norm solution.
-            None => minimum_norm(&(qr.q() * r), &b, tolerance)?,
-        }
+    let (mut a, mut b) = (a, b);
+    let full_rank = if rows >= k {
+        // Gives `a` and `b` back unchanged (to rounding) when it refuses.
+        least_squares::solve_full_rank(a.as_mut_slice(), b.as_mut_slice(), rows, k, tolerance)
     } else {
-        minimum_norm(&a, &b, tolerance)?
+        None
+    };
+    let (x, residual, rank) = match full_rank {
+        Some(solved) => (
+            DMatrix::from_column_slice(k, b.ncols(), &solved.solution),
+            solved.residual,
+            k,
+        ),
+        None => minimum_norm(&a, &b, tolerance)?,
     };
     if x.iter().any(|v| !v.is_finite()) {
         return Err(Error::Degenerate {

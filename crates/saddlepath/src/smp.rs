@@ -336,6 +336,8 @@ impl SaddleNetwork {
 pub struct Channel {
     a: Vec<f64>,
     product: Vec<f64>,
+    /// This step's standard normal draws, one per saddle.
+    draws: Vec<f64>,
     dense: Option<Vec<f64>>,
 }
 
@@ -347,6 +349,7 @@ impl Channel {
         Self {
             a: smp.a0.clone(),
             product: vec![0.0; k],
+            draws: vec![0.0; k],
             dense: None,
         }
     }
@@ -376,26 +379,30 @@ impl Channel {
                 SaddleNetwork::product_dense(matrix, &self.a, &mut self.product);
             }
         }
-        // One pass: drift, noise (one draw per saddle, in order), clamp.
+        // The draws first, one per saddle in order, in a loop of their own: they do not depend on
+        // the state, so the update below is a plain loop over arrays.
         let (lower, upper) = network
             .clamp
             .map_or((f64::NEG_INFINITY, f64::INFINITY), |c| (c.lower, c.upper));
         let sqrt_dt = math::sqrt(dt);
         let mut bad = false;
-        let rows = self
-            .a
-            .iter_mut()
-            .zip(&self.product)
-            .zip(network.alpha.iter().zip(&network.noise));
-        for ((a, p), (alpha, epsilon)) in rows {
-            let mut next = *a + *a * (alpha - p) * dt;
-            if network.noisy {
-                let z: f64 = StandardNormal.sample(rng);
-                next += epsilon * sqrt_dt * z;
+        let rows = self.a.iter_mut().zip(&self.product).zip(&network.alpha);
+        if network.noisy {
+            for z in &mut self.draws {
+                *z = StandardNormal.sample(rng);
             }
-            next = next.max(lower).min(upper);
-            bad |= crate::error::diverged(next);
-            *a = next;
+            for (((a, p), alpha), (epsilon, z)) in rows.zip(network.noise.iter().zip(&self.draws)) {
+                let next = *a + *a * (alpha - p) * dt + epsilon * sqrt_dt * z;
+                let next = next.max(lower).min(upper);
+                bad |= crate::error::diverged(next);
+                *a = next;
+            }
+        } else {
+            for ((a, p), alpha) in rows {
+                let next = (*a + *a * (alpha - p) * dt).max(lower).min(upper);
+                bad |= crate::error::diverged(next);
+                *a = next;
+            }
         }
         if bad {
             return Err(Error::Diverged {

@@ -1,0 +1,271 @@
+//! Householder QR least squares for the tall, thin problems of batch learning (spec a.7).
+//!
+//! The learning problems are `L × K` with `L` samples (1000 for the script) and few kernels
+//! (`K = 10` in the paper), plus `D` right-hand sides. Their whole cost is the reflections, each a
+//! dot product and an update along one long column, so this works on contiguous column-major
+//! slices with loops the compiler vectorises (the dot products keep four partial sums). It is the
+//! textbook algorithm (Golub and Van Loan, §5.3): for column `j`, the reflection
+//! `H = I − 2 v vᵀ / vᵀv` with `v = x − α e₁`, `α = −sign(x₁) ‖x‖`, is applied to the later
+//! columns and to `B`; then `R X = (Qᵀ B)_{0..K}` by back substitution, and the residual is
+//! `‖(Qᵀ B)_{K..L}‖²`.
+//!
+//! Rank-deficient problems are left to the caller (which takes nalgebra's SVD minimum-norm
+//! solution): [`solve_full_rank`] returns `None` when a diagonal entry of `R` is negligible, and
+//! undoes its reflections first, so the caller needs no copy of the problem.
+
+use alloc::vec;
+use alloc::vec::Vec;
+
+use crate::math;
+
+/// The solution of `min ‖A X − B‖_F` with `A` of full column rank.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct FullRank {
+    /// `X`, column-major `K × D`: column `d` is the weights of dimension `d`.
+    pub solution: Vec<f64>,
+    /// `‖A X − B‖²_F`.
+    pub residual: f64,
+}
+
+/// `Σ xᵢ yᵢ` with four partial sums, so the loop vectorises.
+#[inline]
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    let mut partial = [0.0; 4];
+    let (xs, ys) = (x.chunks_exact(4), y.chunks_exact(4));
+    let (x_tail, y_tail) = (xs.remainder(), ys.remainder());
+    for (a, b) in xs.zip(ys) {
+        for l in 0..4 {
+            partial[l] += a[l] * b[l];
+        }
+    }
+    let tail: f64 = x_tail.iter().zip(y_tail).map(|(a, b)| a * b).sum();
+    (partial[0] + partial[1]) + (partial[2] + partial[3]) + tail
+}
+
+/// `y ← y − s x`.
+#[inline]
+fn subtract_scaled(y: &mut [f64], s: f64, x: &[f64]) {
+    for (y, x) in y.iter_mut().zip(x) {
+        *y -= s * x;
+    }
+}
+
+/// Solves `min ‖A X − B‖_F` for `A` (`rows × cols`, column-major, `rows ≥ cols`) and `B`
+/// (`rows × rhs`, column-major). `None` when `A` is not of full column rank to the tolerance
+/// `tolerance · max |R_ii|`, or when the shapes do not fit; `A` and `B` are then as they were
+/// (to rounding: the reflections are undone, so the common case needs no copy).
+pub(crate) fn solve_full_rank(
+    a: &mut [f64],
+    b: &mut [f64],
+    rows: usize,
+    cols: usize,
+    tolerance: f64,
+) -> Option<FullRank> {
+    if rows < cols || cols == 0 || a.len() != rows * cols || !b.len().is_multiple_of(rows) {
+        return None;
+    }
+    let mut diagonal = vec![0.0; cols];
+    let factored = factor(a, b, rows, &mut diagonal);
+    if factored < cols {
+        restore(a, b, rows, &diagonal[..factored]);
+        return None;
+    }
+    let largest = diagonal.iter().fold(0.0f64, |m, r| m.max(math::abs(*r)));
+    if diagonal
+        .iter()
+        .any(|r| math::abs(*r) <= tolerance * largest)
+    {
+        restore(a, b, rows, &diagonal);
+        return None;
+    }
+    Some(back_substitute(a, b, rows, &diagonal))
+}
+
+/// Householder QR in place: `v_j` on and below the diagonal of column `j`, `R`'s strict upper
+/// part above it, `R_jj` in `diagonal[j]`, and `B ← Qᵀ B`. Returns how many columns it
+/// factored: fewer than all when a column is zero or not finite below the diagonal.
+fn factor(a: &mut [f64], b: &mut [f64], rows: usize, diagonal: &mut [f64]) -> usize {
+    for (j, r_jj) in diagonal.iter_mut().enumerate() {
+        let (done, rest) = a.split_at_mut((j + 1) * rows);
+        let v = &mut done[j * rows + j..];
+        let norm = math::sqrt(dot(v, v));
+        if norm == 0.0 || !norm.is_finite() {
+            return j;
+        }
+        let alpha = if v[0] > 0.0 { -norm } else { norm };
+        *r_jj = alpha;
+        v[0] -= alpha;
+        // vᵀv = ‖x‖² − x₁² + (x₁ − α)² = 2‖x‖(‖x‖ + |x₁|) with α = −sign(x₁)‖x‖.
+        let vv = 2.0 * norm * math::abs(v[0]);
+        reflect(v, vv, j, rest, b, rows);
+    }
+    diagonal.len()
+}
+
+/// Applies `H = I − 2 v vᵀ / vv` to rows `j..` of every column of `rest` and `b`.
+fn reflect(v: &[f64], vv: f64, j: usize, rest: &mut [f64], b: &mut [f64], rows: usize) {
+    for column in rest.chunks_exact_mut(rows).chain(b.chunks_exact_mut(rows)) {
+        let target = &mut column[j..];
+        let s = 2.0 * dot(v, target) / vv;
+        subtract_scaled(target, s, v);
+    }
+}
+
+/// Undoes the first `diagonal.len()` reflections of [`factor`], the last one first:
+/// `A = H_0 ⋯ H_{j−1} R` and `B = H_0 ⋯ H_{j−1} (Qᵀ B)`.
+fn restore(a: &mut [f64], b: &mut [f64], rows: usize, diagonal: &[f64]) {
+    for (j, r_jj) in diagonal.iter().enumerate().rev() {
+        let (done, rest) = a.split_at_mut((j + 1) * rows);
+        let v = &mut done[j * rows + j..];
+        let vv = dot(v, v);
+        reflect(v, vv, j, rest, b, rows);
+        // Column j of R is r_jj e_1 from row j down, and H_j (r_jj e_1) = r_jj e_1 − (2 r_jj v_1/vᵀv) v.
+        let scale = 2.0 * r_jj * v[0] / vv;
+        for x in v.iter_mut() {
+            *x *= -scale;
+        }
+        v[0] += r_jj;
+    }
+}
+
+/// `R X = (Qᵀ B)_{0..K}` by back substitution, and the residual `‖(Qᵀ B)_{K..L}‖²`.
+fn back_substitute(a: &[f64], qtb: &[f64], rows: usize, diagonal: &[f64]) -> FullRank {
+    let cols = diagonal.len();
+    let mut solution = vec![0.0; cols * (qtb.len() / rows)];
+    let mut residual = 0.0;
+    for (qtb, x) in qtb.chunks_exact(rows).zip(solution.chunks_exact_mut(cols)) {
+        for i in (0..cols).rev() {
+            let mut sum = qtb[i];
+            for c in i + 1..cols {
+                sum -= a[c * rows + i] * x[c];
+            }
+            x[i] = sum / diagonal[i];
+        }
+        residual += dot(&qtb[cols..], &qtb[cols..]);
+    }
+    FullRank { solution, residual }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    /// A deterministic, well-conditioned test matrix.
+    fn sample(rows: usize, cols: usize, seed: u64) -> Vec<f64> {
+        let mut state = seed;
+        (0..rows * cols)
+            .map(|_| {
+                state = state
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1_442_695_040_888_963_407);
+                (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            })
+            .collect()
+    }
+
+    #[test]
+    fn agrees_with_nalgebra_on_random_problems() {
+        for (rows, cols, rhs) in [
+            (1, 1, 1),
+            (7, 3, 2),
+            (1000, 10, 2),
+            (53, 53, 1),
+            (300, 40, 3),
+        ] {
+            let a = sample(rows, cols, 3);
+            let b = sample(rows, rhs, 5);
+            let (mut a2, mut b2) = (a.clone(), b.clone());
+            let ours = solve_full_rank(&mut a2, &mut b2, rows, cols, 1e-12).expect("full rank");
+            let am = DMatrix::from_column_slice(rows, cols, &a);
+            let bm = DMatrix::from_column_slice(rows, rhs, &b);
+            let reference = am.clone().svd(true, true).solve(&bm, 1e-14).expect("svd");
+            for (x, r) in ours.solution.iter().zip(reference.as_slice()) {
+                assert!(
+                    (x - r).abs() <= 1e-9 * (1.0 + r.abs()),
+                    "{rows}x{cols}: {x} vs {r}"
+                );
+            }
+            let residual = (&am * &reference - &bm).norm_squared();
+            assert!(
+                (ours.residual - residual).abs() <= 1e-9 * (1.0 + residual),
+                "residual {} vs {residual}",
+                ours.residual
+            );
+        }
+    }
+
+    #[test]
+    fn exact_systems_have_zero_residual() {
+        // A X = B exactly solvable: the residual is rounding only.
+        let (rows, cols) = (40, 4);
+        let a = sample(rows, cols, 9);
+        let x = [1.0, -2.0, 0.5, 3.0];
+        let mut b = vec![0.0; rows];
+        for (c, xc) in x.iter().enumerate() {
+            for r in 0..rows {
+                b[r] += a[c * rows + r] * xc;
+            }
+        }
+        let mut a2 = a.clone();
+        let solved = solve_full_rank(&mut a2, &mut b, rows, cols, 1e-12).expect("full rank");
+        for (found, expected) in solved.solution.iter().zip(x) {
+            assert!((found - expected).abs() < 1e-12, "{found} vs {expected}");
+        }
+        assert!(solved.residual < 1e-24, "residual {}", solved.residual);
+    }
+
+    #[test]
+    fn a_refused_problem_is_given_back_unchanged() {
+        // Rank-deficient: the last column repeats the first, so R's last diagonal entry is ~0.
+        let (rows, cols) = (30, 4);
+        let mut a = sample(rows, cols, 4);
+        let first = a[..rows].to_vec();
+        a[(cols - 1) * rows..].copy_from_slice(&first);
+        let b = sample(rows, 2, 6);
+        let (mut a2, mut b2) = (a.clone(), b.clone());
+        assert!(
+            solve_full_rank(&mut a2, &mut b2, rows, cols, 1e-12).is_none(),
+            "refused"
+        );
+        for (found, original) in a2.iter().zip(&a).chain(b2.iter().zip(&b)) {
+            assert!((found - original).abs() < 1e-14, "{found} vs {original}");
+        }
+        // A zero column part-way: the reflections done so far are undone too.
+        let mut a = sample(rows, cols, 8);
+        a[2 * rows..3 * rows].fill(0.0);
+        let (mut a2, mut b2) = (a.clone(), b.clone());
+        assert!(
+            solve_full_rank(&mut a2, &mut b2, rows, cols, 1e-12).is_none(),
+            "zero column"
+        );
+        for (found, original) in a2.iter().zip(&a).chain(b2.iter().zip(&b)) {
+            assert!((found - original).abs() < 1e-14, "{found} vs {original}");
+        }
+    }
+
+    #[test]
+    fn rank_deficiency_and_bad_shapes_give_none() {
+        let (rows, cols) = (20, 3);
+        let mut a = sample(rows, cols, 1);
+        let (first, second) = a.split_at_mut(rows);
+        second[..rows].copy_from_slice(first);
+        let mut b = sample(rows, 1, 2);
+        assert!(
+            solve_full_rank(&mut a, &mut b, rows, cols, 1e-12).is_none(),
+            "repeated column"
+        );
+        let mut zeros = vec![0.0; rows * cols];
+        let mut b = sample(rows, 1, 2);
+        assert!(
+            solve_full_rank(&mut zeros, &mut b, rows, cols, 1e-12).is_none(),
+            "zero matrix"
+        );
+        let mut wide = sample(2, 3, 1);
+        let mut b = sample(2, 1, 1);
+        assert!(
+            solve_full_rank(&mut wide, &mut b, 2, 3, 1e-12).is_none(),
+            "more columns than rows"
+        );
+    }
+}
