@@ -87,53 +87,20 @@ pub fn exp(x: f64) -> f64 {
     if x.is_nan() { x } else { y }
 }
 
-/// `v ← eᵛ` for every value.
-///
-/// With `std` on x86-64 the loop runs in the widest vector unit the processor has (AVX-512F,
-/// AVX2, or the SSE2 every x86-64 has), chosen at run time. The operations are the same in every
-/// width and none is fused, so the results are too.
+/// `v ← eᵛ` for every value, in the widest vector unit the processor has
+/// ([`vector_width::widest`](crate::vector_width::widest)); the bits are the same in every width.
 pub fn exp_in_place(values: &mut [f64]) {
-    #[cfg(all(feature = "std", target_arch = "x86_64"))]
-    {
-        if std::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the processor has AVX-512F, checked on the line above.
-            #[allow(unsafe_code)]
-            unsafe {
-                wide::exp_in_place_avx512(values);
-            }
-            return;
-        }
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor has AVX2, checked on the line above.
-            #[allow(unsafe_code)]
-            unsafe {
-                wide::exp_in_place_avx2(values);
-            }
-            return;
-        }
-    }
-    exp_in_place_portable(values);
+    crate::vector_width::widest(
+        #[inline(always)]
+        || exp_in_place_portable(values),
+    );
 }
 
-/// The loop of [`exp_in_place`], compiled for the baseline of the target.
+/// The loop of [`exp_in_place`].
 #[inline(always)]
 fn exp_in_place_portable(values: &mut [f64]) {
     for v in values {
         *v = exp(*v);
-    }
-}
-
-/// The same loop compiled for wider vector units.
-#[cfg(all(feature = "std", target_arch = "x86_64"))]
-mod wide {
-    #[target_feature(enable = "avx512f")]
-    pub(super) fn exp_in_place_avx512(values: &mut [f64]) {
-        super::exp_in_place_portable(values);
-    }
-
-    #[target_feature(enable = "avx2")]
-    pub(super) fn exp_in_place_avx2(values: &mut [f64]) {
-        super::exp_in_place_portable(values);
     }
 }
 
@@ -212,14 +179,15 @@ mod tests {
         assert_eq!(bits(&|v| exp_in_place_portable(v)), expected, "baseline");
         #[cfg(all(feature = "std", target_arch = "x86_64"))]
         {
+            use crate::vector_width::wide;
             if std::is_x86_feature_detected!("avx2") {
                 #[allow(unsafe_code)]
-                let avx2 = bits(&|v| unsafe { wide::exp_in_place_avx2(v) });
+                let avx2 = bits(&|v| unsafe { wide::avx2(|| exp_in_place_portable(v)) });
                 assert_eq!(avx2, expected, "AVX2");
             }
             if std::is_x86_feature_detected!("avx512f") {
                 #[allow(unsafe_code)]
-                let avx512 = bits(&|v| unsafe { wide::exp_in_place_avx512(v) });
+                let avx512 = bits(&|v| unsafe { wide::avx512(|| exp_in_place_portable(v)) });
                 assert_eq!(avx512, expected, "AVX-512F");
             }
         }

@@ -194,38 +194,49 @@ impl Dmp {
         system.validate()?;
         let (k, n) = (self.kernels(), system.steps);
         let phase = self.phase(system);
+        let inverse = self.inverse_twice_variances();
         let mut values = alloc::vec![0.0; k * n];
-        let mut largest = alloc::vec![f64::NEG_INFINITY; n];
-        let kernels = self.centres.iter().zip(self.inverse_twice_variances());
-        for (series, (c, w)) in values.chunks_exact_mut(n).zip(kernels) {
-            for ((v, x), m) in series.iter_mut().zip(&phase).zip(&mut largest) {
-                let e = -(x - c) * (x - c) * w;
-                *v = e;
-                *m = m.max(e);
-            }
-        }
-        for series in values.chunks_exact_mut(n) {
-            for (v, m) in series.iter_mut().zip(&largest) {
-                *v -= m;
-            }
-            batch_exp::exp_in_place(series);
-        }
-        // `largest` becomes the scale `x / Σ ψ`, summed in kernel order as in the pointwise form.
-        let mut sums = alloc::vec![0.0; n];
-        for series in values.chunks_exact(n) {
-            for (s, v) in sums.iter_mut().zip(series) {
-                *s += v;
-            }
-        }
-        for ((scale, x), s) in largest.iter_mut().zip(&phase).zip(&sums) {
-            *scale = x / s;
-        }
-        for series in values.chunks_exact_mut(n) {
-            for (v, scale) in series.iter_mut().zip(&largest) {
-                *v *= scale;
-            }
-        }
+        crate::vector_width::widest(
+            #[inline(always)]
+            || normalised_kernel_major(&self.centres, &inverse, &phase, &mut values),
+        );
         Activations::from_kernel_major(k, n, values)
+    }
+}
+
+/// `ψ_i x / Σ_j ψ_j` for every kernel (centres, `1/(2σ²)`) and phase value, kernel-major into
+/// `values` (`K × N`): exponents and their maximum per step, one batch `exp`, the sums, the
+/// scale. The same operations in the same order as [`Dmp::normalised_kernels_with`].
+#[inline(always)]
+fn normalised_kernel_major(centres: &[f64], inverse: &[f64], phase: &[f64], values: &mut [f64]) {
+    let n = phase.len();
+    let mut largest = alloc::vec![f64::NEG_INFINITY; n];
+    for (series, (c, w)) in values.chunks_exact_mut(n).zip(centres.iter().zip(inverse)) {
+        for ((v, x), m) in series.iter_mut().zip(phase).zip(&mut largest) {
+            let e = -(x - c) * (x - c) * w;
+            *v = e;
+            *m = m.max(e);
+        }
+    }
+    for series in values.chunks_exact_mut(n) {
+        for (v, m) in series.iter_mut().zip(&largest) {
+            *v = batch_exp::exp(*v - m);
+        }
+    }
+    // `largest` becomes the scale `x / Σ ψ`, summed in kernel order as in the pointwise form.
+    let mut sums = alloc::vec![0.0; n];
+    for series in values.chunks_exact(n) {
+        for (s, v) in sums.iter_mut().zip(series) {
+            *s += v;
+        }
+    }
+    for ((scale, x), s) in largest.iter_mut().zip(phase).zip(&sums) {
+        *scale = x / s;
+    }
+    for series in values.chunks_exact_mut(n) {
+        for (v, scale) in series.iter_mut().zip(&largest) {
+            *v *= scale;
+        }
     }
 }
 

@@ -86,10 +86,18 @@ pub const DIVERGENCE_LIMIT: f64 = 1e12;
 
 /// Checks that every value is finite, naming the first one that is not.
 pub(crate) fn ensure_finite(what: &'static str, values: &[f64]) -> Result<()> {
+    if all_finite(values) {
+        return Ok(());
+    }
     match values.iter().position(|v| !v.is_finite()) {
         Some(index) => Err(Error::NonFinite { what, index }),
         None => Ok(()),
     }
+}
+
+/// Whether every value is finite: a loop without an early exit, so it vectorises.
+pub(crate) fn all_finite(values: &[f64]) -> bool {
+    values.iter().fold(true, |ok, v| ok & v.is_finite())
 }
 
 /// Checks that a scalar parameter is finite and strictly positive.

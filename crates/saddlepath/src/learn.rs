@@ -9,7 +9,7 @@ use crate::activations::Activations;
 use crate::batch_exp;
 use crate::cost::sample_in_time;
 use crate::dmp::Dmp;
-use crate::error::{Error, Result, ensure_len};
+use crate::error::{Error, Result, all_finite, ensure_len};
 use crate::grid::linspace;
 use crate::least_squares;
 use crate::linear::LinearRollout;
@@ -40,27 +40,39 @@ pub fn learning_times(system: &TransformationSystem, points: usize) -> Vec<f64> 
 /// backward differences with `ẏd_1 = ÿd_1 = 0` (spec a.7; `ÿd_2` spikes, as in the script).
 #[must_use]
 pub fn desired_forcing(system: &TransformationSystem, trajectory: &Trajectory) -> Vec<f64> {
-    let (l, dims) = (trajectory.len(), trajectory.dimensions());
-    let t = learning_times(system, l);
-    let mut velocity = vec![0.0; l * dims];
-    let mut acceleration = vec![0.0; l * dims];
-    for j in 1..l {
-        let h = t[j] - t[j - 1];
-        for d in 0..dims {
-            velocity[j * dims + d] = (trajectory.point(j)[d] - trajectory.point(j - 1)[d]) / h;
-            acceleration[j * dims + d] =
-                (velocity[j * dims + d] - velocity[(j - 1) * dims + d]) / h;
-        }
-    }
-    let g = trajectory.goal();
-    let mut forcing = Vec::with_capacity(l * dims);
-    for (j, p) in trajectory.points().enumerate() {
-        for d in 0..dims {
-            let idx = j * dims + d;
-            forcing.push(
-                system.tau * acceleration[idx]
-                    - system.alpha_y * (system.beta_y * (g[d] - p[d]) - velocity[idx]),
-            );
+    let dims = trajectory.dimensions();
+    let t = learning_times(system, trajectory.len());
+    let (points, goal) = (trajectory.as_flat(), trajectory.goal());
+    let (alpha, beta, tau) = (system.alpha_y, system.beta_y, system.tau);
+    let mut forcing = vec![0.0; points.len()];
+    // Row j needs the velocities of rows j and j − 1; both come from three consecutive points.
+    let mut velocity_before = vec![0.0; dims];
+    for (j, (row, p)) in forcing
+        .chunks_exact_mut(dims)
+        .zip(points.chunks_exact(dims))
+        .enumerate()
+    {
+        let h = if j == 0 { 0.0 } else { t[j] - t[j - 1] };
+        let previous = if j == 0 {
+            p
+        } else {
+            &points[(j - 1) * dims..j * dims]
+        };
+        for ((((f, y), y_before), g), v_before) in row
+            .iter_mut()
+            .zip(p)
+            .zip(previous)
+            .zip(goal)
+            .zip(velocity_before.iter_mut())
+        {
+            let (velocity, acceleration) = if j == 0 {
+                (0.0, 0.0)
+            } else {
+                let v = (y - y_before) / h;
+                (v, (v - *v_before) / h)
+            };
+            *v_before = velocity;
+            *f = tau * acceleration - alpha * (beta * (g - y) - velocity);
         }
     }
     forcing
@@ -92,17 +104,20 @@ pub fn reference_dmp(
     }
     let mut a = DMatrix::<f64>::zeros(l, k);
     let mut sums = vec![0.0; l];
-    let kernels = dmp.centres.iter().zip(dmp.inverse_twice_variances());
-    for (column, (c, w)) in a.as_mut_slice().chunks_exact_mut(l).zip(kernels) {
-        for (v, x) in column.iter_mut().zip(&phase) {
-            *v = -(x - c) * (x - c) * w;
-        }
-        batch_exp::exp_in_place(column);
-        for ((v, x), s) in column.iter_mut().zip(&phase).zip(&mut sums) {
-            *s += *v;
-            *v *= x;
-        }
-    }
+    let inverse = dmp.inverse_twice_variances();
+    crate::vector_width::widest(
+        #[inline(always)]
+        || {
+            let kernels = dmp.centres.iter().zip(&inverse);
+            for (column, (c, w)) in a.as_mut_slice().chunks_exact_mut(l).zip(kernels) {
+                for ((v, x), s) in column.iter_mut().zip(&phase).zip(&mut sums) {
+                    let psi = batch_exp::exp(-(x - c) * (x - c) * w);
+                    *s += psi;
+                    *v = psi * x;
+                }
+            }
+        },
+    );
     let mut b = DMatrix::<f64>::zeros(l, dims);
     for (j, s) in sums.iter().enumerate() {
         for d in 0..dims {
@@ -213,14 +228,14 @@ pub fn rollout_fit(
 /// ([`least_squares`](crate::least_squares)), otherwise the SVD's minimum-norm solution. Returns
 /// `Xᵀ` as weights.
 fn solve(a: DMatrix<f64>, b: DMatrix<f64>) -> Result<Learned> {
-    let finite = |m: &DMatrix<f64>| m.as_slice().iter().all(|v| v.is_finite());
+    let finite = |m: &DMatrix<f64>| all_finite(m.as_slice());
     if !finite(&a) || !finite(&b) {
         return Err(Error::Degenerate {
             reason: "the learning problem holds non-finite values (is the path too fast for dt?)",
         });
     }
     let (rows, k) = a.shape();
-    if a.as_slice().iter().all(|v| *v == 0.0) {
+    if a.as_slice().iter().fold(true, |zero, v| zero & (*v == 0.0)) {
         return Err(Error::Degenerate {
             reason: "every kernel is zero on the learning grid",
         });

@@ -27,23 +27,35 @@ pub(crate) struct FullRank {
     pub residual: f64,
 }
 
-/// `Σ xᵢ yᵢ` with four partial sums, so the loop vectorises.
-#[inline]
+/// `Σ xᵢ yᵢ` with [`PARTIAL_SUMS`] partial sums, so the loop vectorises and is not held up by
+/// the latency of one long chain of additions.
+#[inline(always)]
 fn dot(x: &[f64], y: &[f64]) -> f64 {
-    let mut partial = [0.0; 4];
-    let (xs, ys) = (x.chunks_exact(4), y.chunks_exact(4));
+    let mut partial = [0.0; PARTIAL_SUMS];
+    let (xs, ys) = (x.chunks_exact(PARTIAL_SUMS), y.chunks_exact(PARTIAL_SUMS));
     let (x_tail, y_tail) = (xs.remainder(), ys.remainder());
     for (a, b) in xs.zip(ys) {
-        for l in 0..4 {
+        for l in 0..PARTIAL_SUMS {
             partial[l] += a[l] * b[l];
         }
     }
     let tail: f64 = x_tail.iter().zip(y_tail).map(|(a, b)| a * b).sum();
-    (partial[0] + partial[1]) + (partial[2] + partial[3]) + tail
+    // A fixed pairwise tree, the same in every vector width.
+    let mut width = PARTIAL_SUMS;
+    while width > 1 {
+        width /= 2;
+        for l in 0..width {
+            partial[l] += partial[l + width];
+        }
+    }
+    partial[0] + tail
 }
 
+/// Partial sums of [`dot`]: two AVX-512 registers, four AVX2 or eight SSE2 ones.
+const PARTIAL_SUMS: usize = 16;
+
 /// `y ← y − s x`.
-#[inline]
+#[inline(always)]
 fn subtract_scaled(y: &mut [f64], s: f64, x: &[f64]) {
     for (y, x) in y.iter_mut().zip(x) {
         *y -= s * x;
@@ -65,7 +77,10 @@ pub(crate) fn solve_full_rank(
         return None;
     }
     let mut diagonal = vec![0.0; cols];
-    let factored = factor(a, b, rows, &mut diagonal);
+    let factored = crate::vector_width::widest(
+        #[inline(always)]
+        || factor(a, b, rows, &mut diagonal),
+    );
     if factored < cols {
         restore(a, b, rows, &diagonal[..factored]);
         return None;
@@ -84,6 +99,7 @@ pub(crate) fn solve_full_rank(
 /// Householder QR in place: `v_j` on and below the diagonal of column `j`, `R`'s strict upper
 /// part above it, `R_jj` in `diagonal[j]`, and `B ← Qᵀ B`. Returns how many columns it
 /// factored: fewer than all when a column is zero or not finite below the diagonal.
+#[inline(always)]
 fn factor(a: &mut [f64], b: &mut [f64], rows: usize, diagonal: &mut [f64]) -> usize {
     for (j, r_jj) in diagonal.iter_mut().enumerate() {
         let (done, rest) = a.split_at_mut((j + 1) * rows);
@@ -103,6 +119,7 @@ fn factor(a: &mut [f64], b: &mut [f64], rows: usize, diagonal: &mut [f64]) -> us
 }
 
 /// Applies `H = I − 2 v vᵀ / vv` to rows `j..` of every column of `rest` and `b`.
+#[inline(always)]
 fn reflect(v: &[f64], vv: f64, j: usize, rest: &mut [f64], b: &mut [f64], rows: usize) {
     for column in rest.chunks_exact_mut(rows).chain(b.chunks_exact_mut(rows)) {
         let target = &mut column[j..];

@@ -44,6 +44,7 @@ extern crate std;
 
 mod least_squares;
 mod math;
+mod vector_width;
 
 pub mod activations;
 pub mod batch_exp;

@@ -1,0 +1,41 @@
+//! Running a hot loop in the widest vector unit the processor has.
+//!
+//! The crate is compiled for the target's baseline (SSE2 on x86-64), which gives two `f64` lanes.
+//! With `std` on x86-64, [`widest`] runs a closure inside a function compiled for AVX-512F or
+//! AVX2 when the processor has them, so the loops inlined into it use eight or four lanes.
+//! Rust never fuses a multiply and an add on its own, and the loops fix their order of
+//! summation, so the results are the same bits in every width.
+
+/// Runs `work` compiled for AVX-512F or AVX2 if the processor has them, else as it is.
+#[inline(always)]
+pub(crate) fn widest<R>(work: impl FnOnce() -> R) -> R {
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    {
+        if std::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the processor has AVX-512F, checked on the line above.
+            #[allow(unsafe_code)]
+            return unsafe { wide::avx512(work) };
+        }
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2, checked on the line above.
+            #[allow(unsafe_code)]
+            return unsafe { wide::avx2(work) };
+        }
+    }
+    work()
+}
+
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+pub(crate) mod wide {
+    /// `work`, compiled (once inlined) for AVX-512F.
+    #[target_feature(enable = "avx512f")]
+    pub(crate) fn avx512<R>(work: impl FnOnce() -> R) -> R {
+        work()
+    }
+
+    /// `work`, compiled (once inlined) for AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn avx2<R>(work: impl FnOnce() -> R) -> R {
+        work()
+    }
+}
