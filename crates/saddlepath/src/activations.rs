@@ -97,6 +97,7 @@ impl Activations {
     }
 
     /// The forcing term of one dimension, `f(k) = Σ_i w_i φ_i(k)`, written into `out` (`N` values).
+    #[inline(always)]
     pub(crate) fn forcing_into(&self, weights: &[f64], out: &mut [f64]) {
         out.fill(0.0);
         for (i, &w) in weights.iter().enumerate() {

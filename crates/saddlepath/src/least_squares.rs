@@ -35,8 +35,8 @@ fn dot(x: &[f64], y: &[f64]) -> f64 {
     let (xs, ys) = (x.chunks_exact(PARTIAL_SUMS), y.chunks_exact(PARTIAL_SUMS));
     let (x_tail, y_tail) = (xs.remainder(), ys.remainder());
     for (a, b) in xs.zip(ys) {
-        for l in 0..PARTIAL_SUMS {
-            partial[l] += a[l] * b[l];
+        for ((p, x), y) in partial.iter_mut().zip(a).zip(b) {
+            *p += x * y;
         }
     }
     let tail: f64 = x_tail.iter().zip(y_tail).map(|(a, b)| a * b).sum();

@@ -17,7 +17,8 @@
 //!   options stand beside it ([`learn::rollout_fit`], [`smp::Topology::Cycle`], stable kernel
 //!   normalisation) and are named as such.
 //! - Randomness always comes from a caller-given generator or seed ([`noise::seeded`]).
-//! - The maths is `libm` with or without `std`, so native and WebAssembly results are identical.
+//! - The maths is `libm` or straight-line kernels of our own ([`batch_exp`]), never fused and
+//!   independent of the vector width, so native (at any width) and WebAssembly results are identical.
 //!
 //! # Example
 //! ```

@@ -235,9 +235,14 @@ pub fn rollout(
     )?;
     let mut out = Rollout::zeroed(task.dimensions(), system.steps, system.dt_secs);
     let n = system.steps;
-    for d in 0..task.dimensions() {
-        activations.forcing_into(weights.row(d), &mut out.forcing[d * n..(d + 1) * n]);
-    }
+    crate::vector_width::widest(
+        #[inline(always)]
+        || {
+            for (d, forcing) in out.forcing.chunks_exact_mut(n).enumerate() {
+                activations.forcing_into(weights.row(d), forcing);
+            }
+        },
+    );
     let start: Vec<(f64, f64)> = task
         .start
         .iter()

@@ -117,6 +117,8 @@ fn bundle(wasm: &Path, cache: &Path, tools: &WebTools) -> Result<PathBuf> {
     cmd::run(
         Command::new(&tools.wasm_opt)
             .arg("-O2")
+            // The crates are compiled with `+simd128` (.cargo/config.toml).
+            .arg("--enable-simd")
             .arg(&optimised)
             .arg("-o")
             .arg(&optimised),
