@@ -87,8 +87,9 @@ pub fn exp(x: f64) -> f64 {
     if x.is_nan() { x } else { y }
 }
 
-/// `v ← eᵛ` for every value, in the widest vector unit the processor has
-/// ([`vector_width::widest`](crate::vector_width::widest)); the bits are the same in every width.
+/// `v ← eᵛ` for every value, in the widest vector unit the processor has (AVX-512F, AVX2 or
+/// the target's baseline, chosen at run time with `std` on x86-64); the bits are the same in every
+/// width.
 pub fn exp_in_place(values: &mut [f64]) {
     crate::vector_width::widest(
         #[inline(always)]
