@@ -331,6 +331,19 @@ impl SaddleNetwork {
     }
 }
 
+/// `value` limited to `[lower, upper]`; a NaN stays NaN, so the divergence check sees it (with
+/// `f64::max` and `min` it would silently become `lower`).
+#[inline]
+fn clamp(value: f64, lower: f64, upper: f64) -> f64 {
+    if value < lower {
+        lower
+    } else if value > upper {
+        upper
+    } else {
+        value
+    }
+}
+
 /// The evolving state of a saddle network: `a` plus scratch space, stepped in place.
 #[derive(Debug, Clone)]
 pub struct Channel {
@@ -393,13 +406,13 @@ impl Channel {
             }
             for (((a, p), alpha), (epsilon, z)) in rows.zip(network.noise.iter().zip(&self.draws)) {
                 let next = *a + *a * (alpha - p) * dt + epsilon * sqrt_dt * z;
-                let next = next.max(lower).min(upper);
+                let next = clamp(next, lower, upper);
                 bad |= crate::error::diverged(next);
                 *a = next;
             }
         } else {
             for ((a, p), alpha) in rows {
-                let next = (*a + *a * (alpha - p) * dt).max(lower).min(upper);
+                let next = clamp(*a + *a * (alpha - p) * dt, lower, upper);
                 bad |= crate::error::diverged(next);
                 *a = next;
             }
@@ -451,6 +464,20 @@ mod tests {
             "M[0][2]: saddle 3 hands over to 1"
         );
         assert!((m[3] - (10.0 - 10.0 / 1.2)).abs() < 1e-12, "M[1][0]");
+    }
+
+    #[test]
+    fn an_overflowing_network_is_an_error_not_a_clamped_nan() {
+        // α = 1e308: the product overflows to ∞ − ∞ = NaN, which the clamp must not hide.
+        let smp = Smp::uniform(3, 1e308, 1.0, 1.2, 0.0).expect("valid parameters");
+        let result = smp.activations(
+            &TransformationSystem::default(),
+            &mut crate::noise::seeded(1, crate::noise::Stream::RolloutNoise),
+        );
+        assert!(
+            matches!(result, Err(Error::Diverged { .. })),
+            "diverged, got {result:?}"
+        );
     }
 
     #[test]
