@@ -14,7 +14,7 @@ use crate::grid::linspace;
 use crate::least_squares;
 use crate::linear::LinearRollout;
 use crate::rollout::Task;
-use crate::smp::Smp;
+use crate::smp::{Channel, Product, Smp};
 use crate::system::TransformationSystem;
 use crate::trajectory::Trajectory;
 use crate::weights::Weights;
@@ -175,6 +175,41 @@ pub fn reference_smp(
     solve(e, b)
 }
 
+/// [`reference_smp`] with the learning channel run here from `rng`: only the sampled states are
+/// kept, written straight into `E`, instead of all `K × N` activations. The same numbers as
+/// running [`Smp::activations`] with `rng` and passing them to [`reference_smp`].
+///
+/// # Errors
+/// As [`Smp::activations`] and [`reference_smp`].
+pub fn reference_smp_run<R: rand::Rng + ?Sized>(
+    system: &TransformationSystem,
+    smp: &Smp,
+    trajectory: &Trajectory,
+    rng: &mut R,
+) -> Result<Learned> {
+    system.validate()?;
+    let network = smp.network()?;
+    let (l, k, dims) = (trajectory.len(), smp.kernels(), trajectory.dimensions());
+    let fd = desired_forcing(system, trajectory);
+    let mut e = DMatrix::<f64>::zeros(l, k);
+    let mut channel = Channel::new(&network, smp);
+    let mut steps_done = 0;
+    for (j, m) in smp_sample_steps(system.steps, l).into_iter().enumerate() {
+        // Row j is the state after m steps (a_0 for m = 0); the sample steps never decrease.
+        while steps_done < m {
+            channel.step(&network, system.dt_secs, rng, Product::Fast, steps_done)?;
+            steps_done += 1;
+        }
+        let state = if m == 0 { &smp.a0[..] } else { channel.state() };
+        for (i, v) in state.iter().enumerate() {
+            e[(j, i)] = *v;
+        }
+    }
+    // The last sample is m = N, so every step ran, as in `Smp::activations`.
+    let b = DMatrix::from_row_slice(l, dims, &fd);
+    solve(e, b)
+}
+
 /// The weight of the goal row in [`rollout_fit`], relative to one time step's row.
 pub const ROLLOUT_FIT_GOAL_WEIGHT: f64 = 10.0;
 
@@ -290,6 +325,26 @@ fn minimum_norm(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_streamed_smp_learner_is_the_activations_one_bit_for_bit() {
+        use crate::noise::{Stream, seeded};
+        let system = TransformationSystem::default();
+        for preset in [crate::Preset::Convex, crate::Preset::Circle] {
+            let path = preset.trajectory();
+            for k in [1, 10, 37] {
+                let smp = Smp::paper(k).expect("valid");
+                let act = smp
+                    .activations(&system, &mut seeded(5, Stream::LearningNoise))
+                    .expect("runs");
+                let stored = reference_smp(&system, &smp, &path, &act).expect("learns");
+                let streamed =
+                    reference_smp_run(&system, &smp, &path, &mut seeded(5, Stream::LearningNoise))
+                        .expect("learns");
+                assert_eq!(stored, streamed, "{preset:?}, K = {k}");
+            }
+        }
+    }
 
     #[test]
     fn smp_sample_steps_follow_the_integer_rule() {

@@ -115,10 +115,12 @@ impl Model {
     ) -> Result<Learned> {
         match self {
             Self::Dmp(m) => learn::reference_dmp(system, m, trajectory),
-            Self::Smp(m) => {
-                let act = m.activations(system, &mut seeded(seed, Stream::LearningNoise))?;
-                learn::reference_smp(system, m, trajectory, &act)
-            }
+            Self::Smp(m) => learn::reference_smp_run(
+                system,
+                m,
+                trajectory,
+                &mut seeded(seed, Stream::LearningNoise),
+            ),
         }
     }
 }
