@@ -66,6 +66,7 @@ impl Activations {
     }
 
     /// Writes every kernel's value at one step.
+    #[inline(always)]
     pub(crate) fn set_column(&mut self, step: usize, column: &[f64]) {
         for (series, v) in self.values.chunks_exact_mut(self.steps).zip(column) {
             series[step] = *v;

@@ -193,18 +193,25 @@ pub fn reference_smp_run<R: rand::Rng + ?Sized>(
     let fd = desired_forcing(system, trajectory);
     let mut e = DMatrix::<f64>::zeros(l, k);
     let mut channel = Channel::new(&network, smp);
-    let mut steps_done = 0;
-    for (j, m) in smp_sample_steps(system.steps, l).into_iter().enumerate() {
-        // Row j is the state after m steps (a_0 for m = 0); the sample steps never decrease.
-        while steps_done < m {
-            channel.step(&network, system.dt_secs, rng, Product::Fast, steps_done)?;
-            steps_done += 1;
-        }
-        let state = if m == 0 { &smp.a0[..] } else { channel.state() };
-        for (i, v) in state.iter().enumerate() {
-            e[(j, i)] = *v;
-        }
-    }
+    let samples = smp_sample_steps(system.steps, l);
+    crate::vector_width::widest(
+        #[inline(always)]
+        || {
+            let mut steps_done = 0;
+            for (j, m) in samples.into_iter().enumerate() {
+                // Row j is the state after m steps (a_0 for m = 0); the samples never decrease.
+                while steps_done < m {
+                    channel.step(&network, system.dt_secs, rng, Product::Fast, steps_done)?;
+                    steps_done += 1;
+                }
+                let state = if m == 0 { &smp.a0[..] } else { channel.state() };
+                for (i, v) in state.iter().enumerate() {
+                    e[(j, i)] = *v;
+                }
+            }
+            Ok::<(), Error>(())
+        },
+    )?;
     // The last sample is m = N, so every step ran, as in `Smp::activations`.
     let b = DMatrix::from_row_slice(l, dims, &fd);
     solve(e, b)

@@ -188,10 +188,16 @@ impl Smp {
         let network = self.network()?;
         let mut act = Activations::zeroed(self.kernels(), system.steps);
         let mut channel = Channel::new(&network, self);
-        for step in 0..system.steps {
-            channel.step(&network, system.dt_secs, rng, product, step)?;
-            act.set_column(step, channel.state());
-        }
+        crate::vector_width::widest(
+            #[inline(always)]
+            || {
+                for step in 0..system.steps {
+                    channel.step(&network, system.dt_secs, rng, product, step)?;
+                    act.set_column(step, channel.state());
+                }
+                Ok(())
+            },
+        )?;
         Ok(act)
     }
 }
@@ -293,6 +299,7 @@ impl SaddleNetwork {
     }
 
     /// `(M a)` into `out` in `O(K)`.
+    #[inline(always)]
     pub fn product_fast(&self, a: &[f64], out: &mut [f64]) {
         let mut sum = 0.0;
         let mut weighted = 0.0;
@@ -377,6 +384,7 @@ impl Channel {
     ///
     /// # Errors
     /// [`Error::Diverged`] naming `step` when an activation is not finite or beyond 1e12.
+    #[inline(always)]
     pub fn step<R: Rng + ?Sized>(
         &mut self,
         network: &SaddleNetwork,
