@@ -190,16 +190,27 @@ impl Smp {
         let mut channel = Channel::new(&network, self);
         crate::vector_width::widest(
             #[inline(always)]
-            || {
-                for step in 0..system.steps {
-                    channel.step(&network, system.dt_secs, rng, product, step)?;
-                    act.set_column(step, channel.state());
-                }
-                Ok(())
-            },
+            || run(&mut channel, &network, system, rng, product, &mut act),
         )?;
         Ok(act)
     }
+}
+
+/// Steps `channel` through every step of `system`, storing each state in `act`.
+#[inline(always)]
+fn run<R: Rng + ?Sized>(
+    channel: &mut Channel,
+    network: &SaddleNetwork,
+    system: &TransformationSystem,
+    rng: &mut R,
+    product: Product,
+    act: &mut Activations,
+) -> Result<()> {
+    for step in 0..system.steps {
+        channel.step(network, system.dt_secs, rng, product, step)?;
+        act.set_column(step, channel.state());
+    }
+    Ok(())
 }
 
 /// The script's `a_0 = [1, 0.1, 1e-9, …, 1e-9]` for `K` saddles.
@@ -486,6 +497,97 @@ mod tests {
             matches!(result, Err(Error::Diverged { .. })),
             "diverged, got {result:?}"
         );
+    }
+
+    #[test]
+    fn every_vector_width_gives_the_same_channel() {
+        let system = TransformationSystem::default();
+        for k in [1, 10, 57] {
+            for topology in [Topology::Chain, Topology::Cycle] {
+                let mut smp = Smp::paper(k).expect("valid");
+                smp.topology = topology;
+                let network = smp.network().expect("valid");
+                let fresh = || {
+                    (
+                        Activations::zeroed(k, system.steps),
+                        Channel::new(&network, &smp),
+                        crate::noise::seeded(4, crate::noise::Stream::RolloutNoise),
+                    )
+                };
+                let bits = |act: &Activations| {
+                    (0..k)
+                        .flat_map(|i| act.kernel(i).iter().map(|v| v.to_bits()))
+                        .collect::<Vec<u64>>()
+                };
+                // Each width calls `run` in a closure of its own, so it is compiled for that width.
+                let (mut act, mut ch, mut rng) = fresh();
+                run(
+                    &mut ch,
+                    &network,
+                    &system,
+                    &mut rng,
+                    Product::Fast,
+                    &mut act,
+                )
+                .expect("runs");
+                let baseline = bits(&act);
+                let (mut act, mut ch, mut rng) = fresh();
+                crate::vector_width::widest(|| {
+                    run(
+                        &mut ch,
+                        &network,
+                        &system,
+                        &mut rng,
+                        Product::Fast,
+                        &mut act,
+                    )
+                })
+                .expect("runs");
+                assert_eq!(bits(&act), baseline, "K = {k}, {topology:?}: dispatched");
+                #[cfg(all(feature = "std", target_arch = "x86_64"))]
+                {
+                    use crate::vector_width::wide;
+                    if std::is_x86_feature_detected!("avx2") {
+                        let (mut act, mut ch, mut rng) = fresh();
+                        // SAFETY: the processor has AVX2, checked above.
+                        #[allow(unsafe_code)]
+                        unsafe {
+                            wide::avx2(|| {
+                                run(
+                                    &mut ch,
+                                    &network,
+                                    &system,
+                                    &mut rng,
+                                    Product::Fast,
+                                    &mut act,
+                                )
+                            })
+                        }
+                        .expect("runs");
+                        assert_eq!(bits(&act), baseline, "K = {k}, {topology:?}: AVX2");
+                    }
+                    if std::is_x86_feature_detected!("avx512f") {
+                        let (mut act, mut ch, mut rng) = fresh();
+                        // SAFETY: the processor has AVX-512F, checked above.
+                        #[allow(unsafe_code)]
+                        unsafe {
+                            wide::avx512(|| {
+                                run(
+                                    &mut ch,
+                                    &network,
+                                    &system,
+                                    &mut rng,
+                                    Product::Fast,
+                                    &mut act,
+                                )
+                            })
+                        }
+                        .expect("runs");
+                        assert_eq!(bits(&act), baseline, "K = {k}, {topology:?}: AVX-512F");
+                    }
+                }
+            }
+        }
     }
 
     #[test]
