@@ -158,16 +158,12 @@ impl Rollout {
         let mut first_bad: Option<usize> = None;
         let mut d = 0;
         while d < self.dimensions {
-            let bad = match self.dimensions - d {
-                1 => self.integrate_block::<1>(system, d, start, goal),
-                2 | 3 => self.integrate_block::<2>(system, d, start, goal),
-                _ => self.integrate_block::<4>(system, d, start, goal),
+            let (lanes, bad) = match self.dimensions - d {
+                1 => (1, self.integrate_block::<1>(system, d, start, goal)),
+                2 | 3 => (2, self.integrate_block::<2>(system, d, start, goal)),
+                _ => (4, self.integrate_block::<4>(system, d, start, goal)),
             };
-            d += match self.dimensions - d {
-                1 => 1,
-                2 | 3 => 2,
-                _ => 4,
-            };
+            d += lanes;
             first_bad = match (first_bad, bad) {
                 (Some(a), Some(b)) => Some(a.min(b)),
                 (a, b) => a.or(b),
@@ -185,7 +181,6 @@ impl Rollout {
         goal: &[f64],
     ) -> Option<usize> {
         let (n, m) = (self.steps, self.steps + 1);
-        let block = first..first + L;
         let mut positions = self.position[first * m..(first + L) * m].chunks_exact_mut(m);
         let mut velocities = self.velocity[first * m..(first + L) * m].chunks_exact_mut(m);
         let mut accelerations = self.acceleration[first * n..(first + L) * n].chunks_exact_mut(n);
@@ -196,8 +191,8 @@ impl Rollout {
             acceleration: accelerations.next().unwrap_or_default(),
         });
         system.integrate_lanes(
-            core::array::from_fn(|l| start[block.start + l]),
-            core::array::from_fn(|l| goal[block.start + l]),
+            core::array::from_fn(|l| start[first + l]),
+            core::array::from_fn(|l| goal[first + l]),
             core::array::from_fn(|_| forcing.next().unwrap_or_default()),
             traces,
         )
