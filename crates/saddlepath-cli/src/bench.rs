@@ -142,30 +142,24 @@ impl fmt::Display for CaseSpec {
 /// Every benchmark of the given cases, in report order.
 #[must_use]
 pub fn specs(kinds: &[CaseKind]) -> Vec<CaseSpec> {
-    kinds
-        .iter()
-        .flat_map(|&kind| {
-            kind.models().iter().flat_map(move |&model| {
-                kind.kernel_counts().iter().map(move |&kernels| CaseSpec {
-                    kind,
-                    model,
-                    kernels,
-                })
-            })
-        })
-        .collect()
+    specs_with_kernel_counts(kinds, usize::MAX)
 }
 
 /// The smoke-test subset of [`specs`]: the two smallest `K` of each case and model.
 #[must_use]
 pub fn quick_specs(kinds: &[CaseKind]) -> Vec<CaseSpec> {
+    specs_with_kernel_counts(kinds, 2)
+}
+
+/// The benchmarks of the given cases with at most `counts` kernel counts (the smallest) each.
+fn specs_with_kernel_counts(kinds: &[CaseKind], counts: usize) -> Vec<CaseSpec> {
     kinds
         .iter()
         .flat_map(|&kind| {
             kind.models().iter().flat_map(move |&model| {
                 kind.kernel_counts()
                     .iter()
-                    .take(2)
+                    .take(counts)
                     .map(move |&kernels| CaseSpec {
                         kind,
                         model,

@@ -169,28 +169,18 @@ mod tests {
             .map(|i| -0.7 * i as f64 + if i % 7 == 0 { f64::NAN } else { 3.0 })
             .collect();
         let expected: alloc::vec::Vec<u64> = values.iter().map(|v| exp(*v).to_bits()).collect();
-        let bits = |f: &dyn Fn(&mut [f64])| {
-            let mut v = values.clone();
-            f(&mut v);
-            v.iter()
-                .map(|x| x.to_bits())
-                .collect::<alloc::vec::Vec<u64>>()
-        };
-        assert_eq!(bits(&exp_in_place), expected, "dispatched");
-        assert_eq!(bits(&|v| exp_in_place_portable(v)), expected, "baseline");
-        #[cfg(all(feature = "std", target_arch = "x86_64"))]
-        {
-            use crate::vector_width::wide;
-            if std::is_x86_feature_detected!("avx2") {
-                #[allow(unsafe_code)]
-                let avx2 = bits(&|v| unsafe { wide::avx2(|| exp_in_place_portable(v)) });
-                assert_eq!(avx2, expected, "AVX2");
-            }
-            if std::is_x86_feature_detected!("avx512f") {
-                #[allow(unsafe_code)]
-                let avx512 = bits(&|v| unsafe { wide::avx512(|| exp_in_place_portable(v)) });
-                assert_eq!(avx512, expected, "AVX-512F");
-            }
+        let results = crate::vector_width::in_every_width(
+            #[inline(always)]
+            || {
+                let mut v = values.clone();
+                exp_in_place_portable(&mut v);
+                v.iter()
+                    .map(|x| x.to_bits())
+                    .collect::<alloc::vec::Vec<u64>>()
+            },
+        );
+        for (width, bits) in results {
+            assert_eq!(bits, expected, "{width}");
         }
     }
 }

@@ -169,18 +169,6 @@ impl Dmp {
         }
     }
 
-    /// The unnormalised Gaussians `ψ_i(x)` (eq. 4), into `out` (`K` values), with
-    /// [`Dmp::inverse_twice_variances`] precomputed.
-    pub fn gaussians_with(&self, x: f64, inverse_twice_variances: &[f64], out: &mut [f64]) {
-        for ((o, c), w) in out
-            .iter_mut()
-            .zip(&self.centres)
-            .zip(inverse_twice_variances)
-        {
-            *o = batch_exp::exp(-(x - c) * (x - c) * w);
-        }
-    }
-
     /// The activations `ψ_i x / Σ ψ` at every step, at the updated phase (spec a.3).
     ///
     /// Computed kernel-major in whole-series passes (exponents and their maximum per step, one

@@ -269,7 +269,7 @@ pub fn rollout_fit(
 /// Least squares `A X = B` (`L × K`, `L × D`): Householder QR when `A` has full column rank
 /// ([`least_squares`](crate::least_squares)), otherwise the SVD's minimum-norm solution. Returns
 /// `Xᵀ` as weights.
-fn solve(a: DMatrix<f64>, b: DMatrix<f64>) -> Result<Learned> {
+fn solve(mut a: DMatrix<f64>, mut b: DMatrix<f64>) -> Result<Learned> {
     let finite = |m: &DMatrix<f64>| all_finite(m.as_slice());
     if !finite(&a) || !finite(&b) {
         return Err(Error::Degenerate {
@@ -283,7 +283,6 @@ fn solve(a: DMatrix<f64>, b: DMatrix<f64>) -> Result<Learned> {
         });
     }
     let tolerance = (rows.max(k) as f64) * f64::EPSILON;
-    let (mut a, mut b) = (a, b);
     let full_rank = if rows >= k {
         // Gives `a` and `b` back unchanged (to rounding) when it refuses.
         least_squares::solve_full_rank(a.as_mut_slice(), b.as_mut_slice(), rows, k, tolerance)

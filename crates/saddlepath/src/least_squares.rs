@@ -216,39 +216,19 @@ mod tests {
     fn every_vector_width_gives_the_same_factorisation() {
         let (rows, cols) = (1000, 10);
         let (a, b) = (sample(rows, cols, 12), sample(rows, 2, 13));
-        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
-        // Each width calls `factor` in a closure of its own, so it is compiled for that width.
-        let (mut a0, mut b0, mut d0) = (a.clone(), b.clone(), vec![0.0; cols]);
-        assert_eq!(
-            factor(&mut a0, &mut b0, rows, &mut d0),
-            cols,
-            "baseline factors"
+        let results = crate::vector_width::in_every_width(
+            #[inline(always)]
+            || {
+                let (mut a, mut b, mut d) = (a.clone(), b.clone(), vec![0.0; cols]);
+                let factored = factor(&mut a, &mut b, rows, &mut d);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+                (factored, [bits(&a), bits(&b), bits(&d)])
+            },
         );
-        let baseline = [bits(&a0), bits(&b0), bits(&d0)];
-        let (mut a1, mut b1, mut d1) = (a.clone(), b.clone(), vec![0.0; cols]);
-        crate::vector_width::widest(|| factor(&mut a1, &mut b1, rows, &mut d1));
-        assert_eq!([bits(&a1), bits(&b1), bits(&d1)], baseline, "dispatched");
-        #[cfg(all(feature = "std", target_arch = "x86_64"))]
-        {
-            use crate::vector_width::wide;
-            if std::is_x86_feature_detected!("avx2") {
-                let (mut a2, mut b2, mut d2) = (a.clone(), b.clone(), vec![0.0; cols]);
-                // SAFETY: the processor has AVX2, checked above.
-                #[allow(unsafe_code)]
-                unsafe {
-                    wide::avx2(|| factor(&mut a2, &mut b2, rows, &mut d2))
-                };
-                assert_eq!([bits(&a2), bits(&b2), bits(&d2)], baseline, "AVX2");
-            }
-            if std::is_x86_feature_detected!("avx512f") {
-                let (mut a3, mut b3, mut d3) = (a.clone(), b.clone(), vec![0.0; cols]);
-                // SAFETY: the processor has AVX-512F, checked above.
-                #[allow(unsafe_code)]
-                unsafe {
-                    wide::avx512(|| factor(&mut a3, &mut b3, rows, &mut d3))
-                };
-                assert_eq!([bits(&a3), bits(&b3), bits(&d3)], baseline, "AVX-512F");
-            }
+        let (_, baseline) = &results[0];
+        assert_eq!(baseline.0, cols, "factors every column");
+        for (width, result) in &results {
+            assert_eq!(result, baseline, "{width}");
         }
     }
 

@@ -349,19 +349,6 @@ impl SaddleNetwork {
     }
 }
 
-/// `value` limited to `[lower, upper]`; a NaN stays NaN, so the divergence check sees it (with
-/// `f64::max` and `min` it would silently become `lower`).
-#[inline]
-fn clamp(value: f64, lower: f64, upper: f64) -> f64 {
-    if value < lower {
-        lower
-    } else if value > upper {
-        upper
-    } else {
-        value
-    }
-}
-
 /// The evolving state of a saddle network: `a` plus scratch space, stepped in place.
 #[derive(Debug, Clone)]
 pub struct Channel {
@@ -425,13 +412,15 @@ impl Channel {
             }
             for (((a, p), alpha), (epsilon, z)) in rows.zip(network.noise.iter().zip(&self.draws)) {
                 let next = *a + *a * (alpha - p) * dt + epsilon * sqrt_dt * z;
-                let next = clamp(next, lower, upper);
+                // `f64::clamp` keeps a NaN (`max`/`min` would make it `lower`), so the divergence
+                // check sees it; the bounds are validated, so it cannot panic.
+                let next = next.clamp(lower, upper);
                 bad |= crate::error::diverged(next);
                 *a = next;
             }
         } else {
             for ((a, p), alpha) in rows {
-                let next = clamp(*a + *a * (alpha - p) * dt, lower, upper);
+                let next = (*a + *a * (alpha - p) * dt).clamp(lower, upper);
                 bad |= crate::error::diverged(next);
                 *a = next;
             }
@@ -507,84 +496,29 @@ mod tests {
                 let mut smp = Smp::paper(k).expect("valid");
                 smp.topology = topology;
                 let network = smp.network().expect("valid");
-                let fresh = || {
-                    (
-                        Activations::zeroed(k, system.steps),
-                        Channel::new(&network, &smp),
-                        crate::noise::seeded(4, crate::noise::Stream::RolloutNoise),
-                    )
-                };
-                let bits = |act: &Activations| {
-                    (0..k)
-                        .flat_map(|i| act.kernel(i).iter().map(|v| v.to_bits()))
-                        .collect::<Vec<u64>>()
-                };
-                // Each width calls `run` in a closure of its own, so it is compiled for that width.
-                let (mut act, mut ch, mut rng) = fresh();
-                run(
-                    &mut ch,
-                    &network,
-                    &system,
-                    &mut rng,
-                    Product::Fast,
-                    &mut act,
-                )
-                .expect("runs");
-                let baseline = bits(&act);
-                let (mut act, mut ch, mut rng) = fresh();
-                crate::vector_width::widest(|| {
-                    run(
-                        &mut ch,
-                        &network,
-                        &system,
-                        &mut rng,
-                        Product::Fast,
-                        &mut act,
-                    )
-                })
-                .expect("runs");
-                assert_eq!(bits(&act), baseline, "K = {k}, {topology:?}: dispatched");
-                #[cfg(all(feature = "std", target_arch = "x86_64"))]
-                {
-                    use crate::vector_width::wide;
-                    if std::is_x86_feature_detected!("avx2") {
-                        let (mut act, mut ch, mut rng) = fresh();
-                        // SAFETY: the processor has AVX2, checked above.
-                        #[allow(unsafe_code)]
-                        unsafe {
-                            wide::avx2(|| {
-                                run(
-                                    &mut ch,
-                                    &network,
-                                    &system,
-                                    &mut rng,
-                                    Product::Fast,
-                                    &mut act,
-                                )
-                            })
-                        }
+                let results = crate::vector_width::in_every_width(
+                    #[inline(always)]
+                    || {
+                        let mut act = Activations::zeroed(k, system.steps);
+                        let mut channel = Channel::new(&network, &smp);
+                        let mut rng = crate::noise::seeded(4, crate::noise::Stream::RolloutNoise);
+                        run(
+                            &mut channel,
+                            &network,
+                            &system,
+                            &mut rng,
+                            Product::Fast,
+                            &mut act,
+                        )
                         .expect("runs");
-                        assert_eq!(bits(&act), baseline, "K = {k}, {topology:?}: AVX2");
-                    }
-                    if std::is_x86_feature_detected!("avx512f") {
-                        let (mut act, mut ch, mut rng) = fresh();
-                        // SAFETY: the processor has AVX-512F, checked above.
-                        #[allow(unsafe_code)]
-                        unsafe {
-                            wide::avx512(|| {
-                                run(
-                                    &mut ch,
-                                    &network,
-                                    &system,
-                                    &mut rng,
-                                    Product::Fast,
-                                    &mut act,
-                                )
-                            })
-                        }
-                        .expect("runs");
-                        assert_eq!(bits(&act), baseline, "K = {k}, {topology:?}: AVX-512F");
-                    }
+                        (0..k)
+                            .flat_map(|i| act.kernel(i).iter().map(|v| v.to_bits()))
+                            .collect::<Vec<u64>>()
+                    },
+                );
+                let (_, baseline) = &results[0];
+                for (width, bits) in &results {
+                    assert_eq!(bits, baseline, "K = {k}, {topology:?}: {width}");
                 }
             }
         }

@@ -39,3 +39,26 @@ pub(crate) mod wide {
         work()
     }
 }
+
+/// `work` run once in each vector width this processor has: the baseline, [`widest`], and (with
+/// `std` on x86-64) AVX2 and AVX-512F where present, each result named. For tests that hold the
+/// widths to the same bits; `work` should be `#[inline(always)]` so each copy is compiled for its
+/// width.
+#[cfg(test)]
+pub(crate) fn in_every_width<R>(work: impl Fn() -> R) -> alloc::vec::Vec<(&'static str, R)> {
+    let mut results = alloc::vec![("baseline", work()), ("dispatched", widest(&work))];
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    {
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2, checked on the line above.
+            #[allow(unsafe_code)]
+            results.push(("AVX2", unsafe { wide::avx2(&work) }));
+        }
+        if std::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the processor has AVX-512F, checked on the line above.
+            #[allow(unsafe_code)]
+            results.push(("AVX-512F", unsafe { wide::avx512(&work) }));
+        }
+    }
+    results
+}
