@@ -192,7 +192,7 @@ pub fn reference_smp_run<R: rand::Rng + ?Sized>(
     let (l, k, dims) = (trajectory.len(), smp.kernels(), trajectory.dimensions());
     let fd = desired_forcing(system, trajectory);
     let mut e = DMatrix::<f64>::zeros(l, k);
-    let mut channel = Channel::new(&network, smp);
+    let mut channel = Channel::new(&network, smp, rng);
     let samples = smp_sample_steps(system.steps, l);
     crate::vector_width::widest(
         #[inline(always)]
@@ -201,7 +201,7 @@ pub fn reference_smp_run<R: rand::Rng + ?Sized>(
             for (j, m) in samples.into_iter().enumerate() {
                 // Row j is the state after m steps (a_0 for m = 0); the samples never decrease.
                 while steps_done < m {
-                    channel.step(&network, system.dt_secs, rng, Product::Fast, steps_done)?;
+                    channel.step(&network, system.dt_secs, Product::Fast, steps_done)?;
                     steps_done += 1;
                 }
                 let state = if m == 0 { &smp.a0[..] } else { channel.state() };

@@ -58,6 +58,7 @@ pub mod learn;
 pub mod linear;
 pub mod model;
 pub mod noise;
+pub mod normals;
 pub mod presets;
 pub mod rollout;
 pub mod smp;

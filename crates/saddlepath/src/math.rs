@@ -9,6 +9,11 @@ pub(crate) fn exp(x: f64) -> f64 {
 }
 
 #[inline]
+pub(crate) fn ln(x: f64) -> f64 {
+    libm::log(x)
+}
+
+#[inline]
 pub(crate) fn sqrt(x: f64) -> f64 {
     libm::sqrt(x)
 }

@@ -9,11 +9,11 @@ use alloc::vec;
 use alloc::vec::Vec;
 
 use rand::Rng;
-use rand_distr::{Distribution, StandardNormal};
 
 use crate::activations::Activations;
 use crate::error::{Error, Result, ensure_finite, ensure_len, ensure_positive};
 use crate::math;
+use crate::normals::NormalSource;
 use crate::system::TransformationSystem;
 use crate::weights::ensure_kernel_count;
 
@@ -161,7 +161,8 @@ impl Smp {
         Ok(SaddleNetwork::new(self))
     }
 
-    /// The activations `a_{k+1}` after every step (spec a.4), with noise drawn from `rng`.
+    /// The activations `a_{k+1}` after every step (spec a.4). The noise comes from a
+    /// [`NormalSource`] seeded from `rng` (nothing is drawn when every `ε_i` is 0).
     ///
     /// # Errors
     /// Validation errors, or [`Error::Diverged`] when an activation leaves the finite range
@@ -187,10 +188,10 @@ impl Smp {
         system.validate()?;
         let network = self.network()?;
         let mut act = Activations::zeroed(self.kernels(), system.steps);
-        let mut channel = Channel::new(&network, self);
+        let mut channel = Channel::new(&network, self, rng);
         crate::vector_width::widest(
             #[inline(always)]
-            || run(&mut channel, &network, system, rng, product, &mut act),
+            || run(&mut channel, &network, system, product, &mut act),
         )?;
         Ok(act)
     }
@@ -198,16 +199,15 @@ impl Smp {
 
 /// Steps `channel` through every step of `system`, storing each state in `act`.
 #[inline(always)]
-fn run<R: Rng + ?Sized>(
+fn run(
     channel: &mut Channel,
     network: &SaddleNetwork,
     system: &TransformationSystem,
-    rng: &mut R,
     product: Product,
     act: &mut Activations,
 ) -> Result<()> {
     for step in 0..system.steps {
-        channel.step(network, system.dt_secs, rng, product, step)?;
+        channel.step(network, system.dt_secs, product, step)?;
         act.set_column(step, channel.state());
     }
     Ok(())
@@ -227,17 +227,18 @@ pub fn reference_a0(kernels: usize) -> Vec<f64> {
 
 /// `M`'s structure, precomputed: `M_ij = r_i (α_i + α_j) s_j` off the band, where the chain has
 /// `r_i = 1/β_i, s_j = 1` and the cycle `r_i = 1, s_j = 1/β_j`; plus a correction on the diagonal
-/// and on one band entry per row. So `(M a)_i = r_i (α_i Σ_j s_j a_j + Σ_j α_j s_j a_j) +
-/// diagonal_i a_i + band_i a_{source_i}`: exactly `O(K)`.
+/// and on one band entry per row, which comes from the preceding saddle `i − 1` (mod `K`). So
+/// `(M a)_i = r_i (α_i Σ_j s_j a_j + Σ_j α_j s_j a_j) + diagonal_i a_i + band_i a_{i−1}`:
+/// exactly `O(K)`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SaddleNetwork {
     alpha: Vec<f64>,
     row_scale: Vec<f64>,
     column_scale: Vec<f64>,
     diagonal: Vec<f64>,
+    /// Row `i`'s entry for saddle `i − 1` (mod `K`), 0 where there is none (the chain's first
+    /// row, or `K = 1`).
     band: Vec<f64>,
-    /// The saddle feeding row `i`'s band entry; `i` itself (with `band_i = 0`) where there is none.
-    band_source: Vec<usize>,
     noise: Vec<f64>,
     /// Whether any `ε_i` is non-zero (no draws at all otherwise).
     noisy: bool,
@@ -255,24 +256,20 @@ impl SaddleNetwork {
         let generic = |i: usize, j: usize| row_scale[i] * (alpha[i] + alpha[j]) * column_scale[j];
         let mut diagonal = Vec::with_capacity(k);
         let mut band = Vec::with_capacity(k);
-        let mut band_source = Vec::with_capacity(k);
         for i in 0..k {
             diagonal.push(alpha[i] / beta[i] - generic(i, i));
-            // The band entry of row i comes from the saddle that hands over to i.
-            let (source, value) = match smp.topology {
+            // The band entry of row i comes from the saddle that hands over to i, `j = i − 1`.
+            let j = (i + k - 1) % k;
+            let value = match smp.topology {
                 // Script: ρ_{i−1,i} = (α_{i−1} − α_i/ν_i)/β_i, read transposed.
-                Topology::Chain if i > 0 => {
-                    (Some(i - 1), (alpha[i - 1] - alpha[i] / nu[i]) / beta[i])
-                }
+                Topology::Chain if i > 0 => Some((alpha[j] - alpha[i] / nu[i]) / beta[i]),
                 // SHCTools: ρ_{i,j} = max(0, (α_i − α_j/ν_j)/β_j) for i = j + 1 (mod K).
                 Topology::Cycle if k > 1 => {
-                    let j = (i + k - 1) % k;
-                    (Some(j), ((alpha[i] - alpha[j] / nu[j]) / beta[j]).max(0.0))
+                    Some(((alpha[i] - alpha[j] / nu[j]) / beta[j]).max(0.0))
                 }
-                _ => (None, 0.0),
+                _ => None,
             };
-            band.push(source.map_or(0.0, |j| value - generic(i, j)));
-            band_source.push(source.unwrap_or(i));
+            band.push(value.map_or(0.0, |v| v - generic(i, j)));
         }
         Self {
             alpha: alpha.clone(),
@@ -280,7 +277,6 @@ impl SaddleNetwork {
             column_scale,
             diagonal,
             band,
-            band_source,
             noise: smp.epsilon.clone(),
             noisy: smp.epsilon.iter().any(|e| *e != 0.0),
             clamp: smp.clamp,
@@ -304,7 +300,7 @@ impl SaddleNetwork {
                     self.row_scale[i] * (self.alpha[i] + self.alpha[j]) * self.column_scale[j];
             }
             m[i * k + i] += self.diagonal[i];
-            m[i * k + self.band_source[i]] += self.band[i];
+            m[i * k + (i + k - 1) % k] += self.band[i];
         }
         m
     }
@@ -312,28 +308,62 @@ impl SaddleNetwork {
     /// `(M a)` into `out` in `O(K)`.
     #[inline(always)]
     pub fn product_fast(&self, a: &[f64], out: &mut [f64]) {
+        let (sum, weighted) = self.sums(a);
+        let (Some(first), Some(last)) = (a.first(), a.last()) else {
+            return;
+        };
+        let Some((o, rest)) = out.split_first_mut() else {
+            return;
+        };
+        *o = self.row(0, sum, weighted, *first, *last);
+        for (((o, ai), before), c) in rest
+            .iter_mut()
+            .zip(&a[1..])
+            .zip(a)
+            .zip(self.row_coefficients())
+        {
+            *o = c.value(sum, weighted, *ai, *before);
+        }
+    }
+
+    /// `(Σ_j s_j a_j, Σ_j α_j s_j a_j)`, each summed in saddle order.
+    #[inline(always)]
+    fn sums(&self, a: &[f64]) -> (f64, f64) {
         let mut sum = 0.0;
         let mut weighted = 0.0;
         for ((ai, s), al) in a.iter().zip(&self.column_scale).zip(&self.alpha) {
             sum += s * ai;
             weighted += al * s * ai;
         }
-        let rows = out
-            .iter_mut()
-            .zip(a)
-            .zip(self.row_scale.iter().zip(&self.alpha))
-            .zip(
-                self.diagonal
-                    .iter()
-                    .zip(self.band.iter().zip(&self.band_source)),
-            );
-        for (((o, ai), (r, al)), (diag, (band, source))) in rows {
-            // `band` is 0 where a row has no band entry, and `a[source]` is then `a_i`: adding
-            // 0·a_i changes nothing, and the loop has no branch.
-            *o = r * (al * sum + weighted)
-                + diag * ai
-                + band * a.get(*source).copied().unwrap_or(0.0);
+        (sum, weighted)
+    }
+
+    /// `(M a)_i` for one row, given `a_i` and `a_{i−1}`.
+    #[inline(always)]
+    fn row(&self, i: usize, sum: f64, weighted: f64, ai: f64, before: f64) -> f64 {
+        RowCoefficients {
+            row_scale: self.row_scale[i],
+            alpha: self.alpha[i],
+            diagonal: self.diagonal[i],
+            band: self.band[i],
         }
+        .value(sum, weighted, ai, before)
+    }
+
+    /// The coefficients of rows 1 … K − 1, in order; these rows read `a_{i−1}` from `a` shifted by
+    /// one, so a pass over them is a plain loop over arrays.
+    #[inline(always)]
+    fn row_coefficients(&self) -> impl Iterator<Item = RowCoefficients> + '_ {
+        self.row_scale[1..]
+            .iter()
+            .zip(&self.alpha[1..])
+            .zip(self.diagonal[1..].iter().zip(&self.band[1..]))
+            .map(|((r, al), (diag, band))| RowCoefficients {
+                row_scale: *r,
+                alpha: *al,
+                diagonal: *diag,
+                band: *band,
+            })
     }
 
     /// `(M a)` into `out` with the dense matrix (`matrix` from [`SaddleNetwork::dense_matrix`]).
@@ -349,25 +379,93 @@ impl SaddleNetwork {
     }
 }
 
+/// The update of one activation after `M a` (spec a.4), with the step's constants.
+#[derive(Debug, Clone, Copy)]
+struct Update {
+    dt: f64,
+    sqrt_dt: f64,
+    lower: f64,
+    upper: f64,
+}
+
+impl Update {
+    fn new(network: &SaddleNetwork, dt: f64) -> Self {
+        let (lower, upper) = network
+            .clamp
+            .map_or((f64::NEG_INFINITY, f64::INFINITY), |c| (c.lower, c.upper));
+        Self {
+            dt,
+            sqrt_dt: math::sqrt(dt),
+            lower,
+            upper,
+        }
+    }
+
+    /// `clamp(a + a (α − (M a)_i) dt + ε √dt z)`; `NOISY = false` leaves the noise out entirely.
+    #[inline(always)]
+    fn apply<const NOISY: bool>(
+        self,
+        a: f64,
+        alpha: f64,
+        product: f64,
+        epsilon: f64,
+        z: f64,
+    ) -> f64 {
+        let drift = a + a * (alpha - product) * self.dt;
+        let next = if NOISY {
+            drift + epsilon * self.sqrt_dt * z
+        } else {
+            drift
+        };
+        // `f64::clamp` keeps a NaN (`max`/`min` would make it `lower`), so the divergence check
+        // sees it; the bounds are validated, so it cannot panic.
+        next.clamp(self.lower, self.upper)
+    }
+}
+
+/// One row of `M a`: `(M a)_i = r_i (α_i S + W) + diagonal_i a_i + band_i a_{i−1}`, with the two
+/// sums `S = Σ_j s_j a_j`, `W = Σ_j α_j s_j a_j`.
+#[derive(Debug, Clone, Copy)]
+struct RowCoefficients {
+    row_scale: f64,
+    alpha: f64,
+    diagonal: f64,
+    band: f64,
+}
+
+impl RowCoefficients {
+    #[inline(always)]
+    fn value(self, sum: f64, weighted: f64, ai: f64, before: f64) -> f64 {
+        self.row_scale * (self.alpha * sum + weighted) + self.diagonal * ai + self.band * before
+    }
+}
+
 /// The evolving state of a saddle network: `a` plus scratch space, stepped in place.
 #[derive(Debug, Clone)]
 pub struct Channel {
     a: Vec<f64>,
-    product: Vec<f64>,
-    /// This step's standard normal draws, one per saddle.
+    /// The next state, written while `a` is read; the two swap after each step.
+    next: Vec<f64>,
+    /// This step's standard normal draws `z_i`, one per saddle.
     draws: Vec<f64>,
+    /// Where the standard normal draws `z` come from (`None` when every `ε_i` is 0).
+    normals: Option<NormalSource>,
+    product: Vec<f64>,
     dense: Option<Vec<f64>>,
 }
 
 impl Channel {
-    /// A channel at the SMP's `a_0`.
+    /// A channel at the SMP's `a_0`, its noise seeded from `rng` (nothing is drawn from `rng`
+    /// when every `ε_i` is 0).
     #[must_use]
-    pub fn new(network: &SaddleNetwork, smp: &Smp) -> Self {
+    pub fn new<R: Rng + ?Sized>(network: &SaddleNetwork, smp: &Smp, rng: &mut R) -> Self {
         let k = network.kernels();
         Self {
             a: smp.a0.clone(),
-            product: vec![0.0; k],
+            next: vec![0.0; k],
             draws: vec![0.0; k],
+            normals: network.noisy.then(|| NormalSource::from_rng(rng)),
+            product: vec![0.0; k],
             dense: None,
         }
     }
@@ -383,48 +481,33 @@ impl Channel {
     /// # Errors
     /// [`Error::Diverged`] naming `step` when an activation is not finite or beyond 1e12.
     #[inline(always)]
-    pub fn step<R: Rng + ?Sized>(
+    pub fn step(
         &mut self,
         network: &SaddleNetwork,
         dt: f64,
-        rng: &mut R,
         product: Product,
         step: usize,
     ) -> Result<()> {
-        match product {
-            Product::Fast => network.product_fast(&self.a, &mut self.product),
-            Product::Dense => {
+        // The draws first, in a pass of their own: they do not depend on the state.
+        if let Some(normals) = &mut self.normals {
+            normals.fill(&mut self.draws);
+        }
+        let update = Update::new(network, dt);
+        let noisy = self.normals.is_some();
+        let bad = match (product, noisy) {
+            (Product::Fast, true) => self.advance_fast::<true>(network, update),
+            (Product::Fast, false) => self.advance_fast::<false>(network, update),
+            (Product::Dense, _) => {
                 let matrix = self.dense.get_or_insert_with(|| network.dense_matrix());
                 SaddleNetwork::product_dense(matrix, &self.a, &mut self.product);
+                if noisy {
+                    self.advance_from_product::<true>(network, update)
+                } else {
+                    self.advance_from_product::<false>(network, update)
+                }
             }
-        }
-        // The draws first, one per saddle in order, in a loop of their own: they do not depend on
-        // the state, so the update below is a plain loop over arrays.
-        let (lower, upper) = network
-            .clamp
-            .map_or((f64::NEG_INFINITY, f64::INFINITY), |c| (c.lower, c.upper));
-        let sqrt_dt = math::sqrt(dt);
-        let mut bad = false;
-        let rows = self.a.iter_mut().zip(&self.product).zip(&network.alpha);
-        if network.noisy {
-            for z in &mut self.draws {
-                *z = StandardNormal.sample(rng);
-            }
-            for (((a, p), alpha), (epsilon, z)) in rows.zip(network.noise.iter().zip(&self.draws)) {
-                let next = *a + *a * (alpha - p) * dt + epsilon * sqrt_dt * z;
-                // `f64::clamp` keeps a NaN (`max`/`min` would make it `lower`), so the divergence
-                // check sees it; the bounds are validated, so it cannot panic.
-                let next = next.clamp(lower, upper);
-                bad |= crate::error::diverged(next);
-                *a = next;
-            }
-        } else {
-            for ((a, p), alpha) in rows {
-                let next = (*a + *a * (alpha - p) * dt).clamp(lower, upper);
-                bad |= crate::error::diverged(next);
-                *a = next;
-            }
-        }
+        };
+        core::mem::swap(&mut self.a, &mut self.next);
         if bad {
             return Err(Error::Diverged {
                 step,
@@ -432,6 +515,48 @@ impl Channel {
             });
         }
         Ok(())
+    }
+
+    /// The fast step: both sums, then every row of `M a` and its update in one pass into `next`.
+    /// Returns whether any new activation diverged.
+    #[inline(always)]
+    fn advance_fast<const NOISY: bool>(&mut self, network: &SaddleNetwork, update: Update) -> bool {
+        let a = &self.a;
+        let (sum, weighted) = network.sums(a);
+        let (Some(first), Some(last)) = (a.first(), a.last()) else {
+            return false;
+        };
+        let product = network.row(0, sum, weighted, *first, *last);
+        let (epsilon, z) = (&network.noise, &self.draws);
+        self.next[0] = update.apply::<NOISY>(*first, network.alpha[0], product, epsilon[0], z[0]);
+        let mut bad = crate::error::diverged(self.next[0]);
+        let rows = self.next[1..].iter_mut().zip(&a[1..]).zip(a).zip(
+            network
+                .row_coefficients()
+                .zip(epsilon[1..].iter().zip(&z[1..])),
+        );
+        for (((next, ai), before), (row, (epsilon, z))) in rows {
+            let product = row.value(sum, weighted, *ai, *before);
+            *next = update.apply::<NOISY>(*ai, row.alpha, product, *epsilon, *z);
+            bad |= crate::error::diverged(*next);
+        }
+        bad
+    }
+
+    /// The update of every activation from `M a` already in `product` (the dense step).
+    fn advance_from_product<const NOISY: bool>(
+        &mut self,
+        network: &SaddleNetwork,
+        update: Update,
+    ) -> bool {
+        let mut bad = false;
+        let rows = self.next.iter_mut().zip(&self.a).zip(&self.product);
+        let noise = network.noise.iter().zip(&self.draws);
+        for (((next, a), p), (alpha, (epsilon, z))) in rows.zip(network.alpha.iter().zip(noise)) {
+            *next = update.apply::<NOISY>(*a, *alpha, *p, *epsilon, *z);
+            bad |= crate::error::diverged(*next);
+        }
+        bad
     }
 }
 
@@ -500,17 +625,10 @@ mod tests {
                     #[inline(always)]
                     || {
                         let mut act = Activations::zeroed(k, system.steps);
-                        let mut channel = Channel::new(&network, &smp);
                         let mut rng = crate::noise::seeded(4, crate::noise::Stream::RolloutNoise);
-                        run(
-                            &mut channel,
-                            &network,
-                            &system,
-                            &mut rng,
-                            Product::Fast,
-                            &mut act,
-                        )
-                        .expect("runs");
+                        let mut channel = Channel::new(&network, &smp, &mut rng);
+                        run(&mut channel, &network, &system, Product::Fast, &mut act)
+                            .expect("runs");
                         (0..k)
                             .flat_map(|i| act.kernel(i).iter().map(|v| v.to_bits()))
                             .collect::<Vec<u64>>()
