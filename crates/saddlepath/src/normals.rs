@@ -7,9 +7,9 @@
 //! - the random bits come from [`LANES`] independent xoshiro256++ generators kept side by side
 //!   (structure of arrays), so one step of all of them is a handful of vector instructions; each
 //!   lane is seeded with 256 bits from the caller's generator;
-//! - each 64-bit word becomes one draw by Marsaglia and Tsang's ziggurat (256 layers, the tables
-//!   in [`tables`]): the low 8 bits pick a layer, the top 52 a point in it, and about 98.8 % of
-//!   the draws are accepted by one multiplication and one comparison. The rest (the wedges and
+//! - each 64-bit word becomes one draw by Marsaglia and Tsang's ziggurat (256 layers, tables in
+//!   `normals/tables.rs`): the low 8 bits pick a layer, the top 52 a point in it, and about
+//!   98.8 % of the draws are accepted by one multiplication and one comparison. The rest (the wedges and
 //!   the tail beyond `R = 3.654…`) take the exact slow path, whose extra random bits come from a
 //!   separate generator so the block's words keep their order.
 //!
