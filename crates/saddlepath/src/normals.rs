@@ -9,9 +9,9 @@
 //!   lane is seeded with 256 bits from the caller's generator;
 //! - each 64-bit word becomes one draw by Marsaglia and Tsang's ziggurat (256 layers, tables in
 //!   `normals/tables.rs`): the low 8 bits pick a layer, the top 52 a point in it, and about
-//!   98.8 % of the draws are accepted by one multiplication and one comparison. The rest (the wedges and
-//!   the tail beyond `R = 3.654…`) take the exact slow path, whose extra random bits come from a
-//!   separate generator so the block's words keep their order.
+//!   98.8 % of the draws are accepted by one multiplication and one comparison. The rest (the
+//!   wedges and the tail beyond `R = 3.654…`) take the exact slow path, whose extra random bits
+//!   come from a separate generator so the block's words keep their order.
 //!
 //! This is an exact sampler of `N(0, 1)` (the tests check the moments, the tail mass and a
 //! Kolmogorov-Smirnov distance). Only `+`, `−`, `×`, `÷`, `√`, libm's `exp` and `ln`, and bit

@@ -46,6 +46,10 @@ pub(crate) mod wide {
 /// width.
 #[cfg(test)]
 pub(crate) fn in_every_width<R>(work: impl Fn() -> R) -> alloc::vec::Vec<(&'static str, R)> {
+    #[cfg_attr(
+        not(all(feature = "std", target_arch = "x86_64")),
+        allow(unused_mut, reason = "only x86-64 with std adds widths")
+    )]
     let mut results = alloc::vec![("baseline", work()), ("dispatched", widest(&work))];
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
     {
