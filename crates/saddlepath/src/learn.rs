@@ -14,7 +14,7 @@ use crate::grid::linspace;
 use crate::least_squares;
 use crate::linear::LinearRollout;
 use crate::rollout::Task;
-use crate::smp::{Channel, Product, Smp};
+use crate::smp::{Product, Smp};
 use crate::system::TransformationSystem;
 use crate::trajectory::Trajectory;
 use crate::weights::Weights;
@@ -161,14 +161,17 @@ pub fn reference_smp(
     )?;
     let (l, k, dims) = (trajectory.len(), smp.kernels(), trajectory.dimensions());
     let fd = desired_forcing(system, trajectory);
+    let samples = smp_sample_steps(system.steps, l);
     let mut e = DMatrix::<f64>::zeros(l, k);
-    for (j, m) in smp_sample_steps(system.steps, l).into_iter().enumerate() {
-        for i in 0..k {
-            e[(j, i)] = if m == 0 {
-                smp.a0[i]
-            } else {
-                learning_activations.at(m - 1, i)
-            };
+    // Column by column: E's column i is kernel i's series at the sampled steps.
+    let columns = e.as_mut_slice().chunks_exact_mut(l);
+    for (i, (column, a0)) in columns.zip(&smp.a0).enumerate() {
+        let series = learning_activations.kernel(i);
+        for (v, m) in column.iter_mut().zip(&samples) {
+            // The samples are at most N (`smp_sample_steps`), so `m − 1` is a step.
+            *v = m
+                .checked_sub(1)
+                .map_or(*a0, |step| series.get(step).copied().unwrap_or(f64::NAN));
         }
     }
     let b = DMatrix::from_row_slice(l, dims, &fd);
@@ -192,26 +195,22 @@ pub fn reference_smp_run<R: rand::Rng + ?Sized>(
     let (l, k, dims) = (trajectory.len(), smp.kernels(), trajectory.dimensions());
     let fd = desired_forcing(system, trajectory);
     let mut e = DMatrix::<f64>::zeros(l, k);
-    let mut channel = Channel::new(&network, smp, rng);
     let samples = smp_sample_steps(system.steps, l);
-    crate::vector_width::widest(
-        #[inline(always)]
-        || {
-            let mut steps_done = 0;
-            for (j, m) in samples.into_iter().enumerate() {
-                // Row j is the state after m steps (a_0 for m = 0); the samples never decrease.
-                while steps_done < m {
-                    channel.step(&network, system.dt_secs, Product::Fast, steps_done)?;
-                    steps_done += 1;
-                }
-                let state = if m == 0 { &smp.a0[..] } else { channel.state() };
-                for (i, v) in state.iter().enumerate() {
-                    e[(j, i)] = *v;
+    // Row j is the state after m_j steps (a_0 for m_j = 0); the samples never decrease.
+    let mut row = 0;
+    let mut take = |after: usize, state: &[f64]| {
+        while samples.get(row) == Some(&after) {
+            for (column, v) in e.as_mut_slice().chunks_exact_mut(l).zip(state) {
+                if let Some(x) = column.get_mut(row) {
+                    *x = *v;
                 }
             }
-            Ok::<(), Error>(())
-        },
-    )?;
+            row += 1;
+        }
+    };
+    take(0, &smp.a0);
+    let mut sink = |step: usize, state: &[f64]| take(step + 1, state);
+    crate::smp::run_channel(smp, &network, system, rng, Product::Fast, &mut sink)?;
     // The last sample is m = N, so every step ran, as in `Smp::activations`.
     let b = DMatrix::from_row_slice(l, dims, &fd);
     solve(e, b)

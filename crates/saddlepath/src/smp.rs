@@ -17,6 +17,10 @@ use crate::normals::NormalSource;
 use crate::system::TransformationSystem;
 use crate::weights::ensure_kernel_count;
 
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+mod avx512;
+mod fast_step;
+
 /// How the saddles are linked.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -188,29 +192,82 @@ impl Smp {
         system.validate()?;
         let network = self.network()?;
         let mut act = Activations::zeroed(self.kernels(), system.steps);
-        let mut channel = Channel::new(&network, self, rng);
-        crate::vector_width::widest(
-            #[inline(always)]
-            || run(&mut channel, &network, system, product, &mut act),
-        )?;
+        let mut sink = |step: usize, state: &[f64]| act.set_column(step, state);
+        run_channel(self, &network, system, rng, product, &mut sink)?;
         Ok(act)
     }
 }
 
-/// Steps `channel` through every step of `system`, storing each state in `act`.
-#[inline(always)]
-fn run(
-    channel: &mut Channel,
+/// Runs `smp`'s channel through every step of `system`, handing each state `a_{k+1}` to
+/// `sink(k, a)`. With the fast product and `K ≤ 16` on a processor with AVX-512F, the vector
+/// kernel (`avx512`) runs it; otherwise a [`Channel`] in the widest vector unit. Both give the
+/// same bits.
+///
+/// # Errors
+/// [`Error::Diverged`] as [`Channel::step`].
+pub(crate) fn run_channel<R: Rng + ?Sized>(
+    smp: &Smp,
     network: &SaddleNetwork,
     system: &TransformationSystem,
+    rng: &mut R,
     product: Product,
-    act: &mut Activations,
+    sink: &mut impl FnMut(usize, &[f64]),
 ) -> Result<()> {
-    for step in 0..system.steps {
-        channel.step(network, system.dt_secs, product, step)?;
-        act.set_column(step, channel.state());
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    {
+        let small = network.kernels() <= avx512::MAX_KERNELS;
+        if product == Product::Fast && small && std::is_x86_feature_detected!("avx512f") {
+            let mut normals = network.noisy.then(|| NormalSource::from_rng(rng));
+            let (a0, dt, steps) = (&smp.a0, system.dt_secs, system.steps);
+            // SAFETY: the processor has AVX-512F, checked on the line above.
+            #[allow(unsafe_code)]
+            return unsafe {
+                match (
+                    normals.is_some(),
+                    network.kernels() > avx512::MAX_KERNELS / 2,
+                ) {
+                    (true, true) => {
+                        avx512::run::<true, true>(network, a0, dt, steps, &mut normals, sink)
+                    }
+                    (true, false) => {
+                        avx512::run::<true, false>(network, a0, dt, steps, &mut normals, sink)
+                    }
+                    (false, true) => {
+                        avx512::run::<false, true>(network, a0, dt, steps, &mut normals, sink)
+                    }
+                    (false, false) => {
+                        avx512::run::<false, false>(network, a0, dt, steps, &mut normals, sink)
+                    }
+                }
+            };
+        }
     }
-    Ok(())
+    run_portable(smp, network, system, rng, product, sink)
+}
+
+/// [`run_channel`] without the vector kernel: a [`Channel`] in the widest vector unit.
+///
+/// # Errors
+/// As [`run_channel`].
+fn run_portable<R: Rng + ?Sized>(
+    smp: &Smp,
+    network: &SaddleNetwork,
+    system: &TransformationSystem,
+    rng: &mut R,
+    product: Product,
+    sink: &mut impl FnMut(usize, &[f64]),
+) -> Result<()> {
+    let mut channel = Channel::new(network, smp, rng);
+    crate::vector_width::widest(
+        #[inline(always)]
+        || {
+            for step in 0..system.steps {
+                channel.step(network, system.dt_secs, product, step)?;
+                sink(step, channel.state());
+            }
+            Ok(())
+        },
+    )
 }
 
 /// The script's `a_0 = [1, 0.1, 1e-9, …, 1e-9]` for `K` saddles.
@@ -239,6 +296,10 @@ pub struct SaddleNetwork {
     /// Row `i`'s entry for saddle `i − 1` (mod `K`), 0 where there is none (the chain's first
     /// row, or `K = 1`).
     band: Vec<f64>,
+    /// `r_i α_i`.
+    row_alpha: Vec<f64>,
+    /// `α_j s_j`.
+    weighted_scale: Vec<f64>,
     noise: Vec<f64>,
     /// Whether any `ε_i` is non-zero (no draws at all otherwise).
     noisy: bool,
@@ -273,6 +334,12 @@ impl SaddleNetwork {
         }
         Self {
             alpha: alpha.clone(),
+            row_alpha: row_scale.iter().zip(alpha).map(|(r, a)| r * a).collect(),
+            weighted_scale: alpha
+                .iter()
+                .zip(&column_scale)
+                .map(|(a, s)| a * s)
+                .collect(),
             row_scale,
             column_scale,
             diagonal,
@@ -305,65 +372,22 @@ impl SaddleNetwork {
         m
     }
 
-    /// `(M a)` into `out` in `O(K)`.
-    #[inline(always)]
+    /// `(M a)` into `out` in `O(K)`, with the fast step's sums.
     pub fn product_fast(&self, a: &[f64], out: &mut [f64]) {
-        let (sum, weighted) = self.sums(a);
-        let (Some(first), Some(last)) = (a.first(), a.last()) else {
-            return;
-        };
-        let Some((o, rest)) = out.split_first_mut() else {
-            return;
-        };
-        *o = self.row(0, sum, weighted, *first, *last);
-        for (((o, ai), before), c) in rest
-            .iter_mut()
-            .zip(&a[1..])
-            .zip(a)
-            .zip(self.row_coefficients())
-        {
-            *o = c.value(sum, weighted, *ai, *before);
+        let (sum, weighted) = fast_step::sums(self, a);
+        let k = a.len();
+        for (i, o) in out.iter_mut().enumerate().take(k) {
+            let before = a[(i + k - 1) % k];
+            *o = self.row_scale[i] * (self.alpha[i] * sum + weighted)
+                + self.diagonal[i] * a[i]
+                + self.band[i] * before;
         }
     }
 
-    /// `(Σ_j s_j a_j, Σ_j α_j s_j a_j)`, each summed in saddle order.
-    #[inline(always)]
-    fn sums(&self, a: &[f64]) -> (f64, f64) {
-        let mut sum = 0.0;
-        let mut weighted = 0.0;
-        for ((ai, s), al) in a.iter().zip(&self.column_scale).zip(&self.alpha) {
-            sum += s * ai;
-            weighted += al * s * ai;
-        }
-        (sum, weighted)
-    }
-
-    /// `(M a)_i` for one row, given `a_i` and `a_{i−1}`.
-    #[inline(always)]
-    fn row(&self, i: usize, sum: f64, weighted: f64, ai: f64, before: f64) -> f64 {
-        RowCoefficients {
-            row_scale: self.row_scale[i],
-            alpha: self.alpha[i],
-            diagonal: self.diagonal[i],
-            band: self.band[i],
-        }
-        .value(sum, weighted, ai, before)
-    }
-
-    /// The coefficients of rows 1 … K − 1, in order; these rows read `a_{i−1}` from `a` shifted by
-    /// one, so a pass over them is a plain loop over arrays.
-    #[inline(always)]
-    fn row_coefficients(&self) -> impl Iterator<Item = RowCoefficients> + '_ {
-        self.row_scale[1..]
-            .iter()
-            .zip(&self.alpha[1..])
-            .zip(self.diagonal[1..].iter().zip(&self.band[1..]))
-            .map(|((r, al), (diag, band))| RowCoefficients {
-                row_scale: *r,
-                alpha: *al,
-                diagonal: *diag,
-                band: *band,
-            })
+    /// The clamp bounds (infinite without a clamp).
+    fn bounds(&self) -> (f64, f64) {
+        self.clamp
+            .map_or((f64::NEG_INFINITY, f64::INFINITY), |c| (c.lower, c.upper))
     }
 
     /// `(M a)` into `out` with the dense matrix (`matrix` from [`SaddleNetwork::dense_matrix`]).
@@ -376,67 +400,6 @@ impl SaddleNetwork {
                 .map(|(m, x)| m * x)
                 .sum();
         }
-    }
-}
-
-/// The update of one activation after `M a` (spec a.4), with the step's constants.
-#[derive(Debug, Clone, Copy)]
-struct Update {
-    dt: f64,
-    sqrt_dt: f64,
-    lower: f64,
-    upper: f64,
-}
-
-impl Update {
-    fn new(network: &SaddleNetwork, dt: f64) -> Self {
-        let (lower, upper) = network
-            .clamp
-            .map_or((f64::NEG_INFINITY, f64::INFINITY), |c| (c.lower, c.upper));
-        Self {
-            dt,
-            sqrt_dt: math::sqrt(dt),
-            lower,
-            upper,
-        }
-    }
-
-    /// `clamp(a + a (α − (M a)_i) dt + ε √dt z)`; `NOISY = false` leaves the noise out entirely.
-    #[inline(always)]
-    fn apply<const NOISY: bool>(
-        self,
-        a: f64,
-        alpha: f64,
-        product: f64,
-        epsilon: f64,
-        z: f64,
-    ) -> f64 {
-        let drift = a + a * (alpha - product) * self.dt;
-        let next = if NOISY {
-            drift + epsilon * self.sqrt_dt * z
-        } else {
-            drift
-        };
-        // `f64::clamp` keeps a NaN (`max`/`min` would make it `lower`), so the divergence check
-        // sees it; the bounds are validated, so it cannot panic.
-        next.clamp(self.lower, self.upper)
-    }
-}
-
-/// One row of `M a`: `(M a)_i = r_i (α_i S + W) + diagonal_i a_i + band_i a_{i−1}`, with the two
-/// sums `S = Σ_j s_j a_j`, `W = Σ_j α_j s_j a_j`.
-#[derive(Debug, Clone, Copy)]
-struct RowCoefficients {
-    row_scale: f64,
-    alpha: f64,
-    diagonal: f64,
-    band: f64,
-}
-
-impl RowCoefficients {
-    #[inline(always)]
-    fn value(self, sum: f64, weighted: f64, ai: f64, before: f64) -> f64 {
-        self.row_scale * (self.alpha * sum + weighted) + self.diagonal * ai + self.band * before
     }
 }
 
@@ -492,19 +455,33 @@ impl Channel {
         if let Some(normals) = &mut self.normals {
             normals.fill(&mut self.draws);
         }
-        let update = Update::new(network, dt);
         let noisy = self.normals.is_some();
+        let (a, z, next) = (&self.a, &self.draws, &mut self.next);
         let bad = match (product, noisy) {
-            (Product::Fast, true) => self.advance_fast::<true>(network, update),
-            (Product::Fast, false) => self.advance_fast::<false>(network, update),
+            (Product::Fast, true) => fast_step::advance::<true>(network, dt, a, z, next),
+            (Product::Fast, false) => fast_step::advance::<false>(network, dt, a, z, next),
             (Product::Dense, _) => {
                 let matrix = self.dense.get_or_insert_with(|| network.dense_matrix());
-                SaddleNetwork::product_dense(matrix, &self.a, &mut self.product);
-                if noisy {
-                    self.advance_from_product::<true>(network, update)
-                } else {
-                    self.advance_from_product::<false>(network, update)
+                SaddleNetwork::product_dense(matrix, a, &mut self.product);
+                let (lower, upper) = network.bounds();
+                let sqrt_dt = math::sqrt(dt);
+                let mut bad = false;
+                let rows = next.iter_mut().zip(a).zip(&self.product);
+                let noise = network.noise.iter().zip(z);
+                for (((next, a), p), (alpha, (epsilon, z))) in
+                    rows.zip(network.alpha.iter().zip(noise))
+                {
+                    // The script's update, as written (spec a.4).
+                    let drift = a + a * (alpha - p) * dt;
+                    let value = if noisy {
+                        drift + epsilon * sqrt_dt * z
+                    } else {
+                        drift
+                    };
+                    *next = value.clamp(lower, upper);
+                    bad |= crate::error::diverged(*next);
                 }
+                bad
             }
         };
         core::mem::swap(&mut self.a, &mut self.next);
@@ -515,48 +492,6 @@ impl Channel {
             });
         }
         Ok(())
-    }
-
-    /// The fast step: both sums, then every row of `M a` and its update in one pass into `next`.
-    /// Returns whether any new activation diverged.
-    #[inline(always)]
-    fn advance_fast<const NOISY: bool>(&mut self, network: &SaddleNetwork, update: Update) -> bool {
-        let a = &self.a;
-        let (sum, weighted) = network.sums(a);
-        let (Some(first), Some(last)) = (a.first(), a.last()) else {
-            return false;
-        };
-        let product = network.row(0, sum, weighted, *first, *last);
-        let (epsilon, z) = (&network.noise, &self.draws);
-        self.next[0] = update.apply::<NOISY>(*first, network.alpha[0], product, epsilon[0], z[0]);
-        let mut bad = crate::error::diverged(self.next[0]);
-        let rows = self.next[1..].iter_mut().zip(&a[1..]).zip(a).zip(
-            network
-                .row_coefficients()
-                .zip(epsilon[1..].iter().zip(&z[1..])),
-        );
-        for (((next, ai), before), (row, (epsilon, z))) in rows {
-            let product = row.value(sum, weighted, *ai, *before);
-            *next = update.apply::<NOISY>(*ai, row.alpha, product, *epsilon, *z);
-            bad |= crate::error::diverged(*next);
-        }
-        bad
-    }
-
-    /// The update of every activation from `M a` already in `product` (the dense step).
-    fn advance_from_product<const NOISY: bool>(
-        &mut self,
-        network: &SaddleNetwork,
-        update: Update,
-    ) -> bool {
-        let mut bad = false;
-        let rows = self.next.iter_mut().zip(&self.a).zip(&self.product);
-        let noise = network.noise.iter().zip(&self.draws);
-        for (((next, a), p), (alpha, (epsilon, z))) in rows.zip(network.alpha.iter().zip(noise)) {
-            *next = update.apply::<NOISY>(*a, *alpha, *p, *epsilon, *z);
-            bad |= crate::error::diverged(*next);
-        }
-        bad
     }
 }
 
@@ -613,32 +548,95 @@ mod tests {
         );
     }
 
+    /// Every state of a run, as bits, stepped by a [`Channel`] (the portable path).
+    #[inline(always)]
+    fn portable_bits(smp: &Smp, system: &TransformationSystem, seed: u64) -> Vec<u64> {
+        let network = smp.network().expect("valid");
+        let mut rng = crate::noise::seeded(seed, crate::noise::Stream::RolloutNoise);
+        let mut channel = Channel::new(&network, smp, &mut rng);
+        let mut bits = Vec::new();
+        for step in 0..system.steps {
+            if channel
+                .step(&network, system.dt_secs, Product::Fast, step)
+                .is_err()
+            {
+                bits.push(u64::MAX);
+                break;
+            }
+            bits.extend(channel.state().iter().map(|v| v.to_bits()));
+        }
+        bits
+    }
+
+    /// The same through [`run_channel`], which takes the vector kernel where it can.
+    fn dispatched_bits(smp: &Smp, system: &TransformationSystem, seed: u64) -> Vec<u64> {
+        let network = smp.network().expect("valid");
+        let mut rng = crate::noise::seeded(seed, crate::noise::Stream::RolloutNoise);
+        let mut bits = Vec::new();
+        let mut sink = |_: usize, state: &[f64]| bits.extend(state.iter().map(|v| v.to_bits()));
+        if run_channel(smp, &network, system, &mut rng, Product::Fast, &mut sink).is_err() {
+            bits.push(u64::MAX);
+        }
+        bits
+    }
+
     #[test]
-    fn every_vector_width_gives_the_same_channel() {
+    fn every_vector_width_and_the_kernel_give_the_same_channel() {
         let system = TransformationSystem::default();
-        for k in [1, 10, 57] {
+        for k in [1, 7, 8, 9, 10, 16, 17, 57] {
             for topology in [Topology::Chain, Topology::Cycle] {
                 let mut smp = Smp::paper(k).expect("valid");
                 smp.topology = topology;
-                let network = smp.network().expect("valid");
                 let results = crate::vector_width::in_every_width(
                     #[inline(always)]
-                    || {
-                        let mut act = Activations::zeroed(k, system.steps);
-                        let mut rng = crate::noise::seeded(4, crate::noise::Stream::RolloutNoise);
-                        let mut channel = Channel::new(&network, &smp, &mut rng);
-                        run(&mut channel, &network, &system, Product::Fast, &mut act)
-                            .expect("runs");
-                        (0..k)
-                            .flat_map(|i| act.kernel(i).iter().map(|v| v.to_bits()))
-                            .collect::<Vec<u64>>()
-                    },
+                    || portable_bits(&smp, &system, 4),
                 );
                 let (_, baseline) = &results[0];
                 for (width, bits) in &results {
                     assert_eq!(bits, baseline, "K = {k}, {topology:?}: {width}");
                 }
+                assert_eq!(
+                    &dispatched_bits(&smp, &system, 4),
+                    baseline,
+                    "K = {k}, {topology:?}: run_channel"
+                );
             }
+        }
+    }
+
+    #[test]
+    fn the_kernel_gives_the_portable_bits_on_random_networks() {
+        use rand::Rng;
+        let mut rng = crate::noise::seeded(21, crate::noise::Stream::Weights);
+        let system = TransformationSystem::default();
+        for case in 0..200 {
+            let k = rng.random_range(1..=16);
+            let mut smp = Smp::uniform(k, 1.0, 1.0, 1.2, 0.0).expect("valid");
+            for i in 0..k {
+                smp.alpha[i] = rng.random_range(1.0..20.0);
+                smp.beta[i] = rng.random_range(0.5..2.0);
+                smp.nu[i] = rng.random_range(1.05..3.0);
+                smp.epsilon[i] = if case % 3 == 0 {
+                    0.0
+                } else {
+                    rng.random_range(0.0..1e-3)
+                };
+                smp.a0[i] = rng.random_range(0.0..1.0);
+            }
+            smp.topology = if case % 2 == 0 {
+                Topology::Chain
+            } else {
+                Topology::Cycle
+            };
+            if case % 5 == 0 {
+                smp.clamp = None;
+            }
+            let seed = rng.random();
+            assert_eq!(
+                dispatched_bits(&smp, &system, seed),
+                portable_bits(&smp, &system, seed),
+                "case {case}: {smp:?}"
+            );
         }
     }
 

@@ -1,0 +1,168 @@
+//! The fast SMP step (spec a.4 with the `O(K)` product of [`SaddleNetwork`]): its arithmetic,
+//! written once for every path that takes it.
+//!
+//! With the sums `S = Σ_j s_j a_j`, `W = Σ_j α_j s_j a_j` and `h_i = a_i dt`, the script's update
+//! `a_i + a_i (α_i − (M a)_i) dt + ε_i √dt z_i` is evaluated as
+//! `(a_i + h_i α_i − h_i (diagonal_i a_i + band_i a_{i−1}) + (ε_i √dt) z_i)
+//! − ((h_i r_i α_i) S + (h_i r_i) W)`, then clamped. It is the same quantity arranged so that only
+//! a multiplication, an addition and a subtraction wait for the sums; it agrees with the dense
+//! product to rounding (the tests hold the two to 1e-12 over whole runs).
+//!
+//! The sums go into [`LANES`] partial sums: saddle `j` into sum `j mod 8`, in saddle order, a
+//! missing saddle of the last group adding `+0` (as a zero-padded vector does), then
+//! `((v₀ + v₁) + (v₂ + v₃)) + ((v₄ + v₅) + (v₆ + v₇))`. This one order holds for every `K`, every
+//! vector width and the vector kernel (`avx512`), so they all give the same bits.
+
+use super::SaddleNetwork;
+use crate::error::diverged;
+
+/// The partial sums of `S` and `W`, and the width of the vector kernel's blocks.
+pub(super) const LANES: usize = 8;
+
+/// `(S, W)` for the state `a` (the order is described in the module documentation).
+#[inline(always)]
+pub(super) fn sums(network: &SaddleNetwork, a: &[f64]) -> (f64, f64) {
+    let (s, w) = (&network.column_scale, &network.weighted_scale);
+    let mut sum = [0.0; LANES];
+    let mut weighted = [0.0; LANES];
+    let first = a.len().min(LANES);
+    for l in 0..first {
+        sum[l] = s[l] * a[l];
+        weighted[l] = w[l] * a[l];
+    }
+    let whole = first + (a.len() - first) / LANES * LANES;
+    let chunks = a[first..whole]
+        .chunks_exact(LANES)
+        .zip(s[first..whole].chunks_exact(LANES))
+        .zip(w[first..whole].chunks_exact(LANES));
+    for ((a, s), w) in chunks {
+        for l in 0..LANES {
+            sum[l] += s[l] * a[l];
+            weighted[l] += w[l] * a[l];
+        }
+    }
+    if whole < a.len() {
+        let rest = a[whole..].iter().zip(&s[whole..]).zip(&w[whole..]);
+        let mut last = [(0.0, 0.0); LANES];
+        for (slot, ((a, s), w)) in last.iter_mut().zip(rest) {
+            *slot = (s * a, w * a);
+        }
+        for (l, (x, y)) in last.into_iter().enumerate() {
+            sum[l] += x;
+            weighted[l] += y;
+        }
+    }
+    (pairwise(sum), pairwise(weighted))
+}
+
+/// `((v₀ + v₁) + (v₂ + v₃)) + ((v₄ + v₅) + (v₆ + v₇))`.
+#[inline(always)]
+pub(super) fn pairwise(v: [f64; LANES]) -> f64 {
+    ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]))
+}
+
+/// One saddle's numbers in the fast step.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Row {
+    pub(super) alpha: f64,
+    /// `r_i α_i`.
+    pub(super) row_alpha: f64,
+    pub(super) row_scale: f64,
+    pub(super) diagonal: f64,
+    pub(super) band: f64,
+    /// `ε_i √dt`.
+    pub(super) noise_scale: f64,
+}
+
+/// What every saddle of one step shares.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Shared {
+    pub(super) dt: f64,
+    pub(super) sum: f64,
+    pub(super) weighted: f64,
+    pub(super) lower: f64,
+    pub(super) upper: f64,
+}
+
+/// A saddle's next activation from its own `a`, the preceding saddle's `before` and its draw `z`
+/// (`NOISY = false` leaves the noise out entirely). The clamp is `f64::clamp`, which keeps a NaN
+/// (so the divergence check sees it); the bounds are validated, so it cannot panic.
+#[inline(always)]
+pub(super) fn next_activation<const NOISY: bool>(
+    row: Row,
+    shared: Shared,
+    a: f64,
+    before: f64,
+    z: f64,
+) -> f64 {
+    let h = a * shared.dt;
+    let local = (a + h * row.alpha) - h * (row.diagonal * a + row.band * before);
+    let local = if NOISY {
+        local + row.noise_scale * z
+    } else {
+        local
+    };
+    let coupled = (h * row.row_alpha) * shared.sum + (h * row.row_scale) * shared.weighted;
+    (local - coupled).clamp(shared.lower, shared.upper)
+}
+
+/// The fast step from `a` into `next` (both `K` long, `z` too); returns whether any new
+/// activation diverged.
+#[inline(always)]
+pub(super) fn advance<const NOISY: bool>(
+    network: &SaddleNetwork,
+    dt: f64,
+    a: &[f64],
+    z: &[f64],
+    next: &mut [f64],
+) -> bool {
+    let (sum, weighted) = sums(network, a);
+    let (lower, upper) = network.bounds();
+    let shared = Shared {
+        dt,
+        sum,
+        weighted,
+        lower,
+        upper,
+    };
+    let sqrt_dt = crate::math::sqrt(dt);
+    let (Some(last), Some((first_next, rest))) = (a.last(), next.split_first_mut()) else {
+        return false;
+    };
+    let n = network;
+    let row = |i: usize| Row {
+        alpha: n.alpha[i],
+        row_alpha: n.row_alpha[i],
+        row_scale: n.row_scale[i],
+        diagonal: n.diagonal[i],
+        band: n.band[i],
+        noise_scale: n.noise[i] * sqrt_dt,
+    };
+    *first_next = next_activation::<NOISY>(row(0), shared, a[0], *last, z[0]);
+    let mut bad = diverged(*first_next);
+    // Rows 1 … K − 1 read a_{i−1} from `a` shifted by one: a plain pass over arrays.
+    let coefficients = n.alpha[1..]
+        .iter()
+        .zip(&n.row_alpha[1..])
+        .zip(n.row_scale[1..].iter().zip(&n.diagonal[1..]))
+        .zip(n.band[1..].iter().zip(&n.noise[1..]));
+    let rows = rest
+        .iter_mut()
+        .zip(a[1..].iter().zip(a))
+        .zip(z[1..].iter().zip(coefficients));
+    for ((next, (ai, before)), (z, (((alpha, row_alpha), (row_scale, diagonal)), (band, e)))) in
+        rows
+    {
+        let row = Row {
+            alpha: *alpha,
+            row_alpha: *row_alpha,
+            row_scale: *row_scale,
+            diagonal: *diagonal,
+            band: *band,
+            noise_scale: e * sqrt_dt,
+        };
+        *next = next_activation::<NOISY>(row, shared, *ai, *before, *z);
+        bad |= diverged(*next);
+    }
+    bad
+}
