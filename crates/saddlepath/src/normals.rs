@@ -140,27 +140,6 @@ impl NormalSource {
         }
     }
 
-    /// The next draw, for callers that take a few at a time in a hot loop: no copy routine is
-    /// called, and the refill is out of line.
-    #[inline(always)]
-    pub(crate) fn next_draw(&mut self) -> f64 {
-        if self.next == BLOCK {
-            self.refill_cold();
-        }
-        let z = self.block.get(self.next).copied().unwrap_or(0.0);
-        self.next += 1;
-        z
-    }
-
-    #[cold]
-    #[inline(never)]
-    fn refill_cold(&mut self) {
-        let mut block = [0.0; BLOCK];
-        self.refill_into(&mut block);
-        self.block = block;
-        self.next = 0;
-    }
-
     /// The next block: every lane's words (vectorised), then the fast path word by word, and the
     /// slow path, out of line, for the few the fast path refuses.
     #[inline(always)]

@@ -26,15 +26,18 @@ use crate::normals::NormalSource;
 /// The largest `K` the kernel takes: two registers of eight.
 pub(super) const MAX_KERNELS: usize = 2 * LANES;
 
-/// Lanes `8b … 8b + 7` of a 16-lane array.
+/// The steps whose draws are made together.
+const CHUNK: usize = 8;
+
+/// The first eight values of `v` (which holds at least eight: the callers' buffer has a tail).
 #[target_feature(enable = "avx512f")]
 #[inline]
-fn load_block(v: &[f64; MAX_KERNELS], b: usize) -> __m512d {
-    let half = if b == 0 { &v[..LANES] } else { &v[LANES..] };
-    // SAFETY: `half` holds eight `f64`s, the unaligned load reads exactly those.
+fn load_eight(v: &[f64]) -> __m512d {
+    let eight = &v[..LANES];
+    // SAFETY: `eight` holds eight `f64`s, the unaligned load reads exactly those.
     #[allow(unsafe_code)]
     unsafe {
-        _mm512_loadu_pd(half.as_ptr())
+        _mm512_loadu_pd(eight.as_ptr())
     }
 }
 
@@ -166,15 +169,21 @@ pub(super) fn run<const NOISY: bool, const TWO_BLOCKS: bool>(
     let before_low: __m512i = _mm512_setr_epi64(wrap, 0, 1, 2, 3, 4, 5, 6);
     let before_high: __m512i = _mm512_setr_epi64(7, 8, 9, 10, 11, 12, 13, 14);
     let (mut a_low, mut a_high) = (load(a0, 0), load(a0, 1));
-    let mut z = [0.0; MAX_KERNELS];
+    // The draws of `CHUNK` steps at a time, K per step in order (the portable path's order); a
+    // step's two loads reach into the next step's draws, which meet the padding saddles' zero
+    // noise scale, and the buffer's tail keeps them in bounds.
+    let mut draws = [0.0; CHUNK * MAX_KERNELS + MAX_KERNELS];
     let mut state = [0.0; MAX_KERNELS];
     for step in 0..steps {
         let (mut z_low, mut z_high) = (_mm512_setzero_pd(), _mm512_setzero_pd());
         if NOISY && let Some(normals) = normals.as_mut() {
-            for z in &mut z[..k] {
-                *z = normals.next_draw();
+            let in_chunk = step % CHUNK;
+            if in_chunk == 0 {
+                let count = (steps - step).min(CHUNK) * k;
+                normals.fill(&mut draws[..count]);
             }
-            (z_low, z_high) = (load_block(&z, 0), load_block(&z, 1));
+            let at = in_chunk * k;
+            (z_low, z_high) = (load_eight(&draws[at..]), load_eight(&draws[at + LANES..]));
         }
         let mut sums = _mm512_mul_pd(low.column_scale, a_low);
         let mut weighted = _mm512_mul_pd(low.weighted_scale, a_low);
