@@ -185,8 +185,10 @@ pub(super) fn run<const NOISY: bool, const TWO_BLOCKS: bool>(
             let at = in_chunk * k;
             (z_low, z_high) = (load_eight(&draws[at..]), load_eight(&draws[at + LANES..]));
         }
-        let mut sums = _mm512_mul_pd(low.column_scale, a_low);
-        let mut weighted = _mm512_mul_pd(low.weighted_scale, a_low);
+        // Each partial sum starts at +0, as in `fast_step::sums`.
+        let zero = _mm512_setzero_pd();
+        let mut sums = _mm512_add_pd(zero, _mm512_mul_pd(low.column_scale, a_low));
+        let mut weighted = _mm512_add_pd(zero, _mm512_mul_pd(low.weighted_scale, a_low));
         if TWO_BLOCKS {
             sums = _mm512_add_pd(sums, _mm512_mul_pd(high.column_scale, a_high));
             weighted = _mm512_add_pd(weighted, _mm512_mul_pd(high.weighted_scale, a_high));

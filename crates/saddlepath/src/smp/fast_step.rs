@@ -8,9 +8,10 @@
 //! a multiplication, an addition and a subtraction wait for the sums; it agrees with the dense
 //! product to rounding (the tests hold the two to 1e-12 over whole runs).
 //!
-//! The sums go into [`LANES`] partial sums: saddle `j` into sum `j mod 8`, in saddle order, a
-//! missing saddle of the last group adding `+0` (as a zero-padded vector does), then
-//! `((v₀ + v₁) + (v₂ + v₃)) + ((v₄ + v₅) + (v₆ + v₇))`. This one order holds for every `K`, every
+//! The sums go into [`LANES`] partial sums, each starting at `+0`: saddle `j` is added to sum
+//! `j mod 8`, in saddle order, then `((v₀ + v₁) + (v₂ + v₃)) + ((v₄ + v₅) + (v₆ + v₇))`. (A
+//! zero-padded vector adds `+0` for the missing saddles of the last group: no change, since a
+//! sum that started at `+0` is never `−0`.) This one order holds for every `K`, every
 //! vector width and the vector kernel (`avx512`), so they all give the same bits.
 
 use super::SaddleNetwork;
@@ -22,37 +23,45 @@ pub(super) const LANES: usize = 8;
 /// `(S, W)` for the state `a` (the order is described in the module documentation).
 #[inline(always)]
 pub(super) fn sums(network: &SaddleNetwork, a: &[f64]) -> (f64, f64) {
-    let (s, w) = (&network.column_scale, &network.weighted_scale);
-    let mut sum = [0.0; LANES];
-    let mut weighted = [0.0; LANES];
-    let first = a.len().min(LANES);
-    for l in 0..first {
-        sum[l] = s[l] * a[l];
-        weighted[l] = w[l] * a[l];
+    (
+        partial_sum(a, &network.column_scale),
+        partial_sum(a, &network.weighted_scale),
+    )
+}
+
+/// `Σ_j c_j a_j` in [`LANES`] partial sums from `+0`, then [`pairwise`]. The partial sums are
+/// eight separate variables, which the compiler keeps in registers (an array of them went
+/// through memory and cost a stall every step).
+#[inline(always)]
+fn partial_sum(a: &[f64], c: &[f64]) -> f64 {
+    let (mut v0, mut v1, mut v2, mut v3) = (0.0, 0.0, 0.0, 0.0);
+    let (mut v4, mut v5, mut v6, mut v7) = (0.0, 0.0, 0.0, 0.0);
+    let (a_groups, a_rest) = a.as_chunks::<LANES>();
+    let (c_groups, c_rest) = c.as_chunks::<LANES>();
+    for (a, c) in a_groups.iter().zip(c_groups) {
+        v0 += c[0] * a[0];
+        v1 += c[1] * a[1];
+        v2 += c[2] * a[2];
+        v3 += c[3] * a[3];
+        v4 += c[4] * a[4];
+        v5 += c[5] * a[5];
+        v6 += c[6] * a[6];
+        v7 += c[7] * a[7];
     }
-    let whole = first + (a.len() - first) / LANES * LANES;
-    let chunks = a[first..whole]
-        .chunks_exact(LANES)
-        .zip(s[first..whole].chunks_exact(LANES))
-        .zip(w[first..whole].chunks_exact(LANES));
-    for ((a, s), w) in chunks {
-        for l in 0..LANES {
-            sum[l] += s[l] * a[l];
-            weighted[l] += w[l] * a[l];
+    let mut rest = a_rest.iter().zip(c_rest).map(|(a, c)| c * a);
+    let mut add = |v: &mut f64| {
+        if let Some(x) = rest.next() {
+            *v += x;
         }
-    }
-    if whole < a.len() {
-        let rest = a[whole..].iter().zip(&s[whole..]).zip(&w[whole..]);
-        let mut last = [(0.0, 0.0); LANES];
-        for (slot, ((a, s), w)) in last.iter_mut().zip(rest) {
-            *slot = (s * a, w * a);
-        }
-        for (l, (x, y)) in last.into_iter().enumerate() {
-            sum[l] += x;
-            weighted[l] += y;
-        }
-    }
-    (pairwise(sum), pairwise(weighted))
+    };
+    add(&mut v0);
+    add(&mut v1);
+    add(&mut v2);
+    add(&mut v3);
+    add(&mut v4);
+    add(&mut v5);
+    add(&mut v6);
+    pairwise([v0, v1, v2, v3, v4, v5, v6, v7])
 }
 
 /// `((v₀ + v₁) + (v₂ + v₃)) + ((v₄ + v₅) + (v₆ + v₇))`.
