@@ -18,6 +18,9 @@ use alloc::vec::Vec;
 
 use crate::math;
 
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+mod avx512;
+
 /// The solution of `min ‖A X − B‖_F` with `A` of full column rank.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct FullRank {
@@ -40,7 +43,13 @@ fn dot(x: &[f64], y: &[f64]) -> f64 {
         }
     }
     let tail: f64 = x_tail.iter().zip(y_tail).map(|(a, b)| a * b).sum();
-    // A fixed pairwise tree, the same in every vector width.
+    pairwise_tree(&mut partial);
+    partial[0] + tail
+}
+
+/// Adds the partial sums pairwise into `partial[0]`: a fixed tree, the same in every vector width.
+#[inline(always)]
+fn pairwise_tree(partial: &mut [f64; PARTIAL_SUMS]) {
     let mut width = PARTIAL_SUMS;
     while width > 1 {
         width /= 2;
@@ -48,7 +57,6 @@ fn dot(x: &[f64], y: &[f64]) -> f64 {
             partial[l] += partial[l + width];
         }
     }
-    partial[0] + tail
 }
 
 /// Partial sums of [`dot`]: two AVX-512 registers, four AVX2 or eight SSE2 ones.
@@ -121,8 +129,32 @@ fn factor(a: &mut [f64], b: &mut [f64], rows: usize, diagonal: &mut [f64]) -> us
 /// Applies `H = I − 2 v vᵀ / vv` to rows `j..` of every column of `rest` and `b`.
 #[inline(always)]
 fn reflect(v: &[f64], vv: f64, j: usize, rest: &mut [f64], b: &mut [f64], rows: usize) {
-    for column in rest.chunks_exact_mut(rows).chain(b.chunks_exact_mut(rows)) {
-        let target = &mut column[j..];
+    let mut columns = rest
+        .chunks_exact_mut(rows)
+        .chain(b.chunks_exact_mut(rows))
+        .map(|column| &mut column[j..]);
+    loop {
+        // Four columns at a time where the processor can take their dot products together.
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        if std::is_x86_feature_detected!("avx512f") {
+            let group: [Option<&mut [f64]>; 4] = core::array::from_fn(|_| columns.next());
+            if let [Some(c0), Some(c1), Some(c2), Some(c3)] = group {
+                // SAFETY: the processor has AVX-512F, checked above.
+                #[allow(unsafe_code)]
+                let dots = unsafe { avx512::dots4(v, [&*c0, &*c1, &*c2, &*c3]) };
+                for (target, d) in [c0, c1, c2, c3].into_iter().zip(dots) {
+                    subtract_scaled(target, 2.0 * d / vv, v);
+                }
+                continue;
+            }
+            for target in group.into_iter().flatten() {
+                subtract_scaled(target, 2.0 * dot(v, target) / vv, v);
+            }
+            return;
+        }
+        let Some(target) = columns.next() else {
+            return;
+        };
         let s = 2.0 * dot(v, target) / vv;
         subtract_scaled(target, s, v);
     }
