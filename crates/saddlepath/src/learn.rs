@@ -133,7 +133,21 @@ pub fn reference_dmp(
 #[must_use]
 pub fn smp_sample_steps(steps: usize, points: usize) -> Vec<usize> {
     let span = points.saturating_sub(1).max(1);
-    (0..points).map(|j| (steps * j).div_ceil(span)).collect()
+    // `N j = q · span + r` kept up to date by adding `N` each row, instead of dividing per row.
+    let (whole, part) = (steps / span, steps % span);
+    let (mut q, mut r) = (0, 0);
+    (0..points)
+        .map(|_| {
+            let m = q + usize::from(r > 0);
+            q += whole;
+            r += part;
+            if r >= span {
+                r -= span;
+                q += 1;
+            }
+            m
+        })
+        .collect()
 }
 
 /// The script's SMP learning: `E_j = a^{(m_j)}` from a separate run of the channel
@@ -200,8 +214,9 @@ pub fn reference_smp_run<R: rand::Rng + ?Sized>(
     let mut row = 0;
     let mut take = |after: usize, state: &[f64]| {
         while samples.get(row) == Some(&after) {
-            for (column, v) in e.as_mut_slice().chunks_exact_mut(l).zip(state) {
-                if let Some(x) = column.get_mut(row) {
+            let e = e.as_mut_slice();
+            for (i, v) in state.iter().enumerate() {
+                if let Some(x) = e.get_mut(i * l + row) {
                     *x = *v;
                 }
             }
@@ -347,6 +362,22 @@ mod tests {
                     reference_smp_run(&system, &smp, &path, &mut seeded(5, Stream::LearningNoise))
                         .expect("learns");
                 assert_eq!(stored, streamed, "{preset:?}, K = {k}");
+            }
+        }
+    }
+
+    #[test]
+    fn smp_sample_steps_are_the_ceiling_of_n_j_over_l_minus_1() {
+        for steps in [1usize, 7, 999, 1000, 1001, 4096] {
+            for points in [1usize, 2, 3, 27, 999, 1000, 1001, 2500] {
+                let span = points.saturating_sub(1).max(1);
+                let expected: Vec<usize> =
+                    (0..points).map(|j| (steps * j).div_ceil(span)).collect();
+                assert_eq!(
+                    smp_sample_steps(steps, points),
+                    expected,
+                    "N = {steps}, L = {points}"
+                );
             }
         }
     }
