@@ -129,34 +129,36 @@ fn factor(a: &mut [f64], b: &mut [f64], rows: usize, diagonal: &mut [f64]) -> us
 /// Applies `H = I − 2 v vᵀ / vv` to rows `j..` of every column of `rest` and `b`.
 #[inline(always)]
 fn reflect(v: &[f64], vv: f64, j: usize, rest: &mut [f64], b: &mut [f64], rows: usize) {
-    let mut columns = rest
+    let columns = rest
         .chunks_exact_mut(rows)
         .chain(b.chunks_exact_mut(rows))
         .map(|column| &mut column[j..]);
-    loop {
-        // Four columns at a time where the processor can take their dot products together.
-        #[cfg(all(feature = "std", target_arch = "x86_64"))]
-        if std::is_x86_feature_detected!("avx512f") {
+    // `target ← H target`, given `v · target`.
+    let apply = |target: &mut [f64], dot: f64| subtract_scaled(target, 2.0 * dot / vv, v);
+    // Four columns at a time where the processor can take their dot products together.
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    if std::is_x86_feature_detected!("avx512f") {
+        let mut columns = columns;
+        loop {
             let group: [Option<&mut [f64]>; 4] = core::array::from_fn(|_| columns.next());
-            if let [Some(c0), Some(c1), Some(c2), Some(c3)] = group {
-                // SAFETY: the processor has AVX-512F, checked above.
-                #[allow(unsafe_code)]
-                let dots = unsafe { avx512::dots4(v, [&*c0, &*c1, &*c2, &*c3]) };
-                for (target, d) in [c0, c1, c2, c3].into_iter().zip(dots) {
-                    subtract_scaled(target, 2.0 * d / vv, v);
+            let [Some(c0), Some(c1), Some(c2), Some(c3)] = group else {
+                for target in group.into_iter().flatten() {
+                    let d = dot(v, target);
+                    apply(target, d);
                 }
-                continue;
+                return;
+            };
+            // SAFETY: the processor has AVX-512F, checked above.
+            #[allow(unsafe_code)]
+            let dots = unsafe { avx512::dots4(v, [&*c0, &*c1, &*c2, &*c3]) };
+            for (target, d) in [c0, c1, c2, c3].into_iter().zip(dots) {
+                apply(target, d);
             }
-            for target in group.into_iter().flatten() {
-                subtract_scaled(target, 2.0 * dot(v, target) / vv, v);
-            }
-            return;
         }
-        let Some(target) = columns.next() else {
-            return;
-        };
-        let s = 2.0 * dot(v, target) / vv;
-        subtract_scaled(target, s, v);
+    }
+    for target in columns {
+        let d = dot(v, target);
+        apply(target, d);
     }
 }
 

@@ -66,38 +66,38 @@ fn partial_sum(a: &[f64], c: &[f64]) -> f64 {
 
 /// `((v₀ + v₁) + (v₂ + v₃)) + ((v₄ + v₅) + (v₆ + v₇))`.
 #[inline(always)]
-pub(super) fn pairwise(v: [f64; LANES]) -> f64 {
+fn pairwise(v: [f64; LANES]) -> f64 {
     ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]))
 }
 
 /// One saddle's numbers in the fast step.
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Row {
-    pub(super) alpha: f64,
+struct Row {
+    alpha: f64,
     /// `r_i α_i`.
-    pub(super) row_alpha: f64,
-    pub(super) row_scale: f64,
-    pub(super) diagonal: f64,
-    pub(super) band: f64,
+    row_alpha: f64,
+    row_scale: f64,
+    diagonal: f64,
+    band: f64,
     /// `ε_i √dt`.
-    pub(super) noise_scale: f64,
+    noise_scale: f64,
 }
 
 /// What every saddle of one step shares.
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Shared {
-    pub(super) dt: f64,
-    pub(super) sum: f64,
-    pub(super) weighted: f64,
-    pub(super) lower: f64,
-    pub(super) upper: f64,
+struct Shared {
+    dt: f64,
+    sum: f64,
+    weighted: f64,
+    lower: f64,
+    upper: f64,
 }
 
 /// A saddle's next activation from its own `a`, the preceding saddle's `before` and its draw `z`
 /// (`NOISY = false` leaves the noise out entirely). The clamp is `f64::clamp`, which keeps a NaN
 /// (so the divergence check sees it); the bounds are validated, so it cannot panic.
 #[inline(always)]
-pub(super) fn next_activation<const NOISY: bool>(
+fn next_activation<const NOISY: bool>(
     row: Row,
     shared: Shared,
     a: f64,
