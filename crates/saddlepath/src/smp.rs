@@ -403,14 +403,20 @@ impl SaddleNetwork {
     }
 }
 
+/// About how many draws a [`Channel`] makes at a time (a whole number of steps' worth, at least
+/// one step's).
+const DRAWS_PER_REFILL: usize = 256;
+
 /// The evolving state of a saddle network: `a` plus scratch space, stepped in place.
 #[derive(Debug, Clone)]
 pub struct Channel {
     a: Vec<f64>,
     /// The next state, written while `a` is read; the two swap after each step.
     next: Vec<f64>,
-    /// This step's standard normal draws `z_i`, one per saddle.
+    /// Standard normal draws for the next few steps, `K` per step in order (see
+    /// [`DRAWS_PER_REFILL`]); this step's `z_i` start at `next_draw`.
     draws: Vec<f64>,
+    next_draw: usize,
     /// Where the standard normal draws `z` come from (`None` when every `ε_i` is 0).
     normals: Option<NormalSource>,
     product: Vec<f64>,
@@ -426,7 +432,8 @@ impl Channel {
         Self {
             a: smp.a0.clone(),
             next: vec![0.0; k],
-            draws: vec![0.0; k],
+            draws: vec![0.0; k * (DRAWS_PER_REFILL / k).max(1)],
+            next_draw: usize::MAX,
             normals: network.noisy.then(|| NormalSource::from_rng(rng)),
             product: vec![0.0; k],
             dense: None,
@@ -451,12 +458,23 @@ impl Channel {
         product: Product,
         step: usize,
     ) -> Result<()> {
-        // The draws first, in a pass of their own: they do not depend on the state.
+        // The draws come from a pass of their own every few steps: they do not depend on the
+        // state, and one long `fill` costs less than many short ones.
+        // Without noise the buffer stays zero and its first `K` stand in for the draws.
+        let k = self.a.len();
+        let mut first = 0;
         if let Some(normals) = &mut self.normals {
-            normals.fill(&mut self.draws);
+            if self.next_draw >= self.draws.len() {
+                normals.fill(&mut self.draws);
+                self.next_draw = 0;
+            }
+            first = self.next_draw;
+            self.next_draw += k;
         }
+        // The buffer holds a whole number of steps' draws, so this is always `K` of them.
+        let z = &self.draws[first..first + k];
         let noisy = self.normals.is_some();
-        let (a, z, next) = (&self.a, &self.draws, &mut self.next);
+        let (a, next) = (&self.a, &mut self.next);
         let bad = match (product, noisy) {
             (Product::Fast, true) => fast_step::advance::<true>(network, dt, a, z, next),
             (Product::Fast, false) => fast_step::advance::<false>(network, dt, a, z, next),
