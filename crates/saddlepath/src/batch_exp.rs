@@ -87,21 +87,43 @@ pub fn exp(x: f64) -> f64 {
     if x.is_nan() { x } else { y }
 }
 
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+mod simd128;
+
 /// `v ← eᵛ` for every value, in the widest vector unit the processor has (AVX-512F, AVX2 or
-/// the target's baseline, chosen at run time with `std` on x86-64); the bits are the same in every
-/// width.
+/// the target's baseline, chosen at run time with `std` on x86-64; WebAssembly SIMD in the
+/// browser); the bits are the same in every width.
 pub fn exp_in_place(values: &mut [f64]) {
     crate::vector_width::widest(
         #[inline(always)]
-        || exp_in_place_portable(values),
+        || exp_each(values),
     );
 }
 
-/// The loop of [`exp_in_place`].
+/// The loop of [`exp_in_place`], for callers already in [`crate::vector_width::widest`].
 #[inline(always)]
-fn exp_in_place_portable(values: &mut [f64]) {
+pub(crate) fn exp_each(values: &mut [f64]) {
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    {
+        simd128::exp_of_difference_in_place(values, None);
+    }
+    #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
     for v in values {
         *v = exp(*v);
+    }
+}
+
+/// `v ← e^(v − s)` for each value and its `s` in `subtract` (as long as `values`), for callers
+/// already in [`crate::vector_width::widest`].
+#[inline(always)]
+pub(crate) fn exp_of_difference(values: &mut [f64], subtract: &[f64]) {
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    {
+        simd128::exp_of_difference_in_place(values, Some(subtract));
+    }
+    #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+    for (v, s) in values.iter_mut().zip(subtract) {
+        *v = exp(*v - s);
     }
 }
 
@@ -173,7 +195,7 @@ mod tests {
             #[inline(always)]
             || {
                 let mut v = values.clone();
-                exp_in_place_portable(&mut v);
+                exp_each(&mut v);
                 v.iter()
                     .map(|x| x.to_bits())
                     .collect::<alloc::vec::Vec<u64>>()

@@ -207,9 +207,7 @@ fn normalised_kernel_major(centres: &[f64], inverse: &[f64], phase: &[f64], valu
         }
     }
     for series in values.chunks_exact_mut(n) {
-        for (v, m) in series.iter_mut().zip(&largest) {
-            *v = batch_exp::exp(*v - m);
-        }
+        batch_exp::exp_of_difference(series, &largest);
     }
     // `largest` becomes the scale `x / Σ ψ`, summed in kernel order as in the pointwise form.
     let mut sums = alloc::vec![0.0; n];

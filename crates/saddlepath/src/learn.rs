@@ -110,10 +110,13 @@ pub fn reference_dmp(
         || {
             let kernels = dmp.centres.iter().zip(&inverse);
             for (column, (c, w)) in a.as_mut_slice().chunks_exact_mut(l).zip(kernels) {
+                for (v, x) in column.iter_mut().zip(&phase) {
+                    *v = -(x - c) * (x - c) * w;
+                }
+                batch_exp::exp_each(column);
                 for ((v, x), s) in column.iter_mut().zip(&phase).zip(&mut sums) {
-                    let psi = batch_exp::exp(-(x - c) * (x - c) * w);
-                    *s += psi;
-                    *v = psi * x;
+                    *s += *v;
+                    *v *= x;
                 }
             }
         },

@@ -91,3 +91,39 @@ fn the_fast_channel_matches_the_dense_one_in_the_browser() {
         }
     }
 }
+
+/// WebAssembly has its own batch `exp` (`batch_exp/simd128.rs`): it must give the scalar
+/// function's bits everywhere, the ends of the range, NaN, infinities and odd lengths included.
+#[wasm_bindgen_test]
+fn the_simd128_batch_exp_is_the_scalar_exp_bit_for_bit() {
+    let mut values: Vec<f64> = (0..20_001)
+        .map(|i| -760.0 + 1480.0 * f64::from(i) / 20_000.0)
+        .collect();
+    values.extend([
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        0.0,
+        -0.0,
+        1e-300,
+        -745.1,
+        -745.2,
+        -745.6,
+        -708.4,
+        709.7,
+        709.8,
+        710.0,
+        -1000.0 * core::f64::consts::LN_2,
+        1000.0 * core::f64::consts::LN_2,
+    ]);
+    let expected: Vec<u64> = values
+        .iter()
+        .map(|v| saddlepath::batch_exp::exp(*v).to_bits())
+        .collect();
+    for length in [values.len(), values.len() - 1, 1, 0] {
+        let mut batch = values[..length].to_vec();
+        saddlepath::batch_exp::exp_in_place(&mut batch);
+        let bits: Vec<u64> = batch.iter().map(|v| v.to_bits()).collect();
+        assert_eq!(bits, expected[..length], "length {length}");
+    }
+}
