@@ -109,6 +109,8 @@ pub fn reference_dmp(
         #[inline(always)]
         || {
             let kernels = dmp.centres.iter().zip(&inverse);
+            // Each column in three passes (exponents, one batch `exp`, then the sums and `× x`),
+            // so the batch `exp` runs over a whole column; the same operations as one pass.
             for (column, (c, w)) in a.as_mut_slice().chunks_exact_mut(l).zip(kernels) {
                 for (v, x) in column.iter_mut().zip(&phase) {
                     *v = -(x - c) * (x - c) * w;

@@ -416,6 +416,7 @@ pub struct Channel {
     /// Standard normal draws for the next few steps, `K` per step in order (see
     /// [`DRAWS_PER_REFILL`]); this step's `z_i` start at `next_draw`.
     draws: Vec<f64>,
+    /// Where this step's draws start in `draws`; at its end, the buffer is refilled.
     next_draw: usize,
     /// Where the standard normal draws `z` come from (`None` when every `ε_i` is 0).
     normals: Option<NormalSource>,
@@ -429,10 +430,16 @@ impl Channel {
     #[must_use]
     pub fn new<R: Rng + ?Sized>(network: &SaddleNetwork, smp: &Smp, rng: &mut R) -> Self {
         let k = network.kernels();
+        // Without noise, one step's zeros stand in for the draws.
+        let steps_per_refill = if network.noisy {
+            (DRAWS_PER_REFILL / k.max(1)).max(1)
+        } else {
+            1
+        };
         Self {
             a: smp.a0.clone(),
             next: vec![0.0; k],
-            draws: vec![0.0; k * (DRAWS_PER_REFILL / k).max(1)],
+            draws: vec![0.0; k * steps_per_refill],
             next_draw: usize::MAX,
             normals: network.noisy.then(|| NormalSource::from_rng(rng)),
             product: vec![0.0; k],

@@ -3,7 +3,7 @@
 //! LLVM vectorises the portable loop for `simd128` too, but it writes each of the thirty-odd
 //! constants as a `v128.const` at every use, and V8 builds each one again in registers on every
 //! iteration. Here every constant is made once per call, and `black_box` keeps LLVM from folding
-//! it back into the loop. Measured in headless Chromium: 10⁴ values in 56 µs instead of 67 µs.
+//! it back into the loop. Measured in headless Chromium: 10⁴ values in about 50 µs instead of 67 µs.
 //!
 //! The operations and their order are [`super::exp`]'s exactly (no fused multiply-add exists in
 //! `simd128`), so the results are the same bits; the wasm test suite checks that.
@@ -114,24 +114,24 @@ impl Constants {
     }
 }
 
-/// `v ← e^(v − s)` for each value and its `s` in `subtract` (as long as `values`), or `v ← eᵛ`
-/// without it.
+/// `v ← e^(v − s)` for each value and its `s` in `subtract`, or `v ← eᵛ` without it. Like the
+/// portable loop's `zip`, only the values that have an `s` change when `subtract` is shorter.
 pub(super) fn exp_of_difference_in_place(values: &mut [f64], subtract: Option<&[f64]>) {
     let constants = Constants::new();
-    let mut pairs = values.chunks_exact_mut(2);
-    let mut index = 0;
-    for pair in &mut pairs {
+    let length = subtract.map_or(values.len(), |s| s.len().min(values.len()));
+    let mut pairs = values[..length].chunks_exact_mut(2);
+    for (i, pair) in (&mut pairs).enumerate() {
         let mut x = f64x2(pair[0], pair[1]);
-        if let Some(s) = subtract.and_then(|s| s.get(index..index + 2)) {
-            x = f64x2_sub(x, f64x2(s[0], s[1]));
+        if let Some(s) = subtract {
+            // `2i + 1 < length ≤ s.len()`.
+            x = f64x2_sub(x, f64x2(s[2 * i], s[2 * i + 1]));
         }
         let y = constants.exp(x);
         pair[0] = f64x2_extract_lane::<0>(y);
         pair[1] = f64x2_extract_lane::<1>(y);
-        index += 2;
     }
-    for v in pairs.into_remainder() {
-        let s = subtract.and_then(|s| s.get(index)).copied().unwrap_or(0.0);
-        *v = super::exp(*v - s);
+    if let [last] = pairs.into_remainder() {
+        let s = subtract.map_or(0.0, |s| s[length - 1]);
+        *last = super::exp(*last - s);
     }
 }
