@@ -65,11 +65,15 @@ impl Activations {
         &self.values[i * self.steps..(i + 1) * self.steps]
     }
 
-    /// Writes every kernel's value at one step.
-    #[inline(always)]
-    pub(crate) fn set_column(&mut self, step: usize, column: &[f64]) {
-        for (series, v) in self.values.chunks_exact_mut(self.steps).zip(column) {
-            series[step] = *v;
+    /// A writer that fills these activations a step (every kernel's value) at a time.
+    pub(crate) fn by_steps(&mut self) -> StepWriter<'_> {
+        let hold = self.kernels > HOLD_FROM_KERNELS;
+        StepWriter {
+            held: vec![0.0; if hold { STEPS_HELD * self.kernels } else { 0 }],
+            hold,
+            activations: self,
+            first: 0,
+            count: 0,
         }
     }
 
@@ -122,5 +126,139 @@ impl Activations {
             self.forcing_into(weights.row(d), chunk);
         }
         Ok(out)
+    }
+}
+
+/// The steps a [`StepWriter`] holds before it writes them out: a cache line of each series.
+const STEPS_HELD: usize = 8;
+
+/// A [`StepWriter`] holds steps back only above this `K`: below it, the `K` lines a step touches
+/// stay in the first-level cache, and the copy would cost more than it saves (measured: at
+/// `K = 10` a 1000-step channel took 3 µs longer, and at `K = 100` about 3 % longer; at
+/// `K = 1000` it took 12 % less).
+const HOLD_FROM_KERNELS: usize = 256;
+
+/// Fills [`Activations`] a step at a time, in order. Kernel `i`'s value at a step belongs in its
+/// own series, `N` values from kernel `i + 1`'s, so writing each step straight away touches `K`
+/// cache lines (and at `K = 1000`, as many pages) per step; the writer holds [`STEPS_HELD`] steps
+/// and writes them into each series together (for `K` above [`HOLD_FROM_KERNELS`]).
+/// [`finish`](Self::finish) writes what is held.
+pub(crate) struct StepWriter<'a> {
+    activations: &'a mut Activations,
+    /// Whether steps are held back at all.
+    hold: bool,
+    /// Up to [`STEPS_HELD`] steps, step-major (`K` values each).
+    held: Vec<f64>,
+    /// The step of the first held row.
+    first: usize,
+    /// How many steps are held.
+    count: usize,
+}
+
+impl StepWriter<'_> {
+    /// Every kernel's value at `step` (the steps come in order; a step out of order, or out of
+    /// range, writes out what is held first).
+    #[inline(always)]
+    pub(crate) fn push(&mut self, step: usize, column: &[f64]) {
+        if !self.hold {
+            let steps = self.activations.steps;
+            for (series, v) in self.activations.values.chunks_exact_mut(steps).zip(column) {
+                if let Some(value) = series.get_mut(step) {
+                    *value = *v;
+                }
+            }
+            return;
+        }
+        if self.count == STEPS_HELD || step != self.first + self.count {
+            self.write_out();
+            self.first = step;
+        }
+        let k = self.activations.kernels;
+        if let Some(row) = self.held.get_mut(self.count * k..(self.count + 1) * k) {
+            for (h, v) in row.iter_mut().zip(column) {
+                *h = *v;
+            }
+            self.count += 1;
+        }
+    }
+
+    /// Writes out what is held.
+    pub(crate) fn finish(mut self) {
+        self.write_out();
+    }
+
+    fn write_out(&mut self) {
+        let (k, steps) = (self.activations.kernels, self.activations.steps);
+        let (first, count) = (self.first, self.count);
+        let held = &self.held;
+        let series = self.activations.values.chunks_exact_mut(steps).enumerate();
+        if count == STEPS_HELD && first + count <= steps {
+            // The common case, with the line's length known.
+            for (i, series) in series {
+                let line: [f64; STEPS_HELD] = core::array::from_fn(|r| held[r * k + i]);
+                series[first..first + STEPS_HELD].copy_from_slice(&line);
+            }
+        } else if first + count <= steps {
+            for (i, series) in series {
+                for (r, v) in series[first..first + count].iter_mut().enumerate() {
+                    *v = held[r * k + i];
+                }
+            }
+        }
+        self.count = 0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A distinct value for every kernel and step.
+    fn value(kernel: usize, step: usize) -> f64 {
+        (kernel * 1000 + step) as f64 + 0.5
+    }
+
+    fn written(kernels: usize, steps: usize, order: &[usize]) -> Activations {
+        let mut act = Activations::zeroed(kernels, steps);
+        let mut writer = act.by_steps();
+        for &step in order {
+            let column: Vec<f64> = (0..kernels).map(|i| value(i, step)).collect();
+            writer.push(step, &column);
+        }
+        writer.finish();
+        act
+    }
+
+    #[test]
+    fn the_step_writer_puts_every_value_in_its_series_held_back_or_not() {
+        // Below and above `HOLD_FROM_KERNELS`, with a last group shorter than `STEPS_HELD`.
+        for kernels in [1, 10, HOLD_FROM_KERNELS, HOLD_FROM_KERNELS + 1, 300] {
+            let steps = 3 * STEPS_HELD + 5;
+            let order: Vec<usize> = (0..steps).collect();
+            let act = written(kernels, steps, &order);
+            for i in 0..kernels {
+                for k in 0..steps {
+                    assert_eq!(
+                        act.at(k, i),
+                        value(i, k),
+                        "K = {kernels}, kernel {i}, step {k}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_step_writer_takes_steps_out_of_order_and_out_of_range_without_loss() {
+        let (kernels, steps) = (300, 20);
+        // A jump back, a repeat and a step past the end, which is dropped.
+        let order = [0, 1, 2, 9, 10, 3, 3, 4, 25, 5];
+        let act = written(kernels, steps, &order);
+        for i in [0, 150, 299] {
+            for k in 0..steps {
+                let expected = if order.contains(&k) { value(i, k) } else { 0.0 };
+                assert_eq!(act.at(k, i), expected, "kernel {i}, step {k}");
+            }
+        }
     }
 }

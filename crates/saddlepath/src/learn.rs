@@ -285,8 +285,9 @@ pub fn rollout_fit(
     solve(a, b)
 }
 
-/// Least squares `A X = B` (`L × K`, `L × D`): Householder QR when `A` has full column rank
-/// ([`least_squares`](crate::least_squares)), otherwise the SVD's minimum-norm solution. Returns
+/// Least squares `A X = B` (`L × K`, `L × D`): the semi-normal equations or Householder QR when
+/// `A` has full column rank ([`least_squares`](crate::least_squares)), otherwise the SVD's
+/// minimum-norm solution. Returns
 /// `Xᵀ` as weights.
 fn solve(mut a: DMatrix<f64>, mut b: DMatrix<f64>) -> Result<Learned> {
     let finite = |m: &DMatrix<f64>| all_finite(m.as_slice());

@@ -1,13 +1,16 @@
-//! Householder QR least squares for the tall, thin problems of batch learning (spec a.7).
+//! Least squares for the tall, thin problems of batch learning (spec a.7).
 //!
 //! The learning problems are `L × K` with `L` samples (1000 for the script) and few kernels
-//! (`K = 10` in the paper), plus `D` right-hand sides. Their whole cost is the reflections, each a
-//! dot product and an update along one long column, so this works on contiguous column-major
-//! slices with loops the compiler vectorises (the dot products keep four partial sums). It is the
-//! textbook algorithm (Golub and Van Loan, §5.3): for column `j`, the reflection
-//! `H = I − 2 v vᵀ / vᵀv` with `v = x − α e₁`, `α = −sign(x₁) ‖x‖`, is applied to the later
-//! columns and to `B`; then `R X = (Qᵀ B)_{0..K}` by back substitution, and the residual is
-//! `‖(Qᵀ B)_{K..L}‖²`.
+//! (`K = 10` in the paper), plus `D` right-hand sides. [`solve_full_rank`] tries the corrected
+//! semi-normal equations first ([`semi_normal`]: three passes over `A`) when the problem is tall
+//! and well conditioned, and Householder QR otherwise.
+//!
+//! Householder's whole cost is the reflections, each a dot product and an update along one long
+//! column, so it works on contiguous column-major slices with loops the compiler vectorises (the
+//! dot products keep sixteen partial sums). It is the textbook algorithm (Golub and Van Loan,
+//! §5.3): for column `j`, the reflection `H = I − 2 v vᵀ / vᵀv` with `v = x − α e₁`,
+//! `α = −sign(x₁) ‖x‖`, is applied to the later columns and to `B`; then `R X = (Qᵀ B)_{0..K}` by
+//! back substitution, and the residual is `‖(Qᵀ B)_{K..L}‖²`.
 //!
 //! Rank-deficient problems are left to the caller (which takes nalgebra's SVD minimum-norm
 //! solution): [`solve_full_rank`] returns `None` when a diagonal entry of `R` is negligible, and
@@ -20,6 +23,11 @@ use crate::math;
 
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 mod avx512;
+mod semi_normal;
+
+/// How many times taller than wide a problem must be for [`solve_full_rank`] to try the
+/// semi-normal equations first (fewer passes over `A`), before Householder.
+const SEMI_NORMAL_ASPECT: usize = 2;
 
 /// The solution of `min ‖A X − B‖_F` with `A` of full column rank.
 #[derive(Debug, Clone, PartialEq)]
@@ -71,9 +79,12 @@ fn subtract_scaled(y: &mut [f64], s: f64, x: &[f64]) {
 }
 
 /// Solves `min ‖A X − B‖_F` for `A` (`rows × cols`, column-major, `rows ≥ cols`) and `B`
-/// (`rows × rhs`, column-major). `None` when `A` is not of full column rank to the tolerance
-/// `tolerance · max |R_ii|`, or when the shapes do not fit; `A` and `B` are then as they were
-/// (to rounding: the reflections are undone, so the common case needs no copy).
+/// (`rows × rhs`, column-major): by the semi-normal equations when `A` is at least
+/// [`SEMI_NORMAL_ASPECT`] times taller than wide and they take it (condition estimate at most
+/// [`semi_normal::CONDITION_LIMIT`], far inside any rank tolerance), else by Householder QR.
+/// `None` when `A` is not of full column rank to the tolerance `tolerance · max |R_ii|`, or when
+/// the shapes do not fit; `A` and `B` are then as they were (to rounding: the reflections are
+/// undone, so the common case needs no copy).
 pub(crate) fn solve_full_rank(
     a: &mut [f64],
     b: &mut [f64],
@@ -83,6 +94,11 @@ pub(crate) fn solve_full_rank(
 ) -> Option<FullRank> {
     if rows < cols || cols == 0 || a.len() != rows * cols || !b.len().is_multiple_of(rows) {
         return None;
+    }
+    if rows >= SEMI_NORMAL_ASPECT * cols
+        && let Some(solved) = semi_normal::solve(a, b, rows, cols)
+    {
+        return Some(solved);
     }
     let mut diagonal = vec![0.0; cols];
     let factored = crate::vector_width::widest(
@@ -129,37 +145,43 @@ fn factor(a: &mut [f64], b: &mut [f64], rows: usize, diagonal: &mut [f64]) -> us
 /// Applies `H = I − 2 v vᵀ / vv` to rows `j..` of every column of `rest` and `b`.
 #[inline(always)]
 fn reflect(v: &[f64], vv: f64, j: usize, rest: &mut [f64], b: &mut [f64], rows: usize) {
-    let columns = rest
+    let mut columns = rest
         .chunks_exact_mut(rows)
         .chain(b.chunks_exact_mut(rows))
         .map(|column| &mut column[j..]);
     // `target ← H target`, given `v · target`.
     let apply = |target: &mut [f64], dot: f64| subtract_scaled(target, 2.0 * dot / vv, v);
-    // Four columns at a time where the processor can take their dot products together.
-    #[cfg(all(feature = "std", target_arch = "x86_64"))]
-    if std::is_x86_feature_detected!("avx512f") {
-        let mut columns = columns;
-        loop {
-            let group: [Option<&mut [f64]>; 4] = core::array::from_fn(|_| columns.next());
-            let [Some(c0), Some(c1), Some(c2), Some(c3)] = group else {
-                for target in group.into_iter().flatten() {
-                    let d = dot(v, target);
-                    apply(target, d);
-                }
-                return;
-            };
-            // SAFETY: the processor has AVX-512F, checked above.
-            #[allow(unsafe_code)]
-            let dots = unsafe { avx512::dots4(v, [&*c0, &*c1, &*c2, &*c3]) };
-            for (target, d) in [c0, c1, c2, c3].into_iter().zip(dots) {
+    // Four columns' dot products at a time, so `v` is read once for the four.
+    loop {
+        let group: [Option<&mut [f64]>; 4] = core::array::from_fn(|_| columns.next());
+        let [Some(c0), Some(c1), Some(c2), Some(c3)] = group else {
+            for target in group.into_iter().flatten() {
+                let d = dot(v, target);
                 apply(target, d);
             }
+            return;
+        };
+        let [dots] = dot_tile([v], [&*c0, &*c1, &*c2, &*c3]);
+        for (target, d) in [c0, c1, c2, c3].into_iter().zip(dots) {
+            apply(target, d);
         }
     }
-    for target in columns {
-        let d = dot(v, target);
-        apply(target, d);
+}
+
+/// `left[l] · right[r]` for every pair, each exactly [`dot`]; on AVX-512F in one pass over the
+/// columns ([`avx512::dots`]). `L · R` at most 8.
+#[inline(always)]
+fn dot_tile<const L: usize, const R: usize>(
+    left: [&[f64]; L],
+    right: [&[f64]; R],
+) -> [[f64; R]; L] {
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    if std::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the processor has AVX-512F, checked on the line above.
+        #[allow(unsafe_code)]
+        return unsafe { avx512::dots(left, right) };
     }
+    core::array::from_fn(|l| core::array::from_fn(|r| dot(left[l], right[r])))
 }
 
 /// Undoes the first `diagonal.len()` reflections of [`factor`], the last one first:
@@ -198,12 +220,12 @@ fn back_substitute(a: &[f64], qtb: &[f64], rows: usize, diagonal: &[f64]) -> Ful
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use nalgebra::DMatrix;
 
     /// A deterministic, well-conditioned test matrix.
-    fn sample(rows: usize, cols: usize, seed: u64) -> Vec<f64> {
+    pub(super) fn sample(rows: usize, cols: usize, seed: u64) -> Vec<f64> {
         let mut state = seed;
         (0..rows * cols)
             .map(|_| {
@@ -263,6 +285,37 @@ mod tests {
         assert_eq!(baseline.0, cols, "factors every column");
         for (width, result) in &results {
             assert_eq!(result, baseline, "{width}");
+        }
+    }
+
+    #[test]
+    fn a_tile_of_dot_products_is_each_dot_product_bit_for_bit() {
+        // Lengths around the sixteen partial sums, so the tails are exercised too.
+        for rows in [0, 1, 15, 16, 17, 31, 1000, 1001] {
+            let columns = sample(rows, 6, 40 + rows as u64);
+            let column = |c: usize| &columns[c * rows..(c + 1) * rows];
+            let bits = |x: f64| x.to_bits();
+            let tile = dot_tile(
+                [column(0), column(1)],
+                [column(2), column(3), column(4), column(5)],
+            );
+            for (l, row) in tile.iter().enumerate() {
+                for (r, product) in row.iter().enumerate() {
+                    assert_eq!(
+                        bits(*product),
+                        bits(dot(column(l), column(2 + r))),
+                        "{rows} rows"
+                    );
+                }
+            }
+            let [single] = dot_tile([column(5)], [column(0), column(1), column(2), column(3)]);
+            for (r, product) in single.iter().enumerate() {
+                assert_eq!(
+                    bits(*product),
+                    bits(dot(column(5), column(r))),
+                    "{rows} rows"
+                );
+            }
         }
     }
 

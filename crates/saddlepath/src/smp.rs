@@ -192,8 +192,10 @@ impl Smp {
         system.validate()?;
         let network = self.network()?;
         let mut act = Activations::zeroed(self.kernels(), system.steps);
-        let mut sink = |step: usize, state: &[f64]| act.set_column(step, state);
+        let mut writer = act.by_steps();
+        let mut sink = |step: usize, state: &[f64]| writer.push(step, state);
         run_channel(self, &network, system, rng, product, &mut sink)?;
+        writer.finish();
         Ok(act)
     }
 }

@@ -1,9 +1,9 @@
-//! Four of the QR's dot products at once on AVX-512F.
+//! Tiles of dot products at once on AVX-512F, for the QR's reflections and the Gram matrix.
 //!
-//! A reflection takes a dot product of `v` with every later column. One at a time, each is a
-//! chain of additions that waits on itself (two registers of partial sums over a thousand rows);
-//! four at a time, the chains overlap and `v` is read once for all four. Each dot product is
-//! [`super::dot`] exactly: the same sixteen partial sums, the same tail, the same tree.
+//! One dot product at a time is a chain of additions that waits on itself (two registers of
+//! partial sums over a thousand rows). A tile of `L × R` of them overlaps `L · R` chains and reads
+//! each column once for the whole tile. Each dot product is [`super::dot`] exactly: the same
+//! sixteen partial sums, the same tail, the same tree.
 
 use core::arch::x86_64::{
     __m512d, _mm512_add_pd, _mm512_loadu_pd, _mm512_mul_pd, _mm512_setzero_pd, _mm512_storeu_pd,
@@ -36,34 +36,42 @@ fn lanes(x: __m512d) -> [f64; 8] {
     out
 }
 
-/// `[v · c₀, v · c₁, v · c₂, v · c₃]`, each exactly [`super::dot`]; the columns are as long as
-/// `v`.
+/// `left[l] · right[r]` for every pair, each exactly [`super::dot`]; every column is as long as
+/// `left[0]`. `L · R` at most 8, so the sums and the loads fit in the registers.
 #[target_feature(enable = "avx512f")]
-pub(super) fn dots4(v: &[f64], columns: [&[f64]; 4]) -> [f64; 4] {
-    let n = v.len();
+pub(super) fn dots<const L: usize, const R: usize>(
+    left: [&[f64]; L],
+    right: [&[f64]; R],
+) -> [[f64; R]; L] {
+    let n = left.first().map_or(0, |v| v.len());
     let whole = n - n % PARTIAL_SUMS;
-    let mut low = [_mm512_setzero_pd(); 4];
-    let mut high = [_mm512_setzero_pd(); 4];
+    let mut low = [[_mm512_setzero_pd(); R]; L];
+    let mut high = [[_mm512_setzero_pd(); R]; L];
     let mut row = 0;
     while row < whole {
-        let (v_low, v_high) = (load(&v[row..]), load(&v[row + 8..]));
-        for ((low, high), column) in low.iter_mut().zip(&mut high).zip(&columns) {
-            *low = _mm512_add_pd(*low, _mm512_mul_pd(v_low, load(&column[row..])));
-            *high = _mm512_add_pd(*high, _mm512_mul_pd(v_high, load(&column[row + 8..])));
+        let l_low: [__m512d; L] = core::array::from_fn(|l| load(&left[l][row..]));
+        let l_high: [__m512d; L] = core::array::from_fn(|l| load(&left[l][row + 8..]));
+        for (r, column) in right.iter().enumerate() {
+            let (r_low, r_high) = (load(&column[row..]), load(&column[row + 8..]));
+            for l in 0..L {
+                low[l][r] = _mm512_add_pd(low[l][r], _mm512_mul_pd(l_low[l], r_low));
+                high[l][r] = _mm512_add_pd(high[l][r], _mm512_mul_pd(l_high[l], r_high));
+            }
         }
         row += PARTIAL_SUMS;
     }
-    core::array::from_fn(|g| {
-        let column = columns[g];
-        let tail: f64 = v[whole..]
-            .iter()
-            .zip(&column[whole..n])
-            .map(|(a, b)| a * b)
-            .sum();
-        let mut partial = [0.0; PARTIAL_SUMS];
-        partial[..8].copy_from_slice(&lanes(low[g]));
-        partial[8..].copy_from_slice(&lanes(high[g]));
-        super::pairwise_tree(&mut partial);
-        partial[0] + tail
+    core::array::from_fn(|l| {
+        core::array::from_fn(|r| {
+            let tail: f64 = left[l][whole..n]
+                .iter()
+                .zip(&right[r][whole..n])
+                .map(|(a, b)| a * b)
+                .sum();
+            let mut partial = [0.0; PARTIAL_SUMS];
+            partial[..8].copy_from_slice(&lanes(low[l][r]));
+            partial[8..].copy_from_slice(&lanes(high[l][r]));
+            super::pairwise_tree(&mut partial);
+            partial[0] + tail
+        })
     })
 }
