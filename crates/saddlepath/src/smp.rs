@@ -20,6 +20,8 @@ use crate::weights::ensure_kernel_count;
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 mod avx512;
 mod fast_step;
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+mod simd128;
 
 /// How the saddles are linked.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -243,6 +245,12 @@ pub(crate) fn run_channel<R: Rng + ?Sized>(
                 }
             };
         }
+    }
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    if product == Product::Fast && network.kernels() <= simd128::MAX_KERNELS {
+        let mut normals = network.noisy.then(|| NormalSource::from_rng(rng));
+        let (a0, dt, steps) = (&smp.a0, system.dt_secs, system.steps);
+        return simd128::run(network, a0, dt, steps, &mut normals, sink);
     }
     run_portable(smp, network, system, rng, product, sink)
 }

@@ -3,7 +3,7 @@
 #![cfg(target_arch = "wasm32")]
 
 use saddlepath::noise::{Stream, seeded};
-use saddlepath::smp::Product;
+use saddlepath::smp::{Channel, Product, Topology};
 use saddlepath::{Dmp, Preset, Smp, Task, TransformationSystem, Weights, cost, learn, rollout};
 use wasm_bindgen_test::{wasm_bindgen_test, wasm_bindgen_test_configure};
 
@@ -126,4 +126,92 @@ fn the_simd128_batch_exp_is_the_scalar_exp_bit_for_bit() {
         let bits: Vec<u64> = batch.iter().map(|v| v.to_bits()).collect();
         assert_eq!(bits, expected[..length], "length {length}");
     }
+}
+
+/// Every state of a run through a [`Channel`] stepped by hand (the portable step), as bits, and
+/// the step it diverged at, if it did.
+fn portable_run(smp: &Smp, system: &TransformationSystem, seed: u64) -> (Vec<u64>, Option<usize>) {
+    let network = smp.network().expect("valid");
+    let mut channel = Channel::new(&network, smp, &mut seeded(seed, Stream::RolloutNoise));
+    let mut bits = Vec::new();
+    for step in 0..system.steps {
+        if channel
+            .step(&network, system.dt_secs, Product::Fast, step)
+            .is_err()
+        {
+            return (bits, Some(step));
+        }
+        bits.extend(channel.state().iter().map(|v| v.to_bits()));
+    }
+    (bits, None)
+}
+
+/// The same through [`Smp::activations`], which takes the WebAssembly SIMD kernel for K ≤ 16.
+fn dispatched_run(
+    smp: &Smp,
+    system: &TransformationSystem,
+    seed: u64,
+) -> (Vec<u64>, Option<usize>) {
+    match smp.activations(system, &mut seeded(seed, Stream::RolloutNoise)) {
+        Ok(act) => {
+            let bits = (0..act.steps())
+                .flat_map(|step| (0..act.kernels()).map(move |i| (step, i)))
+                .map(|(step, i)| act.at(step, i).to_bits())
+                .collect();
+            (bits, None)
+        }
+        Err(saddlepath::Error::Diverged { step, .. }) => (Vec::new(), Some(step)),
+        Err(e) => panic!("unexpected error {e}"),
+    }
+}
+
+/// The WebAssembly SIMD channel (`smp/simd128.rs`) must give the portable step's bits: every K it
+/// takes (odd ones have a padding saddle), both topologies, with and without noise and clamp,
+/// and the same step when a run diverges.
+#[wasm_bindgen_test]
+fn the_simd128_channel_gives_the_portable_bits() {
+    use rand::Rng;
+    let mut rng = seeded(23, Stream::Weights);
+    let system = TransformationSystem {
+        steps: 300,
+        ..TransformationSystem::default()
+    };
+    for case in 0..96 {
+        let k = case % 17 + 1;
+        let mut smp = Smp::uniform(k, 1.0, 1.0, 1.2, 0.0).expect("valid");
+        for i in 0..k {
+            smp.alpha[i] = rng.random_range(1.0..20.0);
+            smp.beta[i] = rng.random_range(0.5..2.0);
+            smp.nu[i] = rng.random_range(1.05..3.0);
+            smp.epsilon[i] = if case % 3 == 0 {
+                0.0
+            } else {
+                rng.random_range(0.0..1e-3)
+            };
+            smp.a0[i] = rng.random_range(0.0..1.0);
+        }
+        smp.topology = if case % 2 == 0 {
+            Topology::Chain
+        } else {
+            Topology::Cycle
+        };
+        if case % 5 == 0 {
+            smp.clamp = None;
+        }
+        let seed = rng.random();
+        let (portable, diverged) = portable_run(&smp, &system, seed);
+        let (dispatched, dispatched_diverged) = dispatched_run(&smp, &system, seed);
+        assert_eq!(dispatched_diverged, diverged, "case {case}: {smp:?}");
+        if diverged.is_none() {
+            assert_eq!(dispatched, portable, "case {case}: {smp:?}");
+        }
+    }
+    // A run that blows up without a clamp: both stop at the same step.
+    let mut smp = Smp::paper(10).expect("valid");
+    smp.clamp = None;
+    smp.a0 = vec![50.0; 10];
+    smp.alpha = vec![400.0; 10];
+    let (_, diverged) = portable_run(&smp, &system, 3);
+    assert!(diverged.is_some(), "the network diverges");
+    assert_eq!(dispatched_run(&smp, &system, 3).1, diverged);
 }
