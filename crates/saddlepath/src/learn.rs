@@ -290,14 +290,22 @@ pub fn rollout_fit(
 /// minimum-norm solution. Returns
 /// `Xᵀ` as weights.
 fn solve(mut a: DMatrix<f64>, mut b: DMatrix<f64>) -> Result<Learned> {
-    let finite = |m: &DMatrix<f64>| all_finite(m.as_slice());
-    if !finite(&a) || !finite(&b) {
+    // Whether `A` is all finite and whether it is all zero, in one pass.
+    let (finite, zero) = crate::vector_width::widest(
+        #[inline(always)]
+        || {
+            a.as_slice().iter().fold((true, true), |(finite, zero), v| {
+                (finite & v.is_finite(), zero & (*v == 0.0))
+            })
+        },
+    );
+    if !finite || !all_finite(b.as_slice()) {
         return Err(Error::Degenerate {
             reason: "the learning problem holds non-finite values (is the path too fast for dt?)",
         });
     }
     let (rows, k) = a.shape();
-    if a.as_slice().iter().fold(true, |zero, v| zero & (*v == 0.0)) {
+    if zero {
         return Err(Error::Degenerate {
             reason: "every kernel is zero on the learning grid",
         });
