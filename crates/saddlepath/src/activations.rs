@@ -161,10 +161,13 @@ impl StepWriter<'_> {
     #[inline(always)]
     pub(crate) fn push(&mut self, step: usize, column: &[f64]) {
         if !self.hold {
+            // By index: `chunks_exact_mut(steps)` would divide by `steps` on every call.
             let steps = self.activations.steps;
-            for (series, v) in self.activations.values.chunks_exact_mut(steps).zip(column) {
-                if let Some(value) = series.get_mut(step) {
-                    *value = *v;
+            if step < steps {
+                for (i, v) in column.iter().enumerate() {
+                    if let Some(value) = self.activations.values.get_mut(i * steps + step) {
+                        *value = *v;
+                    }
                 }
             }
             return;

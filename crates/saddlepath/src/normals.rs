@@ -140,6 +140,21 @@ impl NormalSource {
         }
     }
 
+    /// The lanes' state (word `w` of lane `l` at `[w][l]`), for a kernel that steps the lanes
+    /// itself, making words in the same order; `None` while a block is part used, whose draws
+    /// would have to come first.
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    pub(crate) fn lanes_state(&mut self) -> Option<&mut [[u64; LANES]; 4]> {
+        (self.next == BLOCK).then_some(&mut self.lanes.state)
+    }
+
+    /// The draw of a word that [`fast_draw`] refused, from the slow path: words refused in order
+    /// must come here in that order, as they do in [`fill`](Self::fill).
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    pub(crate) fn refused_draw(&mut self, word: u64) -> f64 {
+        slow_draw(word, &mut self.slow)
+    }
+
     /// The next block: every lane's words (vectorised), then the fast path word by word, and the
     /// slow path, out of line, for the few the fast path refuses.
     #[inline(always)]
@@ -163,6 +178,15 @@ impl NormalSource {
             };
         }
     }
+}
+
+/// A word's fast-path draw `x` and whether the fast path takes it (about 98.8 % of words); when
+/// it does not, the draw is [`NormalSource::refused_draw`] of the word instead. No branch.
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+#[inline(always)]
+pub(crate) fn fast_draw(word: u64) -> (f64, bool) {
+    let point = Point::of(word);
+    (point.x, point.is_inside_core())
 }
 
 /// A word's point in the ziggurat: its layer and `x = u · LAYER_WIDTH[layer]`, `u ∈ [−1, 1)`.

@@ -10,24 +10,34 @@
 //! padding saddles whose numbers are all 0, so it gives the portable path's bits; a test holds the
 //! two to the bit on random networks. Only `+`, `−`, `×`, min, max and permutations, never
 //! fused.
+//!
+//! The noise is made inside the step loop too. A step's arithmetic is one dependency chain that
+//! leaves most of the processor idle, and the draws do not depend on it; made in a pass of their
+//! own, the 10⁴ draws of a `K = 10` run took 17 of its 32 µs. Here each step also makes a block
+//! or two of the next chunk's draws: the [`NormalSource`]'s eight xoshiro lanes stepped in four
+//! registers, the ziggurat's fast path with no branch, and the few refused words left for the
+//! slow path, in order, between chunks (a call inside the step loop would send the channel's
+//! registers to memory). The draws are those `NormalSource::fill` gives, in the same order;
+//! measured, a `K = 10` run takes 28.7 µs instead of 32.5 µs.
 
 use core::arch::x86_64::{
-    __m512d, __m512i, _CMP_NLE_UQ, _mm512_abs_pd, _mm512_add_pd, _mm512_cmp_pd_mask,
-    _mm512_loadu_pd, _mm512_max_pd, _mm512_min_pd, _mm512_mul_pd, _mm512_permute_pd,
-    _mm512_permutex_pd, _mm512_permutex2var_pd, _mm512_set1_pd, _mm512_setr_epi64,
-    _mm512_setzero_pd, _mm512_shuffle_f64x2, _mm512_storeu_pd, _mm512_sub_pd,
+    __m512d, __m512i, _CMP_NLE_UQ, _mm512_abs_pd, _mm512_add_epi64, _mm512_add_pd,
+    _mm512_cmp_pd_mask, _mm512_loadu_pd, _mm512_loadu_si512, _mm512_max_pd, _mm512_min_pd,
+    _mm512_mul_pd, _mm512_permute_pd, _mm512_permutex_pd, _mm512_permutex2var_pd, _mm512_rol_epi64,
+    _mm512_set1_pd, _mm512_setr_epi64, _mm512_setzero_pd, _mm512_shuffle_f64x2, _mm512_slli_epi64,
+    _mm512_storeu_pd, _mm512_storeu_si512, _mm512_sub_pd, _mm512_xor_si512,
 };
 
 use super::SaddleNetwork;
 use super::fast_step::LANES;
 use crate::error::{DIVERGENCE_LIMIT, Error, Result};
-use crate::normals::NormalSource;
+use crate::normals::{LANES as DRAW_LANES, NormalSource, fast_draw};
 
 /// The largest `K` the kernel takes: two registers of eight.
 pub(super) const MAX_KERNELS: usize = 2 * LANES;
 
-/// The steps whose draws are made together.
-const CHUNK: usize = 8;
+/// The steps whose draws are made together: a whole number of blocks of eight for any `K`.
+const CHUNK: usize = DRAW_LANES;
 
 /// The first eight values of `v` (which holds at least eight: the callers' buffer has a tail).
 #[target_feature(enable = "avx512f")]
@@ -143,7 +153,125 @@ fn next<const NOISY: bool>(
     )
 }
 
+/// The eight xoshiro256++ lanes of a [`NormalSource`] in four registers (word `w` of every lane
+/// in `s[w]`), stepped as `XoshiroLanes::next` steps them, so lane `l` of a result is the word
+/// lane `l` makes there.
+#[derive(Clone, Copy)]
+struct Lanes {
+    s: [__m512i; 4],
+}
+
+impl Lanes {
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    fn of(state: &[[u64; DRAW_LANES]; 4]) -> Self {
+        Self {
+            s: core::array::from_fn(|w| {
+                // SAFETY: `state[w]` holds eight `u64`s, the unaligned load reads exactly those.
+                #[allow(unsafe_code)]
+                unsafe {
+                    _mm512_loadu_si512(state[w].as_ptr().cast())
+                }
+            }),
+        }
+    }
+
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    fn store(&self, state: &mut [[u64; DRAW_LANES]; 4]) {
+        for (word, s) in state.iter_mut().zip(&self.s) {
+            // SAFETY: `word` holds eight `u64`s, the unaligned store writes exactly those.
+            #[allow(unsafe_code)]
+            unsafe {
+                _mm512_storeu_si512(word.as_mut_ptr().cast(), *s);
+            }
+        }
+    }
+
+    /// Every lane's next word: `rotl(s₀ + s₃, 23) + s₀`, then the state moves on.
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    fn next(&mut self) -> __m512i {
+        let [s0, s1, s2, s3] = &mut self.s;
+        let out = _mm512_add_epi64(_mm512_rol_epi64::<23>(_mm512_add_epi64(*s0, *s3)), *s0);
+        let t = _mm512_slli_epi64::<17>(*s1);
+        *s2 = _mm512_xor_si512(*s2, *s0);
+        *s3 = _mm512_xor_si512(*s3, *s1);
+        *s1 = _mm512_xor_si512(*s1, *s2);
+        *s0 = _mm512_xor_si512(*s0, *s3);
+        *s2 = _mm512_xor_si512(*s2, t);
+        *s3 = _mm512_rol_epi64::<45>(*s3);
+        out
+    }
+}
+
+/// A chunk's draws, `CHUNK` steps of `K`, and what it takes to finish them: the words and which
+/// of them the fast path refused (bit `l` of `refused[b]` for word `l` of block `b`).
+struct ChunkDraws {
+    draws: [f64; CHUNK * MAX_KERNELS + MAX_KERNELS],
+    words: [u64; CHUNK * MAX_KERNELS],
+    refused: [u8; MAX_KERNELS],
+}
+
+impl ChunkDraws {
+    const fn new() -> Self {
+        Self {
+            draws: [0.0; CHUNK * MAX_KERNELS + MAX_KERNELS],
+            words: [0; CHUNK * MAX_KERNELS],
+            refused: [0; MAX_KERNELS],
+        }
+    }
+
+    /// The refused words' draws from the slow path, in order, as `NormalSource::fill` makes them.
+    fn finish(&mut self, normals: &mut NormalSource) {
+        for (b, refused) in self.refused.iter_mut().enumerate() {
+            while *refused != 0 {
+                let i = b * DRAW_LANES + refused.trailing_zeros() as usize;
+                if let (Some(z), Some(word)) = (self.draws.get_mut(i), self.words.get(i)) {
+                    *z = normals.refused_draw(*word);
+                }
+                *refused &= *refused - 1;
+            }
+        }
+    }
+}
+
+/// Block `b`'s eight draws by the fast path, from the lanes' next words, marking the words it
+/// refuses. No call and no branch on the words; written as a macro so that it is inlined into
+/// the step loop (a call there sends the channel's registers to memory).
+macro_rules! make_block {
+    ($chunk:expr, $lanes:expr, $b:expr) => {{
+        let (chunk, b): (&mut ChunkDraws, usize) = ($chunk, $b);
+        let at = b * DRAW_LANES;
+        if let (Some(words), Some(draws), Some(refused)) = (
+            chunk.words.get_mut(at..at + DRAW_LANES),
+            chunk.draws.get_mut(at..at + DRAW_LANES),
+            chunk.refused.get_mut(b),
+        ) {
+            // SAFETY: `words` holds eight `u64`s, the unaligned store writes exactly those.
+            #[allow(unsafe_code)]
+            unsafe {
+                _mm512_storeu_si512(words.as_mut_ptr().cast(), $lanes.next());
+            }
+            let mut mask = 0u8;
+            for (i, (z, word)) in draws.iter_mut().zip(words.iter()).enumerate() {
+                let (x, inside) = fast_draw(*word);
+                *z = x;
+                mask |= u8::from(!inside) << i;
+            }
+            *refused = mask;
+        }
+    }};
+}
+
 /// Runs the channel from `a0` for `steps` steps of `dt`, handing each state to `sink(step, a)`.
+///
+/// With noise, the draws of each `CHUNK` steps (K per step, in the portable path's order) are
+/// made during the chunk before, a block of eight or two a step, with the lanes' state in
+/// registers and no branch on the words: they do not wait on the channel, so the processor
+/// overlaps them with its dependency chain. The few words the fast path refuses get their draws
+/// from the slow path between chunks, in order. The source is this run's own, and the draws made
+/// past the last step are never seen.
 ///
 /// # Errors
 /// [`Error::Diverged`] at the first step with an activation not finite or beyond 1e12.
@@ -169,60 +297,198 @@ pub(super) fn run<const NOISY: bool, const TWO_BLOCKS: bool>(
     let before_low: __m512i = _mm512_setr_epi64(wrap, 0, 1, 2, 3, 4, 5, 6);
     let before_high: __m512i = _mm512_setr_epi64(7, 8, 9, 10, 11, 12, 13, 14);
     let (mut a_low, mut a_high) = (load(a0, 0), load(a0, 1));
-    // The draws of `CHUNK` steps at a time, K per step in order (the portable path's order); a
-    // step's two loads reach into the next step's draws, which meet the padding saddles' zero
-    // noise scale, and the buffer's tail keeps them in bounds.
-    let mut draws = [0.0; CHUNK * MAX_KERNELS + MAX_KERNELS];
+    // A chunk is CHUNK · K draws: K blocks of eight. A step's two loads reach into the next
+    // step's draws, which meet the padding saddles' zero noise scale, and the buffer's tail keeps
+    // them in bounds.
+    let blocks = k * CHUNK / DRAW_LANES;
+    let mut chunks = [ChunkDraws::new(), ChunkDraws::new()];
+    let mut lanes = normals
+        .as_mut()
+        .and_then(|n| n.lanes_state().map(|s| Lanes::of(s)));
+    if NOISY && let Some(normals) = normals.as_mut() {
+        start_chunk(
+            &mut chunks[0],
+            &mut lanes,
+            normals,
+            blocks,
+            steps.min(CHUNK) * k,
+        );
+    }
     let mut state = [0.0; MAX_KERNELS];
-    for step in 0..steps {
-        let (mut z_low, mut z_high) = (_mm512_setzero_pd(), _mm512_setzero_pd());
-        if NOISY && let Some(normals) = normals.as_mut() {
-            let in_chunk = step % CHUNK;
-            if in_chunk == 0 {
-                let count = (steps - step).min(CHUNK) * k;
-                normals.fill(&mut draws[..count]);
-            }
-            let at = in_chunk * k;
-            (z_low, z_high) = (load_eight(&draws[at..]), load_eight(&draws[at + LANES..]));
-        }
-        // Each partial sum starts at +0, as in `fast_step::sums`.
-        let zero = _mm512_setzero_pd();
-        let mut sums = _mm512_add_pd(zero, _mm512_mul_pd(low.column_scale, a_low));
-        let mut weighted = _mm512_add_pd(zero, _mm512_mul_pd(low.weighted_scale, a_low));
-        if TWO_BLOCKS {
-            sums = _mm512_add_pd(sums, _mm512_mul_pd(high.column_scale, a_high));
-            weighted = _mm512_add_pd(weighted, _mm512_mul_pd(high.weighted_scale, a_high));
-        }
-        let shared = Shared {
-            dt: _mm512_set1_pd(dt),
-            sum: pairwise_in_every_lane(sums),
-            weighted: pairwise_in_every_lane(weighted),
-            lower: _mm512_set1_pd(lower),
-            upper: _mm512_set1_pd(upper),
+    for first in (0..steps).step_by(CHUNK) {
+        let [even, odd] = &mut chunks;
+        let (now, ahead) = if (first / CHUNK).is_multiple_of(2) {
+            (even, odd)
+        } else {
+            (odd, even)
         };
-        let shifted_low = _mm512_permutex2var_pd(a_low, before_low, a_high);
-        let shifted_high = _mm512_permutex2var_pd(a_low, before_high, a_high);
-        a_low = next::<NOISY>(&low, &shared, a_low, shifted_low, z_low);
-        // NaN, ∞ and anything beyond the limit: "not ≤ limit", unordered included.
-        let mut bad = _mm512_cmp_pd_mask::<_CMP_NLE_UQ>(_mm512_abs_pd(a_low), limit);
-        if TWO_BLOCKS {
-            a_high = next::<NOISY>(&high, &shared, a_high, shifted_high, z_high);
-            bad |= _mm512_cmp_pd_mask::<_CMP_NLE_UQ>(_mm512_abs_pd(a_high), limit);
+        let more = NOISY && first + CHUNK < steps;
+        for step in first..steps.min(first + CHUNK) {
+            let in_chunk = step - first;
+            let (mut z_low, mut z_high) = (_mm512_setzero_pd(), _mm512_setzero_pd());
+            if NOISY {
+                let at = in_chunk * k;
+                (z_low, z_high) = (
+                    load_eight(&now.draws[at..]),
+                    load_eight(&now.draws[at + LANES..]),
+                );
+                // This step's share of the next chunk's blocks.
+                if more && let Some(lanes) = lanes.as_mut() {
+                    for b in blocks * in_chunk / CHUNK..blocks * (in_chunk + 1) / CHUNK {
+                        make_block!(&mut *ahead, lanes, b);
+                    }
+                }
+            }
+            // Each partial sum starts at +0, as in `fast_step::sums`.
+            let zero = _mm512_setzero_pd();
+            let mut sums = _mm512_add_pd(zero, _mm512_mul_pd(low.column_scale, a_low));
+            let mut weighted = _mm512_add_pd(zero, _mm512_mul_pd(low.weighted_scale, a_low));
+            if TWO_BLOCKS {
+                sums = _mm512_add_pd(sums, _mm512_mul_pd(high.column_scale, a_high));
+                weighted = _mm512_add_pd(weighted, _mm512_mul_pd(high.weighted_scale, a_high));
+            }
+            let shared = Shared {
+                dt: _mm512_set1_pd(dt),
+                sum: pairwise_in_every_lane(sums),
+                weighted: pairwise_in_every_lane(weighted),
+                lower: _mm512_set1_pd(lower),
+                upper: _mm512_set1_pd(upper),
+            };
+            let shifted_low = _mm512_permutex2var_pd(a_low, before_low, a_high);
+            let shifted_high = _mm512_permutex2var_pd(a_low, before_high, a_high);
+            a_low = next::<NOISY>(&low, &shared, a_low, shifted_low, z_low);
+            // NaN, ∞ and anything beyond the limit: "not ≤ limit", unordered included.
+            let mut bad = _mm512_cmp_pd_mask::<_CMP_NLE_UQ>(_mm512_abs_pd(a_low), limit);
+            if TWO_BLOCKS {
+                a_high = next::<NOISY>(&high, &shared, a_high, shifted_high, z_high);
+                bad |= _mm512_cmp_pd_mask::<_CMP_NLE_UQ>(_mm512_abs_pd(a_high), limit);
+            }
+            if bad != 0 {
+                return Err(Error::Diverged {
+                    step,
+                    quantity: "saddle activation",
+                });
+            }
+            let (state_low, state_high) = state.split_at_mut(LANES);
+            // SAFETY: each half of `state` holds eight `f64`s, the unaligned store writes exactly those.
+            #[allow(unsafe_code)]
+            unsafe {
+                _mm512_storeu_pd(state_low.as_mut_ptr(), a_low);
+                _mm512_storeu_pd(state_high.as_mut_ptr(), a_high);
+            }
+            sink(step, &state[..k]);
         }
-        if bad != 0 {
-            return Err(Error::Diverged {
-                step,
-                quantity: "saddle activation",
-            });
+        if more && let Some(normals) = normals.as_mut() {
+            let count = (steps - first - CHUNK).min(CHUNK) * k;
+            if lanes.is_some() {
+                ahead.finish(normals);
+            } else {
+                normals.fill(&mut ahead.draws[..count]);
+            }
         }
-        let (state_low, state_high) = state.split_at_mut(LANES);
-        // SAFETY: each half of `state` holds eight `f64`s, the unaligned store writes exactly those.
-        #[allow(unsafe_code)]
-        unsafe {
-            _mm512_storeu_pd(state_low.as_mut_ptr(), a_low);
-            _mm512_storeu_pd(state_high.as_mut_ptr(), a_high);
-        }
-        sink(step, &state[..k]);
+    }
+    if let (Some(lanes), Some(state)) = (lanes, normals.as_mut().and_then(|n| n.lanes_state())) {
+        lanes.store(state);
     }
     Ok(())
+}
+
+/// The first chunk's draws, before any step: made whole, from the lanes in registers when the
+/// kernel has them (`lanes`), else through [`NormalSource::fill`] (`count` of them).
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn start_chunk(
+    chunk: &mut ChunkDraws,
+    lanes: &mut Option<Lanes>,
+    normals: &mut NormalSource,
+    blocks: usize,
+    count: usize,
+) {
+    if let Some(lanes) = lanes.as_mut() {
+        for b in 0..blocks {
+            make_block!(&mut *chunk, lanes, b);
+        }
+        chunk.finish(normals);
+    } else {
+        normals.fill(&mut chunk.draws[..count]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::noise::{Stream, seeded};
+    use crate::smp::Smp;
+    use crate::system::TransformationSystem;
+    use alloc::vec;
+    use alloc::vec::Vec;
+
+    /// The portable step fed from `normals` by `fill`, K draws a step: the reference for a
+    /// source in any state.
+    fn portable_states(smp: &Smp, steps: usize, mut normals: NormalSource) -> Vec<u64> {
+        let network = smp.network().expect("valid");
+        let dt = TransformationSystem::default().dt_secs;
+        let (mut a, mut next) = (smp.a0.clone(), vec![0.0; smp.kernels()]);
+        let mut z = vec![0.0; smp.kernels()];
+        let mut bits = Vec::new();
+        for _ in 0..steps {
+            normals.fill(&mut z);
+            assert!(!super::super::fast_step::advance::<true>(
+                &network, dt, &a, &z, &mut next
+            ));
+            core::mem::swap(&mut a, &mut next);
+            bits.extend(a.iter().map(|v| v.to_bits()));
+        }
+        bits
+    }
+
+    fn kernel_states(smp: &Smp, steps: usize, normals: NormalSource) -> Vec<u64> {
+        let network = smp.network().expect("valid");
+        let dt = TransformationSystem::default().dt_secs;
+        let mut bits = Vec::new();
+        let mut sink = |_: usize, state: &[f64]| bits.extend(state.iter().map(|v| v.to_bits()));
+        assert!(
+            std::is_x86_feature_detected!("avx512f"),
+            "the caller checks first"
+        );
+        // SAFETY: the processor has AVX-512F, checked on the line above.
+        #[allow(unsafe_code)]
+        let run = unsafe {
+            if smp.kernels() > LANES {
+                run::<true, true>(&network, &smp.a0, dt, steps, &mut Some(normals), &mut sink)
+            } else {
+                run::<true, false>(&network, &smp.a0, dt, steps, &mut Some(normals), &mut sink)
+            }
+        };
+        run.expect("runs");
+        bits
+    }
+
+    #[test]
+    fn a_source_in_any_state_gives_the_portable_draws() {
+        if !std::is_x86_feature_detected!("avx512f") {
+            return;
+        }
+        for (k, steps, used) in [
+            (10, 100, 0),
+            (10, 101, 1),
+            (3, 37, 31),
+            (16, 9, 5),
+            (1, 20, 0),
+        ] {
+            let mut smp = Smp::paper(k).expect("valid");
+            smp.epsilon = vec![1e-3; k];
+            let mut normals = NormalSource::from_rng(&mut seeded(7, Stream::RolloutNoise));
+            // `used` draws taken first leave a block part used (the kernel then takes its draws
+            // through `fill`); none leaves the lanes to the kernel.
+            for _ in 0..used {
+                normals.sample();
+            }
+            assert_eq!(
+                kernel_states(&smp, steps, normals.clone()),
+                portable_states(&smp, steps, normals),
+                "K = {k}, {steps} steps, {used} draws used before"
+            );
+        }
+    }
 }
