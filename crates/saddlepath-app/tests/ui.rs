@@ -166,3 +166,39 @@ fn a_click_is_not_a_stroke() {
         "and the status line says why"
     );
 }
+
+#[test]
+fn the_legend_keeps_clear_of_the_handles_and_holds_still_during_a_drag() {
+    let mut h = harness();
+    let legend = h.state().view().canvas.legend.expect("the legend is drawn");
+    let clear = |h: &Harness<'_, SaddlepathApp>, legend: egui::Rect| {
+        h.state()
+            .view()
+            .canvas
+            .handles
+            .iter()
+            .all(|x| !legend.contains(x.pos))
+    };
+    assert!(clear(&h, legend), "no handle under the legend at the start");
+    // Saddle 6 onto the legend, held there: the legend does not move under the pointer.
+    let from = smp_handle(&h, 5);
+    h.hover_at(from);
+    h.run();
+    h.drag_at(from);
+    h.run();
+    for i in 1..=10 {
+        h.hover_at(from + (legend.center() - from) * (i as f32 / 10.0));
+        h.run();
+    }
+    assert_eq!(
+        h.state().view().canvas.legend,
+        Some(legend),
+        "held still during the drag"
+    );
+    h.drop_at(legend.center());
+    h.run();
+    h.run();
+    let after = h.state().view().canvas.legend.expect("the legend is drawn");
+    assert_ne!(after, legend, "it moved once the drag ended");
+    assert!(clear(&h, after), "and no handle is under it");
+}

@@ -37,6 +37,9 @@ pub struct CanvasState {
     pub refit: bool,
     /// Set to fit the DMP weights too on the next frame.
     pub fit_all: bool,
+    /// Where the legend was drawn; it stays there while a drag is in progress, so it does not
+    /// jump away from a handle dragged towards it.
+    pub legend: Option<Rect>,
 }
 
 /// What a drag on the canvas is doing.
@@ -127,8 +130,21 @@ pub fn canvas_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
 
     let painter = painter.with_clip_rect(rect);
     paint_grid(&painter, &t);
-    // Under the scene, so it never hides a handle.
-    paint_legend(&painter, rect, view);
+    // Under the scene, so it never hides a handle; in the corner that covers the least.
+    let kept = view
+        .canvas
+        .legend
+        .filter(|legend| view.canvas.drag.is_some() && rect.contains_rect(*legend));
+    let legend = kept.unwrap_or_else(|| {
+        let occupied: Vec<(Pos2, f32)> = handles
+            .iter()
+            .map(|h| (h.pos, HANDLE_WEIGHT))
+            .chain(doc_points(session).into_iter().map(|p| (t.screen(p), 1.0)))
+            .collect();
+        legend_box(rect, &occupied)
+    });
+    view.canvas.legend = Some(legend);
+    paint_legend(&painter, legend, view);
     paint_scene(&painter, session, view, &t);
     let hovered = hovered_handle(&response, &handles, view);
     paint_handles(&painter, session, &handles, hovered);
@@ -593,11 +609,55 @@ fn paint_goal(painter: &egui::Painter, session: &Session, t: &ScreenFromModel) {
     );
 }
 
-fn paint_legend(painter: &egui::Painter, rect: Rect, view: &ViewState) {
+/// The legend's size, its background included.
+const LEGEND_SIZE: Vec2 = Vec2::new(205.0, 92.0);
+
+/// How much more a handle under the legend counts than a point of the path.
+const HANDLE_WEIGHT: f32 = 8.0;
+
+/// The desired path's points, in model coordinates.
+fn doc_points(session: &Session) -> Vec<[f64; 2]> {
+    session
+        .document()
+        .trajectory
+        .as_flat()
+        .chunks_exact(2)
+        .map(|p| [p[0], p[1]])
+        .collect()
+}
+
+/// Where the legend goes in the canvas `rect`: the corner whose box covers the least weight of
+/// `occupied` (screen points, each with its weight), bottom right first on a tie. The bottom
+/// left is left to the off-view warning.
+fn legend_box(rect: Rect, occupied: &[(Pos2, f32)]) -> Rect {
+    let (left, right) = (rect.left() + 16.0, rect.right() - LEGEND_SIZE.x - 12.0);
+    let (top, bottom) = (rect.top() + 26.0, rect.bottom() - LEGEND_SIZE.y - 26.0);
+    let corners = [pos2(right, bottom), pos2(right, top), pos2(left, top)];
+    let covered = |corner: &Pos2| {
+        let candidate = Rect::from_min_size(*corner, LEGEND_SIZE).expand(6.0);
+        occupied
+            .iter()
+            .filter(|(p, _)| candidate.contains(*p))
+            .map(|(_, w)| w)
+            .sum::<f32>()
+    };
+    let best = corners
+        .iter()
+        .fold((corners[0], f32::INFINITY), |(best, least), corner| {
+            let c = covered(corner);
+            if c < least {
+                (*corner, c)
+            } else {
+                (best, least)
+            }
+        });
+    Rect::from_min_size(best.0, LEGEND_SIZE)
+}
+
+fn paint_legend(painter: &egui::Painter, bg: Rect, view: &ViewState) {
     let font = FontId::proportional(11.0);
     let text = Color32::from_gray(60);
-    let origin = pos2(rect.right() - 205.0, rect.bottom() - 118.0);
-    let bg = Rect::from_min_size(origin - Vec2::new(8.0, 4.0), Vec2::new(205.0, 92.0));
+    let origin = bg.min + Vec2::new(8.0, 4.0);
     painter.rect_filled(bg, 4.0, Color32::from_white_alpha(220));
     let mut row = 0.0;
     let mut line = |draw: &dyn Fn(Pos2), label: &str| {
@@ -689,4 +749,52 @@ fn handle_tooltip(ui: &mut Ui, session: &Session, h: HandleOnScreen) {
             "A DMP weight is not a place: kernel {i} is scaled by the decaying phase x,\nso its weight sits far from the path (Fig. 6). Drag to change it."
         )),
     };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn canvas() -> Rect {
+        Rect::from_min_size(pos2(0.0, 0.0), Vec2::new(600.0, 700.0))
+    }
+
+    #[test]
+    fn the_legend_stays_bottom_right_when_nothing_is_there() {
+        let legend = legend_box(canvas(), &[(pos2(300.0, 350.0), HANDLE_WEIGHT)]);
+        assert!(legend.max.x > 500.0 && legend.max.y > 600.0, "{legend:?}");
+    }
+
+    #[test]
+    fn the_legend_moves_off_a_handle_in_its_corner() {
+        let bottom_right = legend_box(canvas(), &[]);
+        let handle = (bottom_right.center(), HANDLE_WEIGHT);
+        let legend = legend_box(canvas(), &[handle]);
+        assert!(!legend.expand(6.0).contains(handle.0), "{legend:?}");
+        assert!(
+            canvas().contains_rect(legend),
+            "inside the canvas: {legend:?}"
+        );
+    }
+
+    #[test]
+    fn a_handle_outweighs_a_few_path_points() {
+        let [bottom_right, top_right] = [
+            legend_box(canvas(), &[]),
+            legend_box(canvas(), &[(legend_box(canvas(), &[]).center(), 100.0)]),
+        ];
+        // Three path points under the bottom right, a handle under the top right: the legend
+        // covers the points rather than the handle.
+        let occupied = [
+            (bottom_right.center(), 1.0),
+            (bottom_right.center(), 1.0),
+            (bottom_right.center(), 1.0),
+            (top_right.center(), HANDLE_WEIGHT),
+        ];
+        let mut taken: Vec<(Pos2, f32)> = occupied.to_vec();
+        // And the top left is full of path.
+        let top_left = Rect::from_min_size(pos2(16.0, 26.0), LEGEND_SIZE).center();
+        taken.extend((0..20).map(|_| (top_left, 1.0)));
+        assert_eq!(legend_box(canvas(), &taken), bottom_right);
+    }
 }
