@@ -29,6 +29,12 @@ mod semi_normal;
 /// semi-normal equations first (fewer passes over `A`), before Householder.
 const SEMI_NORMAL_ASPECT: usize = 2;
 
+/// The most columns for which [`solve_full_rank`] tries the semi-normal equations first. Wider
+/// problems are where the learning problems get ill-conditioned (the DMP's at `K = 50`, 1000
+/// samples: `κ₁(R) ≈ 1.2·10⁸`), and there a refused Gram matrix cost more than it could save
+/// (measured in one run: that pipeline took 680 µs, against 535 µs with Householder alone).
+const SEMI_NORMAL_MAX_COLUMNS: usize = 16;
+
 /// The solution of `min ‖A X − B‖_F` with `A` of full column rank.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct FullRank {
@@ -80,7 +86,8 @@ fn subtract_scaled(y: &mut [f64], s: f64, x: &[f64]) {
 
 /// Solves `min ‖A X − B‖_F` for `A` (`rows × cols`, column-major, `rows ≥ cols`) and `B`
 /// (`rows × rhs`, column-major): by the semi-normal equations when `A` is at least
-/// [`SEMI_NORMAL_ASPECT`] times taller than wide and they take it (condition estimate at most
+/// [`SEMI_NORMAL_ASPECT`] times taller than wide, has at most [`SEMI_NORMAL_MAX_COLUMNS`]
+/// columns, and they take it (condition estimate at most
 /// [`semi_normal::CONDITION_LIMIT`], far inside any rank tolerance), else by Householder QR.
 /// `None` when `A` is not of full column rank to the tolerance `tolerance · max |R_ii|`, or when
 /// the shapes do not fit; `A` and `B` are then as they were (to rounding: the reflections are
@@ -96,6 +103,7 @@ pub(crate) fn solve_full_rank(
         return None;
     }
     if rows >= SEMI_NORMAL_ASPECT * cols
+        && cols <= SEMI_NORMAL_MAX_COLUMNS
         && let Some(solved) = semi_normal::solve(a, b, rows, cols)
     {
         return Some(solved);
