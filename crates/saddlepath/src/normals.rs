@@ -24,7 +24,8 @@ use crate::math;
 use crate::vector_width::widest;
 
 mod tables;
-use tables::{LAYER_HEIGHT, LAYER_WIDTH, TAIL_START};
+pub(crate) use tables::LAYER_WIDTH;
+use tables::{LAYER_HEIGHT, TAIL_START};
 
 /// Independent generators stepped together.
 pub const LANES: usize = 8;
@@ -148,8 +149,9 @@ impl NormalSource {
         (self.next == BLOCK).then_some(&mut self.lanes.state)
     }
 
-    /// The draw of a word that [`fast_draw`] refused, from the slow path: words refused in order
-    /// must come here in that order, as they do in [`fill`](Self::fill).
+    /// The draw of a word that the ziggurat's fast path refused (its point lies outside its
+    /// layer's core), from the slow path: words refused in order must come here in that order, as
+    /// they do in [`fill`](Self::fill).
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
     pub(crate) fn refused_draw(&mut self, word: u64) -> f64 {
         slow_draw(word, &mut self.slow)
@@ -178,15 +180,6 @@ impl NormalSource {
             };
         }
     }
-}
-
-/// A word's fast-path draw `x` and whether the fast path takes it (about 98.8 % of words); when
-/// it does not, the draw is [`NormalSource::refused_draw`] of the word instead. No branch.
-#[cfg(all(feature = "std", target_arch = "x86_64"))]
-#[inline(always)]
-pub(crate) fn fast_draw(word: u64) -> (f64, bool) {
-    let point = Point::of(word);
-    (point.x, point.is_inside_core())
 }
 
 /// A word's point in the ziggurat: its layer and `x = u · LAYER_WIDTH[layer]`, `u ∈ [−1, 1)`.

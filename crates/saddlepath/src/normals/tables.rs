@@ -13,7 +13,7 @@ pub(super) const TAIL_START: f64 = 3.654_152_885_361_009;
 pub(super) const LAYER_AREA: f64 = 0.004_928_673_233_99;
 
 /// `x_i`, the right edge of layer `i` (`x_0` is the base layer's width `V / f(R)`).
-pub(super) const LAYER_WIDTH: [f64; 257] = [
+pub(crate) const LAYER_WIDTH: [f64; 257] = [
     3.91075795953709,
     3.654152885361009,
     3.4492782985609645,

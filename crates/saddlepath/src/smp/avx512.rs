@@ -15,23 +15,25 @@
 //! leaves most of the processor idle, and the draws do not depend on it; made in a pass of their
 //! own, the 10⁴ draws of a `K = 10` run took 17 of its 32 µs. Here each step also makes a block
 //! or two of the next chunk's draws: the [`NormalSource`]'s eight xoshiro lanes stepped in four
-//! registers, the ziggurat's fast path with no branch, and the few refused words left for the
-//! slow path, in order, between chunks (a call inside the step loop would send the channel's
-//! registers to memory). The draws are those `NormalSource::fill` gives, in the same order;
-//! measured, a `K = 10` run takes 28.7 µs instead of 32.5 µs.
+//! registers, the ziggurat's fast path on eight words at once with no branch (the layers' edges
+//! by plain loads: gathers were no faster), and the few refused words left for the slow path, in
+//! order, between chunks (a call inside the step loop would send the channel's registers to
+//! memory). The draws are those `NormalSource::fill` gives, in the same order; measured, a
+//! `K = 10` run takes 25.9 µs instead of 32.5 µs.
 
 use core::arch::x86_64::{
-    __m512d, __m512i, _CMP_NLE_UQ, _mm512_abs_pd, _mm512_add_epi64, _mm512_add_pd,
-    _mm512_cmp_pd_mask, _mm512_loadu_pd, _mm512_loadu_si512, _mm512_max_pd, _mm512_min_pd,
-    _mm512_mul_pd, _mm512_permute_pd, _mm512_permutex_pd, _mm512_permutex2var_pd, _mm512_rol_epi64,
-    _mm512_set1_pd, _mm512_setr_epi64, _mm512_setzero_pd, _mm512_shuffle_f64x2, _mm512_slli_epi64,
+    __m512d, __m512i, _CMP_LT_OQ, _CMP_NLE_UQ, _mm512_abs_pd, _mm512_add_epi64, _mm512_add_pd,
+    _mm512_castsi512_pd, _mm512_cmp_pd_mask, _mm512_loadu_pd, _mm512_loadu_si512, _mm512_max_pd,
+    _mm512_min_pd, _mm512_mul_pd, _mm512_or_si512, _mm512_permute_pd, _mm512_permutex_pd,
+    _mm512_permutex2var_pd, _mm512_rol_epi64, _mm512_set1_epi64, _mm512_set1_pd, _mm512_setr_epi64,
+    _mm512_setr_pd, _mm512_setzero_pd, _mm512_shuffle_f64x2, _mm512_slli_epi64, _mm512_srli_epi64,
     _mm512_storeu_pd, _mm512_storeu_si512, _mm512_sub_pd, _mm512_xor_si512,
 };
 
 use super::SaddleNetwork;
 use super::fast_step::LANES;
 use crate::error::{DIVERGENCE_LIMIT, Error, Result};
-use crate::normals::{LANES as DRAW_LANES, NormalSource, fast_draw};
+use crate::normals::{LANES as DRAW_LANES, LAYER_WIDTH, NormalSource};
 
 /// The largest `K` the kernel takes: two registers of eight.
 pub(super) const MAX_KERNELS: usize = 2 * LANES;
@@ -248,18 +250,48 @@ macro_rules! make_block {
             chunk.draws.get_mut(at..at + DRAW_LANES),
             chunk.refused.get_mut(b),
         ) {
+            let w = $lanes.next();
             // SAFETY: `words` holds eight `u64`s, the unaligned store writes exactly those.
             #[allow(unsafe_code)]
             unsafe {
-                _mm512_storeu_si512(words.as_mut_ptr().cast(), $lanes.next());
+                _mm512_storeu_si512(words.as_mut_ptr().cast(), w);
             }
-            let mut mask = 0u8;
-            for (i, (z, word)) in draws.iter_mut().zip(words.iter()).enumerate() {
-                let (x, inside) = fast_draw(*word);
-                *z = x;
-                mask |= u8::from(!inside) << i;
+            // The layers' edges by plain loads (a word's low 8 bits, at most 255, index a table
+            // of 257), then `Point::of` and the core test on all eight lanes at once.
+            let layer = |l: usize| usize::from(words[l] as u8);
+            let width = _mm512_setr_pd(
+                LAYER_WIDTH[layer(0)],
+                LAYER_WIDTH[layer(1)],
+                LAYER_WIDTH[layer(2)],
+                LAYER_WIDTH[layer(3)],
+                LAYER_WIDTH[layer(4)],
+                LAYER_WIDTH[layer(5)],
+                LAYER_WIDTH[layer(6)],
+                LAYER_WIDTH[layer(7)],
+            );
+            let edge = _mm512_setr_pd(
+                LAYER_WIDTH[layer(0) + 1],
+                LAYER_WIDTH[layer(1) + 1],
+                LAYER_WIDTH[layer(2) + 1],
+                LAYER_WIDTH[layer(3) + 1],
+                LAYER_WIDTH[layer(4) + 1],
+                LAYER_WIDTH[layer(5) + 1],
+                LAYER_WIDTH[layer(6) + 1],
+                LAYER_WIDTH[layer(7) + 1],
+            );
+            let bits = _mm512_or_si512(
+                _mm512_srli_epi64::<12>(w),
+                _mm512_set1_epi64(0x4000_0000_0000_0000),
+            );
+            let u = _mm512_sub_pd(_mm512_castsi512_pd(bits), _mm512_set1_pd(3.0));
+            let x = _mm512_mul_pd(u, width);
+            let inside = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(_mm512_abs_pd(x), edge);
+            // SAFETY: `draws` holds eight `f64`s, the unaligned store writes exactly those.
+            #[allow(unsafe_code)]
+            unsafe {
+                _mm512_storeu_pd(draws.as_mut_ptr(), x);
             }
-            *refused = mask;
+            *refused = !inside;
         }
     }};
 }
