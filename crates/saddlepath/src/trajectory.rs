@@ -11,6 +11,11 @@ pub const MAX_POINTS: usize = 100_000;
 /// The most dimensions a trajectory may have.
 pub const MAX_DIMENSIONS: usize = 64;
 
+/// The least span a trajectory's points may have (the largest distance of a point from the
+/// first): the counterpart of the ±1e12 bound on coordinates. Below it, the squared distances of
+/// the geometry (curvature, eq. 9) underflow and stop meaning anything.
+pub const MIN_SPAN: f64 = 1e-12;
+
 /// A desired path: `L ≥ 2` points in `D ≥ 1` dimensions (at least two distinct), and a goal `g`.
 ///
 /// Points are stored row-major: point `j` is `points[j·D .. (j+1)·D]`.
@@ -58,8 +63,8 @@ impl Trajectory {
     /// # Errors
     /// [`Error::SizeMismatch`] if the goal or the points do not have `dimensions` coordinates,
     /// [`Error::NonFinite`] for NaN or infinite coordinates, [`Error::TooFewPoints`] unless at
-    /// least two points differ, [`Error::InvalidParameter`] for 0 or too many dimensions or points
-    /// and for coordinates beyond ±1e12.
+    /// least two points differ, [`Error::InvalidParameter`] for 0 or too many dimensions or points,
+    /// for coordinates beyond ±1e12 and for points that span less than [`MIN_SPAN`].
     pub fn new(dimensions: usize, points: Vec<f64>, goal: Vec<f64>) -> Result<Self> {
         if dimensions == 0 || dimensions > MAX_DIMENSIONS {
             return Err(Error::InvalidParameter {
@@ -103,6 +108,12 @@ impl Trajectory {
         };
         if !trajectory.has_two_distinct_points() {
             return Err(Error::TooFewPoints { distinct: 1 });
+        }
+        if trajectory.span() < MIN_SPAN {
+            return Err(Error::InvalidParameter {
+                name: "trajectory points",
+                reason: "the points must span at least 1e-12",
+            });
         }
         Ok(trajectory)
     }
@@ -220,13 +231,17 @@ impl Trajectory {
         }
     }
 
-    /// The points with consecutive near-duplicates merged (see [`Trajectory::mean_curvature`]).
-    fn merged_points(&self) -> Vec<&[f64]> {
-        let extent = self
-            .points()
+    /// The largest distance of a point from the first.
+    fn span(&self) -> f64 {
+        self.points()
             .skip(1)
             .map(|p| distance(p, self.point(0)))
-            .fold(0.0, f64::max);
+            .fold(0.0, f64::max)
+    }
+
+    /// The points with consecutive near-duplicates merged (see [`Trajectory::mean_curvature`]).
+    fn merged_points(&self) -> Vec<&[f64]> {
+        let extent = self.span();
         let tolerance = 1e-12 * extent.max(f64::MIN_POSITIVE);
         let mut merged: Vec<&[f64]> = Vec::with_capacity(self.len());
         for p in self.points() {
@@ -254,6 +269,41 @@ pub fn distance(a: &[f64], b: &[f64]) -> f64 {
 mod tests {
     use super::*;
     use alloc::vec;
+
+    #[test]
+    fn a_path_too_small_to_measure_is_refused_and_one_just_large_enough_has_finite_geometry() {
+        // Found by the property tests: three points within 1e-109 of each other, whose curvature
+        // came out NaN (the product of their distances underflows).
+        let tiny = Trajectory::new(1, vec![0.0, -1.113e-111, 1.346e-109], vec![0.0]);
+        assert!(
+            matches!(
+                tiny,
+                Err(Error::InvalidParameter {
+                    name: "trajectory points",
+                    ..
+                })
+            ),
+            "{tiny:?}"
+        );
+        let turn = [0.0, 0.0, 0.7, 0.2, 1.0, 1.0, 0.4, 1.3];
+        for scale in [MIN_SPAN, 1e-6, 1.0, 1e11] {
+            let points: Vec<f64> = turn.iter().map(|v| v * scale).collect();
+            let path = Trajectory::new(2, points, vec![0.0, 0.0]).expect("spans enough");
+            let (k, length) = (path.mean_curvature(), path.path_length());
+            assert!(k.is_finite() && k > 0.0, "scale {scale}: curvature {k}");
+            assert!(
+                length.is_finite() && length > 0.0,
+                "scale {scale}: length {length}"
+            );
+            // Curvature goes as one over length.
+            let unit = Trajectory::new(2, turn.to_vec(), vec![0.0, 0.0]).expect("valid");
+            let expected = unit.mean_curvature() / scale;
+            assert!(
+                (k - expected).abs() <= 1e-9 * expected,
+                "scale {scale}: {k} vs {expected}"
+            );
+        }
+    }
 
     #[test]
     fn refuses_bad_input() {
