@@ -67,10 +67,13 @@ impl Activations {
 
     /// A writer that fills these activations a step (every kernel's value) at a time.
     pub(crate) fn by_steps(&mut self) -> StepWriter<'_> {
-        let hold = self.kernels > HOLD_FROM_KERNELS;
+        let held = if self.kernels > HOLD_FROM_KERNELS {
+            STEPS_HELD * self.kernels
+        } else {
+            0
+        };
         StepWriter {
-            held: vec![0.0; if hold { STEPS_HELD * self.kernels } else { 0 }],
-            hold,
+            held: vec![0.0; held],
             activations: self,
             first: 0,
             count: 0,
@@ -145,9 +148,8 @@ const HOLD_FROM_KERNELS: usize = 256;
 /// [`finish`](Self::finish) writes what is held.
 pub(crate) struct StepWriter<'a> {
     activations: &'a mut Activations,
-    /// Whether steps are held back at all.
-    hold: bool,
-    /// Up to [`STEPS_HELD`] steps, step-major (`K` values each).
+    /// Up to [`STEPS_HELD`] steps, step-major (`K` values each); empty when steps are not held
+    /// back.
     held: Vec<f64>,
     /// The step of the first held row.
     first: usize,
@@ -160,7 +162,7 @@ impl StepWriter<'_> {
     /// range, writes out what is held first).
     #[inline(always)]
     pub(crate) fn push(&mut self, step: usize, column: &[f64]) {
-        if !self.hold {
+        if self.held.is_empty() {
             // By index: `chunks_exact_mut(steps)` would divide by `steps` on every call.
             let steps = self.activations.steps;
             if step < steps {
@@ -192,23 +194,16 @@ impl StepWriter<'_> {
 
     fn write_out(&mut self) {
         let (k, steps) = (self.activations.kernels, self.activations.steps);
-        let (first, count) = (self.first, self.count);
+        let (first, count) = (self.first, core::mem::take(&mut self.count));
+        if count == 0 || first + count > steps {
+            return;
+        }
         let held = &self.held;
-        let series = self.activations.values.chunks_exact_mut(steps).enumerate();
-        if count == STEPS_HELD && first + count <= steps {
-            // The common case, with the line's length known.
-            for (i, series) in series {
-                let line: [f64; STEPS_HELD] = core::array::from_fn(|r| held[r * k + i]);
-                series[first..first + STEPS_HELD].copy_from_slice(&line);
-            }
-        } else if first + count <= steps {
-            for (i, series) in series {
-                for (r, v) in series[first..first + count].iter_mut().enumerate() {
-                    *v = held[r * k + i];
-                }
+        for (i, series) in self.activations.values.chunks_exact_mut(steps).enumerate() {
+            for (r, v) in series[first..first + count].iter_mut().enumerate() {
+                *v = held[r * k + i];
             }
         }
-        self.count = 0;
     }
 }
 

@@ -287,8 +287,7 @@ pub fn rollout_fit(
 
 /// Least squares `A X = B` (`L × K`, `L × D`): the semi-normal equations or Householder QR when
 /// `A` has full column rank ([`least_squares`](crate::least_squares)), otherwise the SVD's
-/// minimum-norm solution. Returns
-/// `Xᵀ` as weights.
+/// minimum-norm solution. Returns `Xᵀ` as weights.
 fn solve(mut a: DMatrix<f64>, mut b: DMatrix<f64>) -> Result<Learned> {
     // Whether `A` is all finite and whether it is all zero, in one pass.
     let (finite, zero) = crate::vector_width::widest(

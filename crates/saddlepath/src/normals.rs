@@ -142,11 +142,11 @@ impl NormalSource {
     }
 
     /// The lanes' state (word `w` of lane `l` at `[w][l]`), for a kernel that steps the lanes
-    /// itself, making words in the same order; `None` while a block is part used, whose draws
-    /// would have to come first.
+    /// itself, making words in the same order (the source's own lanes are then stale: the kernel
+    /// owns the source); `None` while a block is part used, whose draws would have to come first.
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
-    pub(crate) fn lanes_state(&mut self) -> Option<&mut [[u64; LANES]; 4]> {
-        (self.next == BLOCK).then_some(&mut self.lanes.state)
+    pub(crate) fn lanes_state(&self) -> Option<[[u64; LANES]; 4]> {
+        (self.next == BLOCK).then_some(self.lanes.state)
     }
 
     /// The draw of a word that the ziggurat's fast path refused (its point lies outside its

@@ -217,30 +217,29 @@ pub(crate) fn run_channel<R: Rng + ?Sized>(
     product: Product,
     sink: &mut impl FnMut(usize, &[f64]),
 ) -> Result<()> {
+    // The kernels own the run's source of draws, seeded as a `Channel` seeds its own.
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
     {
         let small = network.kernels() <= avx512::MAX_KERNELS;
         if product == Product::Fast && small && std::is_x86_feature_detected!("avx512f") {
-            let mut normals = network.noisy.then(|| NormalSource::from_rng(rng));
             let (a0, dt, steps) = (&smp.a0, system.dt_secs, system.steps);
-            // SAFETY: the processor has AVX-512F, checked on the line above.
+            let normals = network.noisy.then(|| NormalSource::from_rng(rng));
+            let two_blocks = network.kernels() > avx512::MAX_KERNELS / 2;
+            // SAFETY: the processor has AVX-512F, checked above.
             #[allow(unsafe_code)]
             return unsafe {
-                match (
-                    normals.is_some(),
-                    network.kernels() > avx512::MAX_KERNELS / 2,
-                ) {
+                match (normals.is_some(), two_blocks) {
                     (true, true) => {
-                        avx512::run::<true, true>(network, a0, dt, steps, &mut normals, sink)
+                        avx512::run::<true, true>(network, a0, dt, steps, normals, sink)
                     }
                     (true, false) => {
-                        avx512::run::<true, false>(network, a0, dt, steps, &mut normals, sink)
+                        avx512::run::<true, false>(network, a0, dt, steps, normals, sink)
                     }
                     (false, true) => {
-                        avx512::run::<false, true>(network, a0, dt, steps, &mut normals, sink)
+                        avx512::run::<false, true>(network, a0, dt, steps, normals, sink)
                     }
                     (false, false) => {
-                        avx512::run::<false, false>(network, a0, dt, steps, &mut normals, sink)
+                        avx512::run::<false, false>(network, a0, dt, steps, normals, sink)
                     }
                 }
             };
@@ -248,9 +247,9 @@ pub(crate) fn run_channel<R: Rng + ?Sized>(
     }
     #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
     if product == Product::Fast && network.kernels() <= simd128::MAX_KERNELS {
-        let mut normals = network.noisy.then(|| NormalSource::from_rng(rng));
+        let normals = network.noisy.then(|| NormalSource::from_rng(rng));
         let (a0, dt, steps) = (&smp.a0, system.dt_secs, system.steps);
-        return simd128::run(network, a0, dt, steps, &mut normals, sink);
+        return simd128::run(network, a0, dt, steps, normals, sink);
     }
     run_portable(smp, network, system, rng, product, sink)
 }

@@ -139,7 +139,13 @@ pub fn canvas_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
         let occupied: Vec<(Pos2, f32)> = handles
             .iter()
             .map(|h| (h.pos, HANDLE_WEIGHT))
-            .chain(doc_points(session).into_iter().map(|p| (t.screen(p), 1.0)))
+            .chain(
+                session
+                    .document()
+                    .trajectory
+                    .points()
+                    .map(|p| (t.screen([p[0], p[1]]), 1.0)),
+            )
             .collect();
         legend_box(rect, &occupied)
     });
@@ -614,17 +620,6 @@ const LEGEND_SIZE: Vec2 = Vec2::new(205.0, 92.0);
 
 /// How much more a handle under the legend counts than a point of the path.
 const HANDLE_WEIGHT: f32 = 8.0;
-
-/// The desired path's points, in model coordinates.
-fn doc_points(session: &Session) -> Vec<[f64; 2]> {
-    session
-        .document()
-        .trajectory
-        .as_flat()
-        .chunks_exact(2)
-        .map(|p| [p[0], p[1]])
-        .collect()
-}
 
 /// Where the legend goes in the canvas `rect`: the corner whose box covers the least weight of
 /// `occupied` (screen points, each with its weight), bottom right first on a tie. The bottom

@@ -178,18 +178,6 @@ impl Lanes {
         }
     }
 
-    #[target_feature(enable = "avx512f")]
-    #[inline]
-    fn store(&self, state: &mut [[u64; DRAW_LANES]; 4]) {
-        for (word, s) in state.iter_mut().zip(&self.s) {
-            // SAFETY: `word` holds eight `u64`s, the unaligned store writes exactly those.
-            #[allow(unsafe_code)]
-            unsafe {
-                _mm512_storeu_si512(word.as_mut_ptr().cast(), *s);
-            }
-        }
-    }
-
     /// Every lane's next word: `rotl(s₀ + s₃, 23) + s₀`, then the state moves on.
     #[target_feature(enable = "avx512f")]
     #[inline]
@@ -302,8 +290,8 @@ macro_rules! make_block {
 /// made during the chunk before, a block of eight or two a step, with the lanes' state in
 /// registers and no branch on the words: they do not wait on the channel, so the processor
 /// overlaps them with its dependency chain. The few words the fast path refuses get their draws
-/// from the slow path between chunks, in order. The source is this run's own, and the draws made
-/// past the last step are never seen.
+/// from the slow path between chunks, in order. The source is this run's own (it is consumed), and
+/// the draws made past the last step are never seen.
 ///
 /// # Errors
 /// [`Error::Diverged`] at the first step with an activation not finite or beyond 1e12.
@@ -313,7 +301,7 @@ pub(super) fn run<const NOISY: bool, const TWO_BLOCKS: bool>(
     a0: &[f64],
     dt: f64,
     steps: usize,
-    normals: &mut Option<NormalSource>,
+    mut normals: Option<NormalSource>,
     sink: &mut impl FnMut(usize, &[f64]),
 ) -> Result<()> {
     let k = network.kernels().min(MAX_KERNELS);
@@ -335,8 +323,9 @@ pub(super) fn run<const NOISY: bool, const TWO_BLOCKS: bool>(
     let blocks = k * CHUNK / DRAW_LANES;
     let mut chunks = [ChunkDraws::new(), ChunkDraws::new()];
     let mut lanes = normals
-        .as_mut()
-        .and_then(|n| n.lanes_state().map(|s| Lanes::of(s)));
+        .as_ref()
+        .and_then(NormalSource::lanes_state)
+        .map(|s| Lanes::of(&s));
     if NOISY && let Some(normals) = normals.as_mut() {
         start_chunk(
             &mut chunks[0],
@@ -419,9 +408,6 @@ pub(super) fn run<const NOISY: bool, const TWO_BLOCKS: bool>(
             }
         }
     }
-    if let (Some(lanes), Some(state)) = (lanes, normals.as_mut().and_then(|n| n.lanes_state())) {
-        lanes.store(state);
-    }
     Ok(())
 }
 
@@ -487,9 +473,9 @@ mod tests {
         #[allow(unsafe_code)]
         let run = unsafe {
             if smp.kernels() > LANES {
-                run::<true, true>(&network, &smp.a0, dt, steps, &mut Some(normals), &mut sink)
+                run::<true, true>(&network, &smp.a0, dt, steps, Some(normals), &mut sink)
             } else {
-                run::<true, false>(&network, &smp.a0, dt, steps, &mut Some(normals), &mut sink)
+                run::<true, false>(&network, &smp.a0, dt, steps, Some(normals), &mut sink)
             }
         };
         run.expect("runs");

@@ -137,7 +137,7 @@ fn run_pairs<const NOISY: bool, const B: usize>(
     a0: &[f64],
     dt: f64,
     steps: usize,
-    normals: &mut Option<NormalSource>,
+    mut normals: Option<NormalSource>,
     sink: &mut impl FnMut(usize, &[f64]),
 ) -> Result<()> {
     let k = network.kernels().min(2 * B);
@@ -233,7 +233,7 @@ pub(super) fn run(
     a0: &[f64],
     dt: f64,
     steps: usize,
-    normals: &mut Option<NormalSource>,
+    normals: Option<NormalSource>,
     sink: &mut impl FnMut(usize, &[f64]),
 ) -> Result<()> {
     macro_rules! pairs {
