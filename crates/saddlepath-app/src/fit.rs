@@ -87,8 +87,6 @@ pub fn learn_weights(
 ) -> AppResult<Weights> {
     let m = &params.model;
     Ok(match params.learner {
-        // With designed timing a saddle may last only a few of the path's points: learn on
-        // the path at every step (`saddlepath::learn::step_grid`).
         Learner::Reference | Learner::Ridge => {
             // With designed timing a saddle may last only a few of the path's points: learn
             // on the path at every step (`saddlepath::learn::step_grid`).

@@ -15,10 +15,10 @@
 //!    the numerical rank `r`. The norms are downdated (`‖x‖² − x_j²`) and recomputed when the
 //!    downdate has cancelled most of them (as LAPACK's `xLAQP2`). The first steps pivot among a
 //!    sample of [`CANDIDATES`] evenly spaced columns only, and the other columns then receive
-//!    those reflections column by column, each reflection's update fused with the next one's dot
-//!    product (one pass over the column, held in L1, per reflection instead of two), before the
-//!    pivoting continues over every column: the same reflections and rank test as pivoting over
-//!    all columns throughout, in another pivot order.
+//!    those reflections all at once, as one block reflector `I − V T Vᵀ` (the compact WY form:
+//!    two matrix products, nalgebra's `gemm`, which is `matrixmultiply`'s cache-blocked kernels
+//!    with `std`), before the pivoting continues over every column: the same reflections and
+//!    rank test as pivoting over all columns throughout, in another pivot order.
 //! 3. The trapezoid `[R₁₁ R₁₂]` (`r × K`) is reduced to `[T 0]` by Householder reflections from
 //!    the right (`xTZRZF`), and `x = Zᵀ [T⁻¹ (Qᵀb)₁; 0]`: the minimum-norm solution of the problem
 //!    with the remaining block `R₂₂` (every column norm below the tolerance) set to zero
@@ -32,14 +32,19 @@
 //!
 //! Held to the definition by tests: against nalgebra's SVD on random and banded problems of full
 //! rank, problems with repeated and dependent columns, and the presets' learning problems; the
-//! same bits in every vector width (the products are the crate's [`dot`] and
-//! [`subtract_scaled`], in a fixed order).
+//! block update against the reflections one by one; the same bits in every vector width of the
+//! crate's own kernels (the products are [`dot`] and [`subtract_scaled`] in a fixed order, and
+//! `matrixmultiply` chooses its kernel by itself, the same one whatever the caller's width).
+//! The block update's rounding is not the column-by-column one's, so the weights may differ in
+//! the last bits between a build with `std` and one without, or between machines.
 
 use alloc::vec;
 use alloc::vec::Vec;
 
+use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut};
+
 use super::repeated::Repeated;
-use super::{PARTIAL_SUMS, dot, subtract_scaled};
+use super::{dot, subtract_scaled};
 use crate::math;
 
 /// How many evenly spaced columns the first pivoting pass chooses among (see the module doc).
@@ -303,32 +308,33 @@ impl Pivoted {
         self.exact.swap(i, j);
     }
 
-    /// Brings the columns `from..` up to date with every reflection so far, one column at a
-    /// time: each reflection's update and the next one's dot product in one pass over the column
-    /// ([`update_then_dot`]), the same arithmetic as [`super::reflect`] bit for bit; then their
-    /// remaining norms.
+    /// Brings the columns `from..` up to date with every reflection so far, all at once: with
+    /// the reflections as one block `H_0 ⋯ H_{s−1} = I − V T Vᵀ` (the compact WY form, `V` the
+    /// vectors, `T` upper triangular: Schreiber and Van Loan; Golub and Van Loan §5.1.7),
+    /// `A₂ ← A₂ − V (Tᵀ (Vᵀ A₂))`, two matrix products (nalgebra's `gemm`: `matrixmultiply`'s blocked kernels with `std`) instead of a dot product
+    /// and an update per reflection and column; then their remaining norms.
     #[inline(always)]
     fn catch_up(&mut self, from: usize) {
         let (rows, steps) = (self.rows, self.steps);
         if from >= self.cols {
             return;
         }
-        let (done, rest) = self.a.split_at_mut(from * rows);
-        let reflections: Vec<&[f64]> = (0..steps)
-            .map(|j| &done[j * rows + j..(j + 1) * rows])
-            .collect();
-        for column in rest.chunks_exact_mut(rows) {
-            let Some(first) = reflections.first() else {
-                break;
-            };
-            let mut d = dot(first, column);
-            for (j, v) in reflections.iter().enumerate() {
-                let s = 2.0 * d / self.vv[j];
-                match reflections.get(j + 1) {
-                    Some(next) => d = update_then_dot(&mut column[j..], s, v, next),
-                    None => subtract_scaled(&mut column[j..], s, v),
-                }
+        let later = self.cols - from;
+        if steps > 0 {
+            let mut v = DMatrix::<f64>::zeros(rows, steps);
+            for j in 0..steps {
+                v.as_mut_slice()[j * rows + j..(j + 1) * rows]
+                    .copy_from_slice(&self.a[j * rows + j..(j + 1) * rows]);
             }
+            let vt = v.transpose();
+            let t_transposed = self.block_factor(&vt, &v).transpose();
+            let (_, rest) = self.a.split_at_mut(from * rows);
+            let mut w = DMatrix::<f64>::zeros(steps, later);
+            w.gemm(1.0, &vt, &DMatrixView::from_slice(rest, rows, later), 0.0);
+            let mut tw = DMatrix::<f64>::zeros(steps, later);
+            tw.gemm(1.0, &t_transposed, &w, 0.0);
+            let mut rest = DMatrixViewMut::from_slice(rest, rows, later);
+            rest.gemm(-1.0, &v, &tw, 1.0);
         }
         for c in from..self.cols {
             let column = &self.a[c * rows + steps..(c + 1) * rows];
@@ -336,6 +342,28 @@ impl Pivoted {
             self.norms[c] = n;
             self.exact[c] = n;
         }
+    }
+
+    /// `T` (upper triangular, `s × s`) with `H_0 ⋯ H_{s−1} = I − V T Vᵀ` for the reflections
+    /// so far (`H_j = I − τ_j v_j v_jᵀ`, `τ_j = 2 / v_jᵀv_j`): `T_jj = τ_j` and
+    /// `T_{0..j, j} = −τ_j T_{0..j, 0..j} Vᵀ_{0..j} v_j` (LAPACK's `xLARFT`), from `VᵀV`.
+    fn block_factor(&self, vt: &DMatrix<f64>, v: &DMatrix<f64>) -> DMatrix<f64> {
+        let steps = self.steps;
+        let mut gram = DMatrix::<f64>::zeros(steps, steps);
+        gram.gemm(1.0, vt, v, 0.0);
+        let mut t = DMatrix::<f64>::zeros(steps, steps);
+        for j in 0..steps {
+            let tau = 2.0 / self.vv[j];
+            t[(j, j)] = tau;
+            for i in 0..j {
+                let mut sum = 0.0;
+                for k in i..j {
+                    sum += t[(i, k)] * gram[(k, j)];
+                }
+                t[(i, j)] = -tau * sum;
+            }
+        }
+        t
     }
 
     /// `[R₁₁ R₁₂]` row by row (row-major, `r × cols`).
@@ -458,39 +486,6 @@ impl Pivoted {
         }
         solution.iter().all(|x| x.is_finite()).then_some(solution)
     }
-}
-
-/// `target ← target − s v` (both from row `j`), then `next · target[1..]` (`next` from row
-/// `j + 1`): exactly [`subtract_scaled`] followed by [`dot`], in one pass.
-#[inline(always)]
-fn update_then_dot(target: &mut [f64], s: f64, v: &[f64], next: &[f64]) -> f64 {
-    let (Some((head, target)), Some((v_head, v))) = (target.split_first_mut(), v.split_first())
-    else {
-        return 0.0;
-    };
-    *head -= s * v_head;
-    let mut partial = [0.0; PARTIAL_SUMS];
-    let mut targets = target.chunks_exact_mut(PARTIAL_SUMS);
-    let (mut vs, mut nexts) = (
-        v.chunks_exact(PARTIAL_SUMS),
-        next.chunks_exact(PARTIAL_SUMS),
-    );
-    for ((t, v), n) in (&mut targets).zip(&mut vs).zip(&mut nexts) {
-        for (((p, t), v), n) in partial.iter_mut().zip(t).zip(v).zip(n) {
-            *t -= s * v;
-            *p += n * *t;
-        }
-    }
-    let t_tail = targets.into_remainder();
-    subtract_scaled(t_tail, s, vs.remainder());
-    let tail: f64 = nexts
-        .remainder()
-        .iter()
-        .zip(&*t_tail)
-        .map(|(a, b)| a * b)
-        .sum();
-    super::pairwise_tree(&mut partial);
-    partial[0] + tail
 }
 
 /// Reduces the upper trapezoid `[R₁₁ R₁₂]` (row-major `r × cols`) to `[T 0]` by a reflection
@@ -724,7 +719,7 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn the_catch_up_is_the_column_by_column_reflection_bit_for_bit() {
+    fn the_catch_up_is_the_column_by_column_reflection() {
         // More columns than candidates, full rank: every column is pivoted on eventually, some
         // after the catch-up. The same problem with all columns as candidates (stride 1) goes
         // through `pivot` alone, in another order; both must be the least-squares solution.
@@ -734,23 +729,44 @@ pub(crate) mod tests {
         let (reference, _) = svd_minimum_norm(&a, &b, rows, cols, 1e-13);
         assert_eq!(ours.rank, cols);
         assert_close(&ours.solution, &reference, 1e-8, "wide sample");
-        // The catch-up against `reflect` directly.
-        let mut f = Pivoted::new(a.clone(), b.clone(), rows, cols, (0..cols).collect());
-        f.pivot(CANDIDATES, 0.0);
-        let mut by_reflect = f.a.clone();
-        let mut qtb = b.clone();
-        for j in 0..f.steps {
-            let (done, rest) = by_reflect.split_at_mut((j + 1) * rows);
-            let (_, later) = rest.split_at_mut((CANDIDATES - j - 1) * rows);
-            let v = &done[j * rows + j..];
-            super::super::reflect(v, f.vv[j], j, later, &mut qtb, rows);
+        // The block update against `reflect`, one reflection after another, at full rank and
+        // at low rank (where the later columns' remainders are what the rank test reads).
+        for (a, what) in [
+            (a, "full rank"),
+            (low_rank(rows, cols, 60, 33).0, "rank 60"),
+        ] {
+            let mut f = Pivoted::new(a.clone(), b.clone(), rows, cols, (0..cols).collect());
+            f.pivot(CANDIDATES, 1e-12 * f.largest_norm());
+            assert!(f.steps > 0, "{what}");
+            let mut by_reflect = f.a.clone();
+            let mut qtb = b.clone();
+            for j in 0..f.steps {
+                let (done, rest) = by_reflect.split_at_mut((j + 1) * rows);
+                let (_, later) = rest.split_at_mut((CANDIDATES - j - 1) * rows);
+                let v = &done[j * rows + j..];
+                super::super::reflect(v, f.vv[j], j, later, &mut qtb, rows);
+            }
+            f.catch_up(CANDIDATES);
+            let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            for (c, (x, e)) in f.a[CANDIDATES * rows..]
+                .iter()
+                .zip(&by_reflect[CANDIDATES * rows..])
+                .enumerate()
+            {
+                assert!(
+                    (x - e).abs() <= 1e-12 * scale,
+                    "{what}: entry {c}: {x} vs {e}"
+                );
+            }
+            for c in CANDIDATES..cols {
+                let tail = &by_reflect[c * rows + f.steps..(c + 1) * rows];
+                let n = dot(tail, tail);
+                assert!(
+                    (f.norms[c] - n).abs() <= 1e-12 * scale * scale * rows as f64,
+                    "{what}: remaining norm of column {c}"
+                );
+            }
         }
-        f.catch_up(CANDIDATES);
-        let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<u64>>();
-        assert_eq!(
-            bits(&f.a[CANDIDATES * rows..]),
-            bits(&by_reflect[CANDIDATES * rows..])
-        );
     }
 
     #[test]
