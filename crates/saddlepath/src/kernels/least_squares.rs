@@ -27,6 +27,7 @@ use crate::math;
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 mod avx512;
 pub(crate) mod banded;
+mod block_reflector;
 pub(crate) mod rank_revealing;
 mod repeated;
 mod semi_normal;

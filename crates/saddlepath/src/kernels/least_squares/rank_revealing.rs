@@ -15,10 +15,10 @@
 //!    the numerical rank `r`. The norms are downdated (`‖x‖² − x_j²`) and recomputed when the
 //!    downdate has cancelled most of them (as LAPACK's `xLAQP2`). The first steps pivot among a
 //!    sample of [`CANDIDATES`] evenly spaced columns only, and the other columns then receive
-//!    those reflections all at once, as one block reflector `I − V T Vᵀ` (the compact WY form:
-//!    two matrix products, nalgebra's `gemm`, which is `matrixmultiply`'s cache-blocked kernels
-//!    with `std`), before the pivoting continues over every column: the same reflections and
-//!    rank test as pivoting over all columns throughout, in another pivot order.
+//!    those reflections all at once, as one block reflector `I − V T Vᵀ` (the compact WY form,
+//!    [`super::block_reflector`]: two matrix products), before the pivoting continues over every
+//!    column: the same reflections and rank test as pivoting over all columns throughout, in
+//!    another pivot order.
 //! 3. The trapezoid `[R₁₁ R₁₂]` (`r × K`) is reduced to `[T 0]` by Householder reflections from
 //!    the right (`xTZRZF`), and `x = Zᵀ [T⁻¹ (Qᵀb)₁; 0]`: the minimum-norm solution of the problem
 //!    with the remaining block `R₂₂` (every column norm below the tolerance) set to zero
@@ -32,17 +32,13 @@
 //!
 //! Held to the definition by tests: against nalgebra's SVD on random and banded problems of full
 //! rank, problems with repeated and dependent columns, and the presets' learning problems; the
-//! block update against the reflections one by one; the same bits in every vector width of the
-//! crate's own kernels (the products are [`dot`] and [`subtract_scaled`] in a fixed order, and
-//! `matrixmultiply` chooses its kernel by itself, the same one whatever the caller's width).
-//! The block update's rounding is not the column-by-column one's, so the weights may differ in
-//! the last bits between a build with `std` and one without, or between machines.
+//! block update against the reflections one by one; the same bits in every vector width (every
+//! product is in a fixed order: [`dot`], [`subtract_scaled`] and the block reflector's tiles).
 
 use alloc::vec;
 use alloc::vec::Vec;
 
-use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut};
-
+use super::block_reflector::BlockReflector;
 use super::repeated::Repeated;
 use super::{dot, subtract_scaled};
 use crate::math;
@@ -311,59 +307,25 @@ impl Pivoted {
     /// Brings the columns `from..` up to date with every reflection so far, all at once: with
     /// the reflections as one block `H_0 ⋯ H_{s−1} = I − V T Vᵀ` (the compact WY form, `V` the
     /// vectors, `T` upper triangular: Schreiber and Van Loan; Golub and Van Loan §5.1.7),
-    /// `A₂ ← A₂ − V (Tᵀ (Vᵀ A₂))`, two matrix products (nalgebra's `gemm`: `matrixmultiply`'s blocked kernels with `std`) instead of a dot product
-    /// and an update per reflection and column; then their remaining norms.
+    /// `A₂ ← A₂ − V (Tᵀ (Vᵀ A₂))`, two matrix products ([`BlockReflector`]) instead of a dot
+    /// product and an update per reflection and column; then their remaining norms.
     #[inline(always)]
     fn catch_up(&mut self, from: usize) {
         let (rows, steps) = (self.rows, self.steps);
         if from >= self.cols {
             return;
         }
-        let later = self.cols - from;
-        if steps > 0 {
-            let mut v = DMatrix::<f64>::zeros(rows, steps);
-            for j in 0..steps {
-                v.as_mut_slice()[j * rows + j..(j + 1) * rows]
-                    .copy_from_slice(&self.a[j * rows + j..(j + 1) * rows]);
-            }
-            let vt = v.transpose();
-            let t_transposed = self.block_factor(&vt, &v).transpose();
-            let (_, rest) = self.a.split_at_mut(from * rows);
-            let mut w = DMatrix::<f64>::zeros(steps, later);
-            w.gemm(1.0, &vt, &DMatrixView::from_slice(rest, rows, later), 0.0);
-            let mut tw = DMatrix::<f64>::zeros(steps, later);
-            tw.gemm(1.0, &t_transposed, &w, 0.0);
-            let mut rest = DMatrixViewMut::from_slice(rest, rows, later);
-            rest.gemm(-1.0, &v, &tw, 1.0);
-        }
+        let (done, rest) = self.a.split_at_mut(from * rows);
+        let vectors: Vec<&[f64]> = (0..steps)
+            .map(|j| &done[j * rows + j..(j + 1) * rows])
+            .collect();
+        BlockReflector::new(&vectors, &self.vv, rows).apply_transpose(rest);
         for c in from..self.cols {
             let column = &self.a[c * rows + steps..(c + 1) * rows];
             let n = dot(column, column);
             self.norms[c] = n;
             self.exact[c] = n;
         }
-    }
-
-    /// `T` (upper triangular, `s × s`) with `H_0 ⋯ H_{s−1} = I − V T Vᵀ` for the reflections
-    /// so far (`H_j = I − τ_j v_j v_jᵀ`, `τ_j = 2 / v_jᵀv_j`): `T_jj = τ_j` and
-    /// `T_{0..j, j} = −τ_j T_{0..j, 0..j} Vᵀ_{0..j} v_j` (LAPACK's `xLARFT`), from `VᵀV`.
-    fn block_factor(&self, vt: &DMatrix<f64>, v: &DMatrix<f64>) -> DMatrix<f64> {
-        let steps = self.steps;
-        let mut gram = DMatrix::<f64>::zeros(steps, steps);
-        gram.gemm(1.0, vt, v, 0.0);
-        let mut t = DMatrix::<f64>::zeros(steps, steps);
-        for j in 0..steps {
-            let tau = 2.0 / self.vv[j];
-            t[(j, j)] = tau;
-            for i in 0..j {
-                let mut sum = 0.0;
-                for k in i..j {
-                    sum += t[(i, k)] * gram[(k, j)];
-                }
-                t[(i, j)] = -tau * sum;
-            }
-        }
-        t
     }
 
     /// `[R₁₁ R₁₂]` row by row (row-major, `r × cols`).
