@@ -20,6 +20,10 @@ use crate::system::TransformationSystem;
 use crate::trajectory::Trajectory;
 use crate::weights::Weights;
 
+mod in_steps;
+
+pub use in_steps::DmpLearning;
+
 /// Learned weights and how well they fit the learning problem.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Learned {
@@ -113,17 +117,7 @@ pub fn reference_dmp(
     dmp: &Dmp,
     trajectory: &Trajectory,
 ) -> Result<Learned> {
-    dmp.validate()?;
-    system.validate()?;
-    if dmp.kernels() > BANDED_FROM_KERNELS
-        && let Some(band) = dmp_band(system, dmp, trajectory)
-        && let Some(solved) =
-            least_squares::banded::solve(&band, 0.0, rank_tolerance(band.rows(), band.cols))
-    {
-        return learned(solved, dmp.kernels(), trajectory.dimensions());
-    }
-    let (a, b) = dmp_problem(system, dmp, trajectory)?;
-    solve(a, b)
+    DmpLearning::reference(system, dmp, trajectory)?.finish()
 }
 
 /// The script's DMP learning problem with a ridge term: `min ‖A W − b‖² + λ ‖W‖²` with
@@ -143,43 +137,7 @@ pub fn ridge_dmp(
     trajectory: &Trajectory,
     ridge: f64,
 ) -> Result<Learned> {
-    if !(ridge.is_finite() && ridge >= 0.0) {
-        return Err(Error::InvalidParameter {
-            name: "ridge",
-            reason: "must be finite and at least zero",
-        });
-    }
-    dmp.validate()?;
-    system.validate()?;
-    let (k, dims) = (dmp.kernels(), trajectory.dimensions());
-    let not_finite = Error::Degenerate {
-        reason: "the least-squares solution is not finite",
-    };
-    let Some(band) = dmp_band(system, dmp, trajectory) else {
-        // Wide Gaussians: the pivoted QR's leading part, then an `r × r` system (the paper's
-        // DMP at large K has rank about 87: `docs/reference.md` §7.1).
-        let (a, b) = dmp_problem(system, dmp, trajectory)?;
-        ensure_usable(a.as_slice(), b.as_slice())?;
-        let largest = (0..k).map(|i| a.column(i).norm()).fold(0.0, f64::max);
-        let lambda = (ridge * largest) * (ridge * largest);
-        let rows = a.nrows();
-        let solved = least_squares::solve_ridge(
-            a.as_slice(),
-            b.as_slice(),
-            rows,
-            k,
-            rank_tolerance(rows, k),
-            lambda,
-        )
-        .ok_or(not_finite)?;
-        return learned(solved, k, dims);
-    };
-    ensure_usable(&band.values, &band.b)?;
-    let largest_column = column_norms(&band).into_iter().fold(0.0, f64::max);
-    let lambda = (ridge * largest_column) * (ridge * largest_column);
-    let tolerance = rank_tolerance(band.rows(), band.cols);
-    let solved = least_squares::banded::solve(&band, lambda, tolerance).ok_or(not_finite)?;
-    learned(solved, k, dims)
+    DmpLearning::ridge(system, dmp, trajectory, ridge)?.finish()
 }
 
 /// The relative ridge the app, the command line and the benchmarks use with [`ridge_dmp`]:

@@ -19,6 +19,7 @@
 //! takes `O(L K²)` and more. [`solve_full_rank`] returns `None` when a diagonal entry of `R` is
 //! negligible, and undoes its reflections first, so no copy of the problem is needed.
 
+use alloc::boxed::Box;
 use alloc::vec;
 use alloc::vec::Vec;
 
@@ -113,16 +114,88 @@ fn rank_revealing(
     rank_revealing::solve(a, b, rows, cols, tolerance).map(Solved::from)
 }
 
-/// [`rank_revealing::solve_ridge`] as a [`Solved`].
-pub(crate) fn solve_ridge(
-    a: &[f64],
-    b: &[f64],
-    rows: usize,
-    cols: usize,
-    tolerance: f64,
-    lambda: f64,
-) -> Option<Solved> {
-    rank_revealing::solve_ridge(a, b, rows, cols, tolerance, lambda).map(Solved::from)
+/// [`solve`] (`ridge: None`) or [`rank_revealing::solve_ridge`] in progress, owning the problem: the same
+/// results bit for bit, in pieces of bounded work ([`Solving::advance`]). Problems [`solve`]
+/// gives to Householder or the semi-normal equations (at most [`HOUSEHOLDER_FIRST_COLUMNS`]
+/// columns) are one piece; the pivoted QR's are [`rank_revealing::InSteps`].
+pub(crate) struct Solving(SolvingState);
+
+enum SolvingState {
+    Small {
+        a: Vec<f64>,
+        b: Vec<f64>,
+        rows: usize,
+        cols: usize,
+        tolerance: f64,
+    },
+    Pivoted(Box<rank_revealing::InSteps>),
+    Done(Option<Solved>),
+}
+
+impl Solving {
+    /// The solve of `A` (`rows × cols`) and `B`, column-major, with the rank tolerance and,
+    /// for [`rank_revealing::solve_ridge`]'s problem, `λ`.
+    pub(crate) fn new(
+        a: Vec<f64>,
+        b: Vec<f64>,
+        rows: usize,
+        cols: usize,
+        tolerance: f64,
+        ridge: Option<f64>,
+    ) -> Self {
+        Self(match ridge {
+            None if cols <= HOUSEHOLDER_FIRST_COLUMNS => SolvingState::Small {
+                a,
+                b,
+                rows,
+                cols,
+                tolerance,
+            },
+            _ => match rank_revealing::InSteps::new(a, b, rows, cols, tolerance, ridge) {
+                Some(pivoted) => SolvingState::Pivoted(Box::new(pivoted)),
+                None => SolvingState::Done(None),
+            },
+        })
+    }
+
+    /// Runs the next piece; `true` once the solve is done.
+    pub(crate) fn advance(&mut self) -> bool {
+        match &mut self.0 {
+            SolvingState::Small {
+                a,
+                b,
+                rows,
+                cols,
+                tolerance,
+            } => {
+                let solved = solve(a, b, *rows, *cols, *tolerance);
+                self.0 = SolvingState::Done(solved);
+                true
+            }
+            SolvingState::Pivoted(pivoted) => pivoted.advance(),
+            SolvingState::Done(_) => true,
+        }
+    }
+
+    /// The fraction done, in `[0, 1]`.
+    pub(crate) fn progress(&self) -> f32 {
+        match &self.0 {
+            SolvingState::Small { .. } => 0.0,
+            SolvingState::Pivoted(pivoted) => pivoted.progress(),
+            SolvingState::Done(_) => 1.0,
+        }
+    }
+
+    /// The solution (running what is left first): as [`solve`] or
+    /// [`rank_revealing::solve_ridge`] gives it.
+    pub(crate) fn finish(mut self) -> Option<Solved> {
+        while !self.advance() {}
+        match self.0 {
+            SolvingState::Done(solved) => solved,
+            SolvingState::Pivoted(pivoted) => pivoted.finish().map(Solved::from),
+            SolvingState::Small { .. } => None,
+        }
+    }
 }
 
 impl From<rank_revealing::MinimumNorm> for Solved {

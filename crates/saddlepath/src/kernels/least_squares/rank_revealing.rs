@@ -79,7 +79,9 @@ pub(crate) fn solve(
 /// them): with `M = [R₁₁ R₁₂]` (`r × K`), `X = P Mᵀ (M Mᵀ + λ I)⁻¹ Q₁ᵀ B`, an `r × r` Cholesky
 /// solve after the `O(L K r)` factorisation, where the ridge's own normal equations are `K × K`.
 /// Repeated columns merge exactly here too (their merged weight pays the same penalty).
-/// `None` for a negative or non-finite `λ`, as [`solve`] otherwise.
+/// `None` for a negative or non-finite `λ`, as [`solve`] otherwise. (The learners take it in
+/// pieces, [`InSteps`]; this is it in one go.)
+#[cfg(test)]
 pub(crate) fn solve_ridge(
     a: &[f64],
     b: &[f64],
@@ -103,29 +105,247 @@ fn solve_with(
     tolerance: f64,
     ridge: Option<f64>,
 ) -> Option<MinimumNorm> {
-    if rows == 0 || cols == 0 || a.len() != rows * cols || !b.len().is_multiple_of(rows) {
-        return None;
-    }
-    let repeated = Repeated::of(a, rows, cols);
-    let kept = repeated.len();
-    let (merged, order, candidates) = distinct_columns(a, rows, &repeated);
-    let (merged_solution, rank) = crate::kernels::vector_width::widest(
+    let mut work = Work::start(a, b, rows, cols, tolerance, ridge)?;
+    let solution = crate::kernels::vector_width::widest(
         #[inline(always)]
-        || factor_and_solve(merged, b, rows, kept, order, candidates, (tolerance, ridge)),
-    );
-    let merged_solution = merged_solution?;
-    let rhs = b.len() / rows;
-    // Back to every column: each repeat gets its share, u / √m.
-    let mut solution = vec![0.0; cols * rhs];
-    for d in 0..rhs {
-        for (c, g) in repeated.group.iter().enumerate() {
-            let scale = math::sqrt(repeated.count[*g] as f64);
-            solution[d * cols + c] = merged_solution[d * kept + *g] / scale;
+        || {
+            work.candidates();
+            let reflector = work.reflector();
+            work.catch_up(&reflector, work.candidates, work.kept());
+            work.rest();
+            work.solution()
+        },
+    )?;
+    finish(a, b, rows, cols, solution, work.factor.steps)
+}
+
+/// How many columns one piece of [`InSteps`]' catch-up brings up to date.
+const CATCH_UP_PIECE: usize = 128;
+
+/// A [`solve`] or [`solve_ridge`] in progress, owning its problem: the same arithmetic in the
+/// same order (so the same bits), in pieces of bounded work, for a caller that must not hold
+/// its thread for the whole solve (the app draws a frame between pieces). The pieces: the
+/// pivoting among the candidates, the catch-up [`CATCH_UP_PIECE`] columns at a time, the rest
+/// of the pivoting, the solution, the residual.
+pub(crate) struct InSteps {
+    a: Vec<f64>,
+    b: Vec<f64>,
+    work: Work,
+    phase: Phase,
+}
+
+/// Where an [`InSteps`] is.
+enum Phase {
+    Candidates,
+    CatchUp {
+        reflector: BlockReflector,
+        next: usize,
+    },
+    Rest,
+    Solution,
+    Residual(Vec<f64>),
+    Done(Option<MinimumNorm>),
+}
+
+impl InSteps {
+    /// The solve of `min ‖A X − B‖_F` (with `ridge`, [`solve_ridge`]'s problem) for `A`
+    /// (`rows × cols`) and `B`, column-major, as [`solve`] takes them; `None` where [`solve`]
+    /// or [`solve_ridge`] would give `None` for the shapes or the ridge.
+    pub(crate) fn new(
+        a: Vec<f64>,
+        b: Vec<f64>,
+        rows: usize,
+        cols: usize,
+        tolerance: f64,
+        ridge: Option<f64>,
+    ) -> Option<Self> {
+        if ridge.is_some_and(|l| !(l.is_finite() && l >= 0.0)) {
+            return None;
+        }
+        let work = Work::start(&a, &b, rows, cols, tolerance, ridge)?;
+        Some(Self {
+            a,
+            b,
+            work,
+            phase: Phase::Candidates,
+        })
+    }
+
+    /// Runs the next piece; `true` once the solve is done.
+    pub(crate) fn advance(&mut self) -> bool {
+        let phase = core::mem::replace(&mut self.phase, Phase::Done(None));
+        let work = &mut self.work;
+        self.phase = crate::kernels::vector_width::widest(
+            #[inline(always)]
+            || match phase {
+                Phase::Candidates => {
+                    work.candidates();
+                    Phase::CatchUp {
+                        reflector: work.reflector(),
+                        next: work.candidates,
+                    }
+                }
+                Phase::CatchUp { reflector, next } => {
+                    let to = (next + CATCH_UP_PIECE).min(work.kept());
+                    work.catch_up(&reflector, next, to);
+                    if to < work.kept() {
+                        Phase::CatchUp {
+                            reflector,
+                            next: to,
+                        }
+                    } else {
+                        Phase::Rest
+                    }
+                }
+                Phase::Rest => {
+                    work.rest();
+                    Phase::Solution
+                }
+                Phase::Solution => match work.solution() {
+                    Some(solution) => Phase::Residual(solution),
+                    None => Phase::Done(None),
+                },
+                Phase::Residual(_) | Phase::Done(_) => phase,
+            },
+        );
+        if let Phase::Residual(solution) = &mut self.phase {
+            let solution = core::mem::take(solution);
+            let (rows, cols) = (self.work.factor.rows, self.work.cols);
+            self.phase = Phase::Done(finish(
+                &self.a,
+                &self.b,
+                rows,
+                cols,
+                solution,
+                self.work.factor.steps,
+            ));
+        }
+        matches!(self.phase, Phase::Done(_))
+    }
+
+    /// The fraction of the pieces done, in `[0, 1]`.
+    pub(crate) fn progress(&self) -> f32 {
+        let kept = self.work.kept().max(1);
+        let catch_up = |next: usize| next.saturating_sub(self.work.candidates) as f32;
+        let pieces = (kept - self.work.candidates.min(kept)) as f32;
+        match &self.phase {
+            Phase::Candidates => 0.0,
+            Phase::CatchUp { next, .. } => 0.2 + 0.7 * catch_up(*next) / pieces.max(1.0),
+            Phase::Rest => 0.9,
+            Phase::Solution | Phase::Residual(_) => 0.95,
+            Phase::Done(_) => 1.0,
         }
     }
-    if solution.iter().any(|x| !x.is_finite()) {
-        return None;
+
+    /// The solution once [`InSteps::advance`] said it is done (running what is left first
+    /// otherwise): as [`solve`] or [`solve_ridge`] would give it.
+    pub(crate) fn finish(mut self) -> Option<MinimumNorm> {
+        while !self.advance() {}
+        match self.phase {
+            Phase::Done(solved) => solved,
+            _ => None,
+        }
     }
+}
+
+/// The factorisation of [`solve_with`] and [`InSteps`], step by step.
+struct Work {
+    repeated: Repeated,
+    candidates: usize,
+    cut: f64,
+    cols: usize,
+    ridge: Option<f64>,
+    factor: Pivoted,
+}
+
+impl Work {
+    /// Step 1 of the module doc and the factorisation's start; `None` for shapes that do not fit.
+    fn start(
+        a: &[f64],
+        b: &[f64],
+        rows: usize,
+        cols: usize,
+        tolerance: f64,
+        ridge: Option<f64>,
+    ) -> Option<Self> {
+        if rows == 0 || cols == 0 || a.len() != rows * cols || !b.len().is_multiple_of(rows) {
+            return None;
+        }
+        let repeated = Repeated::of(a, rows, cols);
+        let kept = repeated.len();
+        let (merged, order, candidates) = distinct_columns(a, rows, &repeated);
+        let factor = Pivoted::new(merged, b.to_vec(), rows, kept, order);
+        let cut = tolerance * factor.largest_norm();
+        Some(Self {
+            repeated,
+            candidates,
+            cut,
+            cols,
+            ridge,
+            factor,
+        })
+    }
+
+    /// How many distinct columns.
+    fn kept(&self) -> usize {
+        self.repeated.len()
+    }
+
+    /// Pivoting among the candidates (step 2's first part).
+    #[inline(always)]
+    fn candidates(&mut self) {
+        self.factor.pivot(self.candidates, self.cut);
+    }
+
+    /// The reflections so far as one block.
+    #[inline(always)]
+    fn reflector(&self) -> BlockReflector {
+        self.factor.reflector()
+    }
+
+    /// The columns `from..to` brought up to date with `reflector`.
+    #[inline(always)]
+    fn catch_up(&mut self, reflector: &BlockReflector, from: usize, to: usize) {
+        self.factor.catch_up(reflector, from, to);
+    }
+
+    /// Pivoting over every column (step 2's last part).
+    #[inline(always)]
+    fn rest(&mut self) {
+        let kept = self.kept();
+        self.factor.pivot(kept, self.cut);
+    }
+
+    /// Step 3, and the weights back on every column (each repeat gets its share, `u / √m`);
+    /// `None` if not finite.
+    #[inline(always)]
+    fn solution(&self) -> Option<Vec<f64>> {
+        let merged = match self.ridge {
+            None => self.factor.minimum_norm(),
+            Some(lambda) => self.factor.ridge(lambda),
+        }?;
+        let (cols, kept, repeated) = (self.cols, self.kept(), &self.repeated);
+        let rhs = self.factor.qtb.len() / self.factor.rows;
+        let mut solution = vec![0.0; cols * rhs];
+        for d in 0..rhs {
+            for (c, g) in repeated.group.iter().enumerate() {
+                let scale = math::sqrt(repeated.count[*g] as f64);
+                solution[d * cols + c] = merged[d * kept + *g] / scale;
+            }
+        }
+        solution.iter().all(|x| x.is_finite()).then_some(solution)
+    }
+}
+
+/// The solution with its residual, from `A` itself.
+fn finish(
+    a: &[f64],
+    b: &[f64],
+    rows: usize,
+    cols: usize,
+    solution: Vec<f64>,
+    rank: usize,
+) -> Option<MinimumNorm> {
     let residual = crate::kernels::vector_width::widest(
         #[inline(always)]
         || residual(a, b, rows, cols, &solution),
@@ -153,31 +373,6 @@ fn distinct_columns(a: &[f64], rows: usize, repeated: &Repeated) -> (Vec<f64>, V
         merged.extend(a[c * rows..(c + 1) * rows].iter().map(|v| v * scale));
     }
     (merged, order, kept.div_ceil(stride))
-}
-
-/// Steps 2 and 3 of the module doc on the distinct columns, with the rank tolerance and, for
-/// [`solve_ridge`], the ridge: the solution in their own order (`None` if not finite) and the
-/// rank.
-#[inline(always)]
-fn factor_and_solve(
-    merged: Vec<f64>,
-    b: &[f64],
-    rows: usize,
-    kept: usize,
-    order: Vec<usize>,
-    candidates: usize,
-    (tolerance, ridge): (f64, Option<f64>),
-) -> (Option<Vec<f64>>, usize) {
-    let mut factor = Pivoted::new(merged, b.to_vec(), rows, kept, order);
-    let cut = tolerance * factor.largest_norm();
-    factor.pivot(candidates, cut);
-    factor.catch_up(candidates);
-    factor.pivot(kept, cut);
-    let solution = match ridge {
-        None => factor.minimum_norm(),
-        Some(lambda) => factor.ridge(lambda),
-    };
-    (solution, factor.steps)
 }
 
 /// `‖A X − B‖²_F`, one column of `A` at a time.
@@ -304,23 +499,30 @@ impl Pivoted {
         self.exact.swap(i, j);
     }
 
-    /// Brings the columns `from..` up to date with every reflection so far, all at once: with
-    /// the reflections as one block `H_0 ⋯ H_{s−1} = I − V T Vᵀ` (the compact WY form, `V` the
-    /// vectors, `T` upper triangular: Schreiber and Van Loan; Golub and Van Loan §5.1.7),
-    /// `A₂ ← A₂ − V (Tᵀ (Vᵀ A₂))`, two matrix products ([`BlockReflector`]) instead of a dot
-    /// product and an update per reflection and column; then their remaining norms.
+    /// The reflections so far as one block `H_0 ⋯ H_{s−1} = I − V T Vᵀ` (the compact WY form,
+    /// [`BlockReflector`]).
     #[inline(always)]
-    fn catch_up(&mut self, from: usize) {
+    fn reflector(&self) -> BlockReflector {
+        let rows = self.rows;
+        let vectors: Vec<&[f64]> = (0..self.steps)
+            .map(|j| &self.a[j * rows + j..(j + 1) * rows])
+            .collect();
+        BlockReflector::new(&vectors, &self.vv, rows)
+    }
+
+    /// Brings the columns `from..to` (all after the reflections' own) up to date with
+    /// `reflector`, all at once: `A₂ ← A₂ − V (Tᵀ (Vᵀ A₂))`, two matrix products instead of a
+    /// dot product and an update per reflection and column; then their remaining norms. Each
+    /// column's result is the same whichever columns go with it.
+    #[inline(always)]
+    fn catch_up(&mut self, reflector: &BlockReflector, from: usize, to: usize) {
         let (rows, steps) = (self.rows, self.steps);
-        if from >= self.cols {
+        let to = to.min(self.cols);
+        if from >= to {
             return;
         }
-        let (done, rest) = self.a.split_at_mut(from * rows);
-        let vectors: Vec<&[f64]> = (0..steps)
-            .map(|j| &done[j * rows + j..(j + 1) * rows])
-            .collect();
-        BlockReflector::new(&vectors, &self.vv, rows).apply_transpose(rest);
-        for c in from..self.cols {
+        reflector.apply_transpose(&mut self.a[from * rows..to * rows]);
+        for c in from..to {
             let column = &self.a[c * rows + steps..(c + 1) * rows];
             let n = dot(column, column);
             self.norms[c] = n;
@@ -708,7 +910,8 @@ pub(crate) mod tests {
                 let v = &done[j * rows + j..];
                 super::super::reflect(v, f.vv[j], j, later, &mut qtb, rows);
             }
-            f.catch_up(CANDIDATES);
+            let reflector = f.reflector();
+            f.catch_up(&reflector, CANDIDATES, cols);
             let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
             for (c, (x, e)) in f.a[CANDIDATES * rows..]
                 .iter()
@@ -732,20 +935,66 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn in_steps_is_the_solve_in_one_go_bit_for_bit() {
+        // Wide enough for several catch-up pieces, at low rank and at full rank, with and
+        // without the ridge, and with repeated columns.
+        let rows = 300;
+        let bits = |m: &MinimumNorm| {
+            let mut b: Vec<u64> = m.solution.iter().map(|v| v.to_bits()).collect();
+            b.push(m.residual.to_bits());
+            b.push(m.rank as u64);
+            b
+        };
+        let low = low_rank(rows, 5 * CATCH_UP_PIECE, 70, 71).0;
+        let full = sample(rows, 2 * CANDIDATES, 72);
+        let mut repeats = full.clone();
+        repeats[5 * rows..6 * rows].copy_from_slice(&full[9 * rows..10 * rows]);
+        let b = sample(rows, 2, 73);
+        for (a, ridge, what) in [
+            (&low, None, "low rank"),
+            (&low, Some(1e-3), "low rank, ridge"),
+            (&full, None, "full rank"),
+            (&repeats, Some(0.5), "repeats, ridge"),
+        ] {
+            let cols = a.len() / rows;
+            let one_go = solve_with(a, &b, rows, cols, 1e-12, ridge).expect("solves");
+            let mut staged =
+                InSteps::new(a.clone(), b.clone(), rows, cols, 1e-12, ridge).expect("starts");
+            let (mut pieces, mut progress) = (1, staged.progress());
+            assert_eq!(progress, 0.0, "{what}");
+            while !staged.advance() {
+                pieces += 1;
+                assert!(staged.progress() >= progress, "{what}: progress goes back");
+                progress = staged.progress();
+            }
+            assert_eq!(staged.progress(), 1.0, "{what}");
+            let catch_up_pieces = (cols - CANDIDATES.min(cols)).div_ceil(CATCH_UP_PIECE);
+            assert!(pieces >= 3 + catch_up_pieces, "{what}: {pieces} pieces");
+            let staged = staged.finish().expect("solves");
+            assert_eq!(bits(&staged), bits(&one_go), "{what}");
+        }
+        assert!(InSteps::new(low.clone(), b.clone(), rows, 5, 1e-12, None).is_none());
+        assert!(InSteps::new(low, b, rows, 5 * CATCH_UP_PIECE, 1e-12, Some(-1.0)).is_none());
+    }
+
+    #[test]
     fn every_vector_width_gives_the_same_bits() {
         let (rows, cols) = (300, 260);
         let (a, _) = low_rank(rows, cols, 70, 41);
         let b = sample(rows, 2, 42);
-        let repeated = Repeated::of(&a, rows, cols);
         let results = crate::kernels::vector_width::in_every_width(
             #[inline(always)]
             || {
-                let (merged, order, candidates) = distinct_columns(&a, rows, &repeated);
-                let kept = repeated.len();
-                let (x, rank) =
-                    factor_and_solve(merged, &b, rows, kept, order, candidates, (1e-12, None));
-                let x = x.expect("finite");
-                (rank, x.iter().map(|v| v.to_bits()).collect::<Vec<u64>>())
+                let mut work = Work::start(&a, &b, rows, cols, 1e-12, None).expect("shapes fit");
+                work.candidates();
+                let reflector = work.reflector();
+                work.catch_up(&reflector, work.candidates, work.kept());
+                work.rest();
+                let x = work.solution().expect("finite");
+                (
+                    work.factor.steps,
+                    x.iter().map(|v| v.to_bits()).collect::<Vec<u64>>(),
+                )
             },
         );
         let (_, baseline) = &results[0];
