@@ -430,6 +430,10 @@ try {
     await hook(page, "set_kernels", 1000);
     const s = await state(page);
     assert(s.kernels === 1000, `K is ${s.kernels}`);
+    // The change's computing and its longest single stage or learning piece (what one frame
+    // must hold at least when the change is spread over frames).
+    const change = { update_ms: s.last_update_ms, longest_piece_ms: s.longest_piece_ms };
+    assert(isFiniteNumber(change.longest_piece_ms) && change.longest_piece_ms > 0 && change.longest_piece_ms <= change.update_ms, `longest piece ${change.longest_piece_ms} ms of ${change.update_ms} ms`);
     assert(s.dwell.measured.length === 1000 && s.dwell.predicted.length === 1000, "not 1000 dwells");
     const idle = s.dwell.measured.filter((d) => d === 0).length;
     assert(idle > 900, `only ${idle} of 1000 saddles idle in 10 s with the paper's timing`);
@@ -443,8 +447,8 @@ try {
     }
     await screenshot(page, "13-k1000-playing");
     await hook(page, "pause");
-    console.log(`frame_ms at K = 1000 playing: ${JSON.stringify(readings)} (median ${median(readings)}), ${idle} idle saddles`);
-    writeFileSync(join(artifacts, "frame_ms_k1000.json"), JSON.stringify({ kernels: 1000, playing: readings, median: median(readings), idle }, null, 2) + "\n");
+    console.log(`frame_ms at K = 1000 playing: ${JSON.stringify(readings)} (median ${median(readings)}), ${idle} idle saddles; the change: ${JSON.stringify(change)}`);
+    writeFileSync(join(artifacts, "frame_ms_k1000.json"), JSON.stringify({ kernels: 1000, playing: readings, median: median(readings), idle, change }, null, 2) + "\n");
     assert(readings.every(isFiniteNumber), "a frame_ms reading is not a number");
     assert(pageErrors.length === 0, `page errors: ${pageErrors.join(" | ")}`);
   });

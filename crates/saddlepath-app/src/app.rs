@@ -850,6 +850,7 @@ impl SaddlepathApp {
                 "y": offset[1] + f64::from(g.y) * zoom,
             })),
             "last_update_ms": self.session.last_update_ms(),
+            "longest_piece_ms": self.session.last_longest_piece_ms(),
             "saddles": (0..doc.params.model.kernels)
                 .map(|i| doc.handle(ModelKind::Smp, i))
                 .collect::<Vec<_>>(),

@@ -85,33 +85,94 @@ pub fn learn_weights(
     params: &Params,
     trajectory: &Trajectory,
 ) -> AppResult<Weights> {
-    let m = &params.model;
-    Ok(match params.learner {
-        Learner::Reference | Learner::Ridge => {
-            // With designed timing a saddle may last only a few of the path's points: learn
-            // on the path at every step (`saddlepath::learn::step_grid`).
-            let grid;
-            let samples = if params.timing == crate::timing::TimingChoice::Parameters {
-                trajectory
-            } else {
-                grid = learn::step_grid(trajectory, &m.system)?;
-                &grid
-            };
-            match (params.learner, model) {
-                (Learner::Ridge, Model::Dmp(dmp)) => {
-                    learn::ridge_dmp(&m.system, dmp, samples, learn::DEFAULT_RIDGE)?.weights
+    Learning::start(model, activations, params, trajectory)?.finish()
+}
+
+/// A model's learning in progress, for a rebuild that spreads its work over frames: the DMP's
+/// script and ridge learners in pieces of bounded work (`saddlepath::learn::DmpLearning`: at
+/// `K = 1000` with the paper's widths the whole learning is far longer than a frame), every
+/// other learner in one piece when it starts.
+#[derive(Debug, Clone)]
+pub enum Learning {
+    /// The DMP's batch learning, piece by piece.
+    Dmp(Box<learn::DmpLearning>),
+    /// Learned already.
+    Done(Weights),
+}
+
+impl Learning {
+    /// Starts learning `model` with the document's learner (see [`learn_weights`]).
+    ///
+    /// # Errors
+    /// When the library refuses the parameters or the path, or (for a learner that runs in one
+    /// piece) the learning fails.
+    pub fn start(
+        model: &Model,
+        activations: &Activations,
+        params: &Params,
+        trajectory: &Trajectory,
+    ) -> AppResult<Self> {
+        let m = &params.model;
+        Ok(match params.learner {
+            Learner::Reference | Learner::Ridge => {
+                // With designed timing a saddle may last only a few of the path's points: learn
+                // on the path at every step (`saddlepath::learn::step_grid`).
+                let grid;
+                let samples = if params.timing == crate::timing::TimingChoice::Parameters {
+                    trajectory
+                } else {
+                    grid = learn::step_grid(trajectory, &m.system)?;
+                    &grid
+                };
+                match (params.learner, model) {
+                    (Learner::Ridge, Model::Dmp(dmp)) => Self::Dmp(Box::new(
+                        learn::DmpLearning::ridge(&m.system, dmp, samples, learn::DEFAULT_RIDGE)?,
+                    )),
+                    (_, Model::Dmp(dmp)) => Self::Dmp(Box::new(learn::DmpLearning::reference(
+                        &m.system, dmp, samples,
+                    )?)),
+                    (_, Model::Smp(_)) => {
+                        Self::Done(model.learn_reference(&m.system, samples, m.seed)?.weights)
+                    }
                 }
-                _ => model.learn_reference(&m.system, samples, m.seed)?.weights,
             }
+            Learner::RolloutFit => Self::Done(
+                learn::rollout_fit(
+                    &m.system,
+                    activations,
+                    &Task::reference(trajectory),
+                    trajectory,
+                )?
+                .weights,
+            ),
+        })
+    }
+
+    /// Runs the next piece; `true` once the weights are ready.
+    pub fn advance(&mut self) -> bool {
+        match self {
+            Self::Dmp(learning) => learning.advance(),
+            Self::Done(_) => true,
         }
-        Learner::RolloutFit => {
-            learn::rollout_fit(
-                &m.system,
-                activations,
-                &Task::reference(trajectory),
-                trajectory,
-            )?
-            .weights
+    }
+
+    /// The fraction done, in `[0, 1]`.
+    #[must_use]
+    pub fn progress(&self) -> f32 {
+        match self {
+            Self::Dmp(learning) => learning.progress(),
+            Self::Done(_) => 1.0,
         }
-    })
+    }
+
+    /// The learned weights (running what is left first).
+    ///
+    /// # Errors
+    /// When the learning problem is degenerate.
+    pub fn finish(self) -> AppResult<Weights> {
+        Ok(match self {
+            Self::Dmp(learning) => learning.finish()?.weights,
+            Self::Done(weights) => weights,
+        })
+    }
 }

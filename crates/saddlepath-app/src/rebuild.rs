@@ -4,7 +4,9 @@
 //! A [`Rebuild`] plans only what the change needs: the models are built (and so checked) once,
 //! and only when the parameters changed, as are their activations; learning runs only for the
 //! models a command re-learns; a rollout keeps its unit responses when the activations and the
-//! path are unchanged. Each stage is one library call, so a slice lasts at least one stage.
+//! path are unchanged. Each stage is one library call, except the DMP's batch learning, which
+//! runs in pieces of bounded work (`saddlepath::learn::DmpLearning`), so that at `K = 1000` no
+//! piece holds a frame for long; a slice lasts at least one stage or piece.
 
 use saddlepath::{Activations, Model, ModelKind, Models, Trajectory};
 
@@ -12,7 +14,7 @@ use crate::clock::now_ms;
 use crate::derived::{Derived, ModelView};
 use crate::document::Document;
 use crate::error::AppResult;
-use crate::fit::learn_weights;
+use crate::fit::Learning;
 
 /// How often models and their activations were built (for tests and the status line).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -65,7 +67,11 @@ pub struct Rebuild {
     /// The current views, when they can be kept (same activations and path).
     reusable: [Option<ModelView>; 2],
     views: [Option<ModelView>; 2],
+    /// The learning stage in progress, between its pieces.
+    learning: Option<Learning>,
     spent_ms: f64,
+    /// The longest single stage or piece so far, in milliseconds.
+    longest_piece_ms: f64,
     /// The generation of the result: one more than `current`'s.
     generation: u64,
 }
@@ -124,7 +130,9 @@ impl Rebuild {
             activations,
             reusable,
             views: [None, None],
+            learning: None,
             spent_ms: 0.0,
+            longest_piece_ms: 0.0,
             generation: current.map_or(0, |c| c.generation + 1),
         })
     }
@@ -135,13 +143,15 @@ impl Rebuild {
         self.next >= self.stages.len()
     }
 
-    /// The fraction of stages done, in `[0, 1]`.
+    /// The fraction of stages done, in `[0, 1]` (a learning stage in progress counts by its
+    /// pieces).
     #[must_use]
     pub fn progress(&self) -> f32 {
         if self.stages.is_empty() {
             return 1.0;
         }
-        self.next as f32 / self.stages.len() as f32
+        let partial = self.learning.as_ref().map_or(0.0, Learning::progress);
+        (self.next as f32 + partial) / self.stages.len() as f32
     }
 
     /// What runs next (`"SMP learning"`), or `"done"`.
@@ -156,6 +166,13 @@ impl Rebuild {
     #[must_use]
     pub fn spent_ms(&self) -> f64 {
         self.spent_ms
+    }
+
+    /// The longest single stage or learning piece so far, in milliseconds: the least time a
+    /// frame that computes must take.
+    #[must_use]
+    pub fn longest_piece_ms(&self) -> f64 {
+        self.longest_piece_ms
     }
 
     /// Runs stages until all are done or the clock passes `deadline_ms` (at least one stage per
@@ -176,8 +193,12 @@ impl Rebuild {
         counts: &mut BuildCounts,
     ) -> AppResult<bool> {
         while let Some(&stage) = self.stages.get(self.next) {
-            self.step(stage, counts)?;
-            self.next += 1;
+            let start = now_ms();
+            let done = self.step(stage, counts)?;
+            self.longest_piece_ms = self.longest_piece_ms.max(now_ms() - start);
+            if done {
+                self.next += 1;
+            }
             if deadline_ms.is_some_and(|d| now_ms() >= d) {
                 break;
             }
@@ -185,7 +206,8 @@ impl Rebuild {
         Ok(self.is_done())
     }
 
-    fn step(&mut self, stage: Stage, counts: &mut BuildCounts) -> AppResult<()> {
+    /// Runs `stage`, or its next piece; whether the stage is done.
+    fn step(&mut self, stage: Stage, counts: &mut BuildCounts) -> AppResult<bool> {
         let params = &self.doc.params;
         match stage {
             Stage::Activations(kind) => {
@@ -196,13 +218,20 @@ impl Rebuild {
                 self.activations[slot(kind)] = Some(act);
             }
             Stage::Learn(kind) => {
-                let w = learn_weights(
-                    &self.model(kind),
-                    self.activations_of(kind)?,
-                    params,
-                    &self.doc.trajectory,
-                )?;
-                *self.doc.weights_mut(kind) = w;
+                let mut learning = match self.learning.take() {
+                    Some(learning) => learning,
+                    None => Learning::start(
+                        &self.model(kind),
+                        self.activations_of(kind)?,
+                        params,
+                        &self.doc.trajectory,
+                    )?,
+                };
+                if !learning.advance() {
+                    self.learning = Some(learning);
+                    return Ok(false);
+                }
+                *self.doc.weights_mut(kind) = learning.finish()?;
             }
             Stage::View(kind) => {
                 let weights = self.doc.weights(kind);
@@ -218,7 +247,7 @@ impl Rebuild {
                 self.views[slot(kind)] = Some(view);
             }
         }
-        Ok(())
+        Ok(true)
     }
 
     fn model(&self, kind: ModelKind) -> Model {

@@ -69,6 +69,8 @@ pub struct Session {
     history: History,
     revision: u64,
     last_update_ms: f64,
+    /// The longest stage or piece of the last change, in milliseconds.
+    last_longest_piece_ms: f64,
     status: Status,
     needs_save: bool,
     work: Option<(Rebuild, Cause)>,
@@ -125,6 +127,7 @@ impl Session {
             history: History::default(),
             revision: 0,
             last_update_ms: ms,
+            last_longest_piece_ms: ms,
             status: Status::Info("Drag a numbered SMP saddle to reshape the movement".into()),
             needs_save: false,
             work: None,
@@ -173,6 +176,13 @@ impl Session {
     #[must_use]
     pub fn last_update_ms(&self) -> f64 {
         self.last_update_ms
+    }
+
+    /// The longest single stage or piece of the last change, in milliseconds: with a frame
+    /// budget, the most a frame spent computing beyond it (about).
+    #[must_use]
+    pub fn last_longest_piece_ms(&self) -> f64 {
+        self.last_longest_piece_ms
     }
 
     /// The status line.
@@ -411,7 +421,7 @@ impl Session {
         let Some((rebuild, cause)) = self.work.take() else {
             return Ok(());
         };
-        let spent = rebuild.spent_ms();
+        let (spent, longest) = (rebuild.spent_ms(), rebuild.longest_piece_ms());
         let (doc, derived) = match rebuild.finish() {
             Ok(done) => done,
             Err(e) => {
@@ -421,6 +431,7 @@ impl Session {
         };
         self.derived = derived;
         self.last_update_ms = spent;
+        self.last_longest_piece_ms = longest;
         match cause {
             Cause::Command(command, gesture) => {
                 if doc != self.doc {
@@ -657,6 +668,39 @@ mod tests {
             s.document().params.timing,
             crate::timing::TimingChoice::Parameters
         );
+    }
+
+    #[test]
+    fn k_1000_is_learned_in_pieces_over_frames_and_gives_the_one_go_weights() {
+        let mut s = session();
+        s.set_frame_budget(Some(0.001));
+        let mut p = s.document().params.clone();
+        p.model.kernels = 1000;
+        s.apply(Command::SetParams(p), None)
+            .expect("K = 1000 is accepted");
+        let mut polls = 0;
+        let mut progress = 0.0;
+        while s.is_busy() {
+            let now = s.progress().map_or(1.0, |p| p.fraction);
+            assert!(now >= progress, "progress went back: {progress} -> {now}");
+            progress = now;
+            s.poll();
+            polls += 1;
+            assert!(polls < 10_000, "never finishes");
+        }
+        // Two activations, two views and the SMP's learning are one stage each; the paper's
+        // DMP at K = 1000 (rank about 90) learns in more than its catch-up's 7 pieces.
+        assert!(polls >= 12, "{polls} polls");
+        assert!(s.last_longest_piece_ms() <= s.last_update_ms());
+        let doc = s.document().clone();
+        assert_eq!(doc.params.model.kernels, 1000);
+        let dmp = doc.params.models().expect("models").model(ModelKind::Dmp);
+        let act = dmp
+            .activations(&doc.params.model.system, doc.params.model.seed)
+            .expect("activations");
+        let one_go =
+            crate::fit::learn_weights(&dmp, &act, &doc.params, &doc.trajectory).expect("learns");
+        assert_eq!(doc.weights(ModelKind::Dmp), &one_go, "the same weights");
     }
 
     #[test]

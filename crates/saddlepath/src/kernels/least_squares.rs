@@ -118,8 +118,10 @@ fn rank_revealing(
 /// results bit for bit, in pieces of bounded work ([`Solving::advance`]). Problems [`solve`]
 /// gives to Householder or the semi-normal equations (at most [`HOUSEHOLDER_FIRST_COLUMNS`]
 /// columns) are one piece; the pivoted QR's are [`rank_revealing::InSteps`].
+#[derive(Clone)]
 pub(crate) struct Solving(SolvingState);
 
+#[derive(Clone)]
 enum SolvingState {
     Small {
         a: Vec<f64>,

@@ -34,13 +34,14 @@ use crate::trajectory::Trajectory;
 /// }
 /// assert_eq!(learning.finish().unwrap(), reference_dmp(&system, &dmp, &path).unwrap());
 /// ```
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct DmpLearning {
     kernels: usize,
     dimensions: usize,
     state: State,
 }
 
+#[derive(Clone)]
 enum State {
     Start {
         system: TransformationSystem,

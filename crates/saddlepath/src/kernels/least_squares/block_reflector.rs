@@ -25,6 +25,7 @@ const ROW_BLOCK: usize = 256;
 
 /// The reflections `H_j = I − τ_j v_j v_jᵀ` (`τ_j = 2 / v_jᵀv_j`, `v_j` zero above row `j`) as
 /// one block.
+#[derive(Clone)]
 pub(crate) struct BlockReflector {
     rows: usize,
     /// `V`, column-major `rows × s`, zero above the diagonal.

@@ -127,6 +127,7 @@ const CATCH_UP_PIECE: usize = 128;
 /// its thread for the whole solve (the app draws a frame between pieces). The pieces: the
 /// pivoting among the candidates, the catch-up [`CATCH_UP_PIECE`] columns at a time, the rest
 /// of the pivoting, the solution, the residual.
+#[derive(Clone)]
 pub(crate) struct InSteps {
     a: Vec<f64>,
     b: Vec<f64>,
@@ -135,6 +136,7 @@ pub(crate) struct InSteps {
 }
 
 /// Where an [`InSteps`] is.
+#[derive(Clone)]
 enum Phase {
     Candidates,
     CatchUp {
@@ -249,6 +251,7 @@ impl InSteps {
 }
 
 /// The factorisation of [`solve_with`] and [`InSteps`], step by step.
+#[derive(Clone)]
 struct Work {
     repeated: Repeated,
     candidates: usize,
@@ -390,6 +393,7 @@ fn residual(a: &[f64], b: &[f64], rows: usize, cols: usize, x: &[f64]) -> f64 {
 }
 
 /// A column-pivoted Householder QR in progress.
+#[derive(Clone)]
 struct Pivoted {
     /// The matrix being factored, column-major: `v_j` on and below the diagonal of column `j`,
     /// `R`'s strict upper part above it.
