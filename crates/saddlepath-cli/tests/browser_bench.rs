@@ -50,8 +50,6 @@ fn browser_benchmarks() {
         (CaseKind::Pipeline, ModelKind::Smp, 100, 2),
         (CaseKind::Pipeline, ModelKind::Dmp, 1000, 1),
         (CaseKind::Pipeline, ModelKind::Smp, 1000, 1),
-        (CaseKind::Pipeline, ModelKind::Dmp, 1000, 1),
-        (CaseKind::Pipeline, ModelKind::Smp, 1000, 1),
         (CaseKind::PipelineLocal, ModelKind::Dmp, 100, 2),
         (CaseKind::PipelineLocal, ModelKind::Dmp, 1000, 1),
         (CaseKind::Rollout, ModelKind::Smp, 10, 20),

@@ -154,11 +154,14 @@ fn dot_tile<const K: usize, const L: usize>(
     }
     let left: [(&[[f64; LANES]], &[f64]); K] = core::array::from_fn(|k| split(left[k], rows));
     let right: [(&[[f64; LANES]], &[f64]); L] = core::array::from_fn(|l| split(right[l], rows));
-    let chunks = left.first().map_or(0, |x| x.0.len());
+    let chunks = rows / LANES;
+    // Every body exactly `chunks` long, so the loop's indexing needs no checks.
+    let xs_body: [&[[f64; LANES]]; K] = core::array::from_fn(|k| &left[k].0[..chunks]);
+    let ys_body: [&[[f64; LANES]]; L] = core::array::from_fn(|l| &right[l].0[..chunks]);
     let mut partial = [[[0.0; LANES]; L]; K];
     for i in 0..chunks {
-        let xs: [[f64; LANES]; K] = core::array::from_fn(|k| left[k].0[i]);
-        let ys: [[f64; LANES]; L] = core::array::from_fn(|l| right[l].0[i]);
+        let xs: [[f64; LANES]; K] = core::array::from_fn(|k| xs_body[k][i]);
+        let ys: [[f64; LANES]; L] = core::array::from_fn(|l| ys_body[l][i]);
         for k in 0..K {
             for l in 0..L {
                 for lane in 0..LANES {

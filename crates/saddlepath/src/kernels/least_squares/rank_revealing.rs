@@ -110,8 +110,10 @@ fn solve_with(
         #[inline(always)]
         || {
             work.candidates();
-            let reflector = work.reflector();
-            work.catch_up(&reflector, work.candidates, work.kept());
+            if work.candidates < work.kept() {
+                let reflector = work.reflector();
+                work.catch_up(&reflector, work.candidates, work.kept());
+            }
             work.rest();
             work.solution()
         },
@@ -182,9 +184,14 @@ impl InSteps {
             || match phase {
                 Phase::Candidates => {
                     work.candidates();
-                    Phase::CatchUp {
-                        reflector: work.reflector(),
-                        next: work.candidates,
+                    if work.candidates < work.kept() {
+                        Phase::CatchUp {
+                            reflector: work.reflector(),
+                            next: work.candidates,
+                        }
+                    } else {
+                        // Every column was a candidate: nothing to catch up.
+                        Phase::Rest
                     }
                 }
                 Phase::CatchUp { reflector, next } => {
