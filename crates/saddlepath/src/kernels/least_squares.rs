@@ -1,7 +1,7 @@
 //! Least squares for the tall, thin problems of batch learning (`docs/reference.md` §2.7).
 //!
 //! The learning problems are `L × K` with `L` samples (1000 for the script) and few kernels
-//! (`K = 10` in the paper), plus `D` right-hand sides. [`solve_full_rank`] tries the corrected
+//! (`K = 10` in the paper), plus `D` right-hand sides. [`solve`] tries the corrected
 //! semi-normal equations first ([`semi_normal`]: three passes over `A`) when the problem is tall
 //! and well conditioned, and Householder QR otherwise.
 //!
@@ -13,11 +13,11 @@
 //! back substitution, and the residual is `‖(Qᵀ B)_{K..L}‖²`.
 //!
 //! [`solve`] takes those two for problems of at most [`SMALL_COLUMNS`] columns (the paper's
-//! `K = 10`), and [`rank_revealing`] for wider ones and for any problem [`solve_full_rank`]
+//! `K = 10`), and [`rank_revealing`] for wider ones and for any problem those two
 //! refuses: column-pivoted QR and a complete orthogonal decomposition, which gives the
 //! minimum-norm solution of a rank-deficient problem in `O(L K r)` (`r` the rank) where an SVD
-//! takes `O(L K²)` and more. [`solve_full_rank`] returns `None` when a diagonal entry of `R` is
-//! negligible, and undoes its reflections first, so no copy of the problem is needed.
+//! takes `O(L K²)` and more. Its full-rank paths return `None` when a diagonal entry of `R` is
+//! negligible, and undo their reflections first, so no copy of the problem is needed.
 
 use alloc::boxed::Box;
 use alloc::vec;
@@ -28,12 +28,12 @@ use crate::math;
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 mod avx512;
 pub(crate) mod banded;
-mod block_reflector;
+pub(crate) mod block_reflector;
 pub(crate) mod rank_revealing;
 mod repeated;
 mod semi_normal;
 
-/// The most columns for which [`solve`] tries [`solve_full_rank`] before [`rank_revealing`]:
+/// The most columns for which [`solve`] tries `solve_full_rank` before [`rank_revealing`]:
 /// up to here a full-rank problem is the common case and Householder without pivots its fastest
 /// answer; wider learning problems are rank-deficient more often than not (the paper's DMP from
 /// `K ≈ 90` on 1000 samples), and pivoted QR handles both.
@@ -50,13 +50,13 @@ pub(crate) struct Solved {
     pub solution: Vec<f64>,
     /// `‖A X − B‖²_F`.
     pub residual: f64,
-    /// The numerical rank of `A` (`K` when [`solve_full_rank`] took it).
+    /// The numerical rank of `A` (`K` when `solve_full_rank` took it).
     pub rank: usize,
 }
 
 /// `min ‖A X − B‖_F`, the minimum-norm solution when `A` is rank-deficient to `tolerance`
 /// (relative to its largest column norm, or `R`'s largest diagonal entry), for `A`
-/// (`rows × cols`, column-major) and `B` (`rows × rhs`, column-major): [`solve_full_rank`] for
+/// (`rows × cols`, column-major) and `B` (`rows × rhs`, column-major): `solve_full_rank` for
 /// tall problems of at most [`SMALL_COLUMNS`] columns, Householder for tall ones of at most
 /// [`HOUSEHOLDER_FIRST_COLUMNS`] without repeated columns, [`rank_revealing`] for the rest and
 /// for what those refuse. `A` and `B` are as they were afterwards (to rounding). `None` when the shapes
@@ -114,7 +114,7 @@ fn rank_revealing(
     rank_revealing::solve(a, b, rows, cols, tolerance).map(Solved::from)
 }
 
-/// [`solve`] (`ridge: None`) or [`rank_revealing::solve_ridge`] in progress, owning the problem: the same
+/// [`solve`] (`ridge: None`) or `rank_revealing::solve_ridge` in progress, owning the problem: the same
 /// results bit for bit, in pieces of bounded work ([`Solving::advance`]). Problems [`solve`]
 /// gives to Householder or the semi-normal equations (at most [`HOUSEHOLDER_FIRST_COLUMNS`]
 /// columns) are one piece; the pivoted QR's are [`rank_revealing::InSteps`].
@@ -136,7 +136,7 @@ enum SolvingState {
 
 impl Solving {
     /// The solve of `A` (`rows × cols`) and `B`, column-major, with the rank tolerance and,
-    /// for [`rank_revealing::solve_ridge`]'s problem, `λ`.
+    /// for `rank_revealing::solve_ridge`'s problem, `λ`.
     pub(crate) fn new(
         a: Vec<f64>,
         b: Vec<f64>,
@@ -189,7 +189,7 @@ impl Solving {
     }
 
     /// The solution (running what is left first): as [`solve`] or
-    /// [`rank_revealing::solve_ridge`] gives it.
+    /// `rank_revealing::solve_ridge` gives it.
     pub(crate) fn finish(mut self) -> Option<Solved> {
         while !self.advance() {}
         match self.0 {
@@ -210,11 +210,11 @@ impl From<rank_revealing::MinimumNorm> for Solved {
     }
 }
 
-/// How many times taller than wide a problem must be for [`solve_full_rank`] to try the
+/// How many times taller than wide a problem must be for `solve_full_rank` to try the
 /// semi-normal equations first (fewer passes over `A`), before Householder.
 const SEMI_NORMAL_ASPECT: usize = 2;
 
-/// The most columns for which [`solve_full_rank`] tries the semi-normal equations first. Wider
+/// The most columns for which `solve_full_rank` tries the semi-normal equations first. Wider
 /// problems are where the learning problems get ill-conditioned (the DMP's at `K = 50`, 1000
 /// samples: `κ₁(R) ≈ 1.2·10⁸`), and there a refused Gram matrix cost more than it could save
 /// (the DMP K = 50 pipeline was slower than with Householder alone: `docs/performance.md`).
@@ -297,7 +297,7 @@ pub(crate) fn solve_full_rank(
     householder(a, b, rows, cols, tolerance)
 }
 
-/// [`solve_full_rank`] by Householder QR alone (the shapes already checked).
+/// `solve_full_rank` by Householder QR alone (the shapes already checked).
 fn householder(
     a: &mut [f64],
     b: &mut [f64],

@@ -96,7 +96,7 @@ pub(crate) fn solve_ridge(
     solve_with(a, b, rows, cols, tolerance, Some(lambda))
 }
 
-/// [`solve`] (`ridge: None`) or [`solve_ridge`].
+/// [`solve`] (`ridge: None`) or `solve_ridge`.
 fn solve_with(
     a: &[f64],
     b: &[f64],
@@ -124,7 +124,7 @@ fn solve_with(
 /// How many columns one piece of [`InSteps`]' catch-up brings up to date.
 const CATCH_UP_PIECE: usize = 128;
 
-/// A [`solve`] or [`solve_ridge`] in progress, owning its problem: the same arithmetic in the
+/// A [`solve`] or `solve_ridge` in progress, owning its problem: the same arithmetic in the
 /// same order (so the same bits), in pieces of bounded work, for a caller that must not hold
 /// its thread for the whole solve (the app draws a frame between pieces). The pieces: the
 /// pivoting among the candidates, the catch-up [`CATCH_UP_PIECE`] columns at a time, the rest
@@ -152,9 +152,9 @@ enum Phase {
 }
 
 impl InSteps {
-    /// The solve of `min ‖A X − B‖_F` (with `ridge`, [`solve_ridge`]'s problem) for `A`
+    /// The solve of `min ‖A X − B‖_F` (with `ridge`, `solve_ridge`'s problem) for `A`
     /// (`rows × cols`) and `B`, column-major, as [`solve`] takes them; `None` where [`solve`]
-    /// or [`solve_ridge`] would give `None` for the shapes or the ridge.
+    /// or `solve_ridge` would give `None` for the shapes or the ridge.
     pub(crate) fn new(
         a: Vec<f64>,
         b: Vec<f64>,
@@ -247,7 +247,7 @@ impl InSteps {
     }
 
     /// The solution once [`InSteps::advance`] said it is done (running what is left first
-    /// otherwise): as [`solve`] or [`solve_ridge`] would give it.
+    /// otherwise): as [`solve`] or `solve_ridge` would give it.
     pub(crate) fn finish(mut self) -> Option<MinimumNorm> {
         while !self.advance() {}
         match self.phase {
@@ -554,7 +554,7 @@ impl Pivoted {
         trapezoid
     }
 
-    /// [`solve_ridge`]'s solution from the factors (as [`Pivoted::minimum_norm`]'s), or `None`
+    /// `solve_ridge`'s solution from the factors (as [`Pivoted::minimum_norm`]'s), or `None`
     /// if it is not finite or `M Mᵀ + λ I` is not positive definite (`λ = 0` at a rank the
     /// rounding made singular).
     #[inline(always)]
