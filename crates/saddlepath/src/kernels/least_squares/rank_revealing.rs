@@ -111,8 +111,11 @@ fn solve_with(
         || {
             work.candidates();
             if work.candidates < work.kept() {
+                // In pieces as `InSteps` does (the same bits): each piece's products stay in cache.
                 let reflector = work.reflector();
-                work.catch_up(&reflector, work.candidates, work.kept());
+                for from in (work.candidates..work.kept()).step_by(CATCH_UP_PIECE) {
+                    work.catch_up(&reflector, from, from + CATCH_UP_PIECE);
+                }
             }
             work.rest();
             work.solution()
@@ -121,7 +124,8 @@ fn solve_with(
     finish(a, b, rows, cols, solution, work.factor.steps)
 }
 
-/// How many columns one piece of [`InSteps`]' catch-up brings up to date.
+/// How many columns one piece of the catch-up brings up to date (its products, `s × 128` for
+/// `s` reflections, stay in the L2 cache).
 const CATCH_UP_PIECE: usize = 128;
 
 /// A [`solve`] or `solve_ridge` in progress, owning its problem: the same arithmetic in the
