@@ -20,8 +20,6 @@ const LANES: usize = 4;
 const TILE_VECTORS: usize = 4;
 /// Columns per tile.
 const TILE_COLUMNS: usize = 2;
-/// Rows per block of the products: `V`'s block (`ROW_BLOCK × s`) stays in the L2 cache.
-const ROW_BLOCK: usize = 256;
 
 /// The reflections `H_j = I − τ_j v_j v_jᵀ` (`τ_j = 2 / v_jᵀv_j`, `v_j` zero above row `j`) as
 /// one block.
@@ -93,50 +91,40 @@ impl BlockReflector {
     }
 }
 
-/// `Xᵀ Y` (`m × n`, column-major) for `X` (`rows × m`) and `Y` (`rows × n`), both column-major:
-/// [`ROW_BLOCK`] rows at a time (so that block of `X` stays in cache while every column of `Y`
-/// passes), each block's tile of dot products added to the sums so far.
+/// `Xᵀ Y` (`m × n`, column-major) for `X` (`rows × m`) and `Y` (`rows × n`), both column-major.
 #[inline(always)]
 fn transposed_product(x: &[f64], y: &[f64], rows: usize, m: usize, n: usize) -> Vec<f64> {
-    fn part(data: &[f64], rows: usize, c: usize, from: usize, to: usize) -> &[f64] {
-        &data[c * rows + from..c * rows + to]
+    fn column(data: &[f64], rows: usize, c: usize) -> &[f64] {
+        &data[c * rows..(c + 1) * rows]
     }
     let mut out = vec![0.0; m * n];
-    let mut from = 0;
-    while from < rows {
-        let to = (from + ROW_BLOCK).min(rows);
-        let mut c = 0;
-        while c < n {
-            let width = TILE_COLUMNS.min(n - c);
-            let mut j = 0;
-            while j < m {
-                let height = TILE_VECTORS.min(m - j);
-                if width == TILE_COLUMNS && height == TILE_VECTORS {
-                    let dots: [[f64; TILE_COLUMNS]; TILE_VECTORS] = dot_tile(
-                        core::array::from_fn(|k| part(x, rows, j + k, from, to)),
-                        core::array::from_fn(|l| part(y, rows, c + l, from, to)),
-                    );
-                    for (k, row) in dots.iter().enumerate() {
-                        for (l, d) in row.iter().enumerate() {
-                            out[(c + l) * m + j + k] += *d;
-                        }
-                    }
-                } else {
-                    for k in 0..height {
-                        for l in 0..width {
-                            let [[d]] = dot_tile(
-                                [part(x, rows, j + k, from, to)],
-                                [part(y, rows, c + l, from, to)],
-                            );
-                            out[(c + l) * m + j + k] += d;
-                        }
+    let mut c = 0;
+    while c < n {
+        let width = TILE_COLUMNS.min(n - c);
+        let mut j = 0;
+        while j < m {
+            let height = TILE_VECTORS.min(m - j);
+            if width == TILE_COLUMNS && height == TILE_VECTORS {
+                let dots: [[f64; TILE_COLUMNS]; TILE_VECTORS] = dot_tile(
+                    core::array::from_fn(|k| column(x, rows, j + k)),
+                    core::array::from_fn(|l| column(y, rows, c + l)),
+                );
+                for (k, row) in dots.iter().enumerate() {
+                    for (l, d) in row.iter().enumerate() {
+                        out[(c + l) * m + j + k] = *d;
                     }
                 }
-                j += height;
+            } else {
+                for k in 0..height {
+                    for l in 0..width {
+                        let [[d]] = dot_tile([column(x, rows, j + k)], [column(y, rows, c + l)]);
+                        out[(c + l) * m + j + k] = d;
+                    }
+                }
             }
-            c += width;
+            j += height;
         }
-        from = to;
+        c += width;
     }
     out
 }
@@ -183,29 +171,7 @@ fn dot_tile<const K: usize, const L: usize>(
 /// each entry loses its products in the order of `V`'s columns.
 #[inline(always)]
 fn subtract_product(a: &mut [f64], v: &[f64], w: &[f64], rows: usize, s: usize) {
-    let mut from = 0;
-    while from < rows {
-        let to = (from + ROW_BLOCK).min(rows);
-        subtract_product_rows(a, v, w, rows, s, from, to);
-        from = to;
-    }
-}
-
-/// [`subtract_product`] on the rows `from..to`.
-#[inline(always)]
-fn subtract_product_rows(
-    a: &mut [f64],
-    v: &[f64],
-    w: &[f64],
-    rows: usize,
-    s: usize,
-    from: usize,
-    to: usize,
-) {
-    let mut columns = a
-        .chunks_exact_mut(rows)
-        .map(|column| &mut column[from..to])
-        .enumerate();
+    let mut columns = a.chunks_exact_mut(rows).enumerate();
     loop {
         let (Some((c0, a0)), second) = (columns.next(), columns.next()) else {
             return;
@@ -217,7 +183,7 @@ fn subtract_product_rows(
                 let mut j = 0;
                 while j + TILE_VECTORS <= s {
                     let vs: [&[f64]; TILE_VECTORS] =
-                        core::array::from_fn(|k| &v[(j + k) * rows + from..(j + k) * rows + to]);
+                        core::array::from_fn(|k| &v[(j + k) * rows..(j + k + 1) * rows]);
                     let (s0, s1): ([f64; TILE_VECTORS], [f64; TILE_VECTORS]) = (
                         core::array::from_fn(|k| w0[j + k]),
                         core::array::from_fn(|k| w1[j + k]),
@@ -237,7 +203,7 @@ fn subtract_product_rows(
                     j += TILE_VECTORS;
                 }
                 for k in j..s {
-                    let vk = &v[k * rows + from..k * rows + to];
+                    let vk = &v[k * rows..(k + 1) * rows];
                     for ((x0, x1), vk) in a0.iter_mut().zip(a1.iter_mut()).zip(vk) {
                         *x0 -= vk * w0[k];
                         *x1 -= vk * w1[k];
@@ -246,7 +212,7 @@ fn subtract_product_rows(
             }
             None => {
                 for (k, s) in w0.iter().enumerate() {
-                    let vk = &v[k * rows + from..k * rows + to];
+                    let vk = &v[k * rows..(k + 1) * rows];
                     for (x, vk) in a0.iter_mut().zip(vk) {
                         *x -= vk * s;
                     }
