@@ -432,7 +432,7 @@ try {
     assert(s.kernels === 1000, `K is ${s.kernels}`);
     // The change's computing and its longest single stage or learning piece (what one frame
     // must hold at least when the change is spread over frames).
-    const change = { update_ms: s.last_update_ms, longest_piece_ms: s.longest_piece_ms };
+    const change = { update_ms: s.last_update_ms, longest_piece_ms: s.longest_piece_ms, longest_piece_stage: s.longest_piece_stage };
     assert(isFiniteNumber(change.longest_piece_ms) && change.longest_piece_ms > 0 && change.longest_piece_ms <= change.update_ms, `longest piece ${change.longest_piece_ms} ms of ${change.update_ms} ms`);
     assert(s.dwell.measured.length === 1000 && s.dwell.predicted.length === 1000, "not 1000 dwells");
     const idle = s.dwell.measured.filter((d) => d === 0).length;

@@ -851,6 +851,7 @@ impl SaddlepathApp {
             })),
             "last_update_ms": self.session.last_update_ms(),
             "longest_piece_ms": self.session.last_longest_piece_ms(),
+            "longest_piece_stage": self.session.last_longest_stage(),
             "saddles": (0..doc.params.model.kernels)
                 .map(|i| doc.handle(ModelKind::Smp, i))
                 .collect::<Vec<_>>(),

@@ -70,8 +70,9 @@ pub struct Rebuild {
     /// The learning stage in progress, between its pieces.
     learning: Option<Learning>,
     spent_ms: f64,
-    /// The longest single stage or piece so far, in milliseconds.
+    /// The longest single stage or piece so far, in milliseconds, and its stage.
     longest_piece_ms: f64,
+    longest_stage: Option<Stage>,
     /// The generation of the result: one more than `current`'s.
     generation: u64,
 }
@@ -133,6 +134,7 @@ impl Rebuild {
             learning: None,
             spent_ms: 0.0,
             longest_piece_ms: 0.0,
+            longest_stage: None,
             generation: current.map_or(0, |c| c.generation + 1),
         })
     }
@@ -175,6 +177,13 @@ impl Rebuild {
         self.longest_piece_ms
     }
 
+    /// The stage of [`Rebuild::longest_piece_ms`] (`"SMP rollout"`), or `"none"`.
+    #[must_use]
+    pub fn longest_stage_label(&self) -> String {
+        self.longest_stage
+            .map_or_else(|| "none".into(), Stage::label)
+    }
+
     /// Runs stages until all are done or the clock passes `deadline_ms` (at least one stage per
     /// call; `None`: no deadline). Returns whether all are done.
     ///
@@ -195,7 +204,11 @@ impl Rebuild {
         while let Some(&stage) = self.stages.get(self.next) {
             let start = now_ms();
             let done = self.step(stage, counts)?;
-            self.longest_piece_ms = self.longest_piece_ms.max(now_ms() - start);
+            let spent = now_ms() - start;
+            if spent >= self.longest_piece_ms {
+                self.longest_piece_ms = spent;
+                self.longest_stage = Some(stage);
+            }
             if done {
                 self.next += 1;
             }

@@ -69,8 +69,9 @@ pub struct Session {
     history: History,
     revision: u64,
     last_update_ms: f64,
-    /// The longest stage or piece of the last change, in milliseconds.
+    /// The longest stage or piece of the last change, in milliseconds, and its stage.
     last_longest_piece_ms: f64,
+    last_longest_stage: String,
     status: Status,
     needs_save: bool,
     work: Option<(Rebuild, Cause)>,
@@ -128,6 +129,7 @@ impl Session {
             revision: 0,
             last_update_ms: ms,
             last_longest_piece_ms: ms,
+            last_longest_stage: "the first build".into(),
             status: Status::Info("Drag a numbered SMP saddle to reshape the movement".into()),
             needs_save: false,
             work: None,
@@ -183,6 +185,12 @@ impl Session {
     #[must_use]
     pub fn last_longest_piece_ms(&self) -> f64 {
         self.last_longest_piece_ms
+    }
+
+    /// The stage of [`Session::last_longest_piece_ms`] (`"DMP learning"`).
+    #[must_use]
+    pub fn last_longest_stage(&self) -> &str {
+        &self.last_longest_stage
     }
 
     /// The status line.
@@ -422,6 +430,7 @@ impl Session {
             return Ok(());
         };
         let (spent, longest) = (rebuild.spent_ms(), rebuild.longest_piece_ms());
+        let longest_stage = rebuild.longest_stage_label();
         let (doc, derived) = match rebuild.finish() {
             Ok(done) => done,
             Err(e) => {
@@ -432,6 +441,7 @@ impl Session {
         self.derived = derived;
         self.last_update_ms = spent;
         self.last_longest_piece_ms = longest;
+        self.last_longest_stage = longest_stage;
         match cause {
             Cause::Command(command, gesture) => {
                 if doc != self.doc {
@@ -692,6 +702,13 @@ mod tests {
         // DMP at K = 1000 (rank about 90) learns in more than its catch-up's 7 pieces.
         assert!(polls >= 12, "{polls} polls");
         assert!(s.last_longest_piece_ms() <= s.last_update_ms());
+        let stage = s.last_longest_stage();
+        assert!(
+            ["activations", "learning", "rollout"]
+                .iter()
+                .any(|what| stage.ends_with(what)),
+            "{stage}"
+        );
         let doc = s.document().clone();
         assert_eq!(doc.params.model.kernels, 1000);
         let dmp = doc.params.models().expect("models").model(ModelKind::Dmp);

@@ -17,7 +17,8 @@
 //! - `goal_screen`: `{ x, y }`, where the goal is drawn (CSS pixels, as `handles`), or `null`
 //!   before the first frame;
 //! - `last_update_ms`: how long the last recompute took; `longest_piece_ms`: its longest single
-//!   stage or learning piece (what a frame must hold at least when the work is spread over frames);
+//!   stage or learning piece (what a frame must hold at least when the work is spread over frames)
+//!   and `longest_piece_stage`, which stage that was (`"DMP learning"`);
 //! - `time`: the playback time in seconds; `playing`: whether it runs;
 //! - `saddles`: each SMP saddle's place `p_i = g + w_i / (α_y β_y)`, `[[x, y], …]`;
 //! - `position`: `{ smp: [x, y], dmp: [x, y] }`, each model's end effector at `time`;
