@@ -92,11 +92,18 @@ async fn playback_through_the_hook(handle: &saddlepath_app::web::WebHandle) {
         "the SMP end effector: {smp}"
     );
     handle.play().expect("play");
-    sleep_ms(600).await;
-    let s = state(handle);
+    // A slow (debug) frame advances at most 0.1 s, and on a loaded machine frames may be far
+    // apart: the time runs, if slower than the clock, within a few seconds.
+    let mut s = state(handle);
+    for _ in 0..50 {
+        sleep_ms(200).await;
+        s = state(handle);
+        if number(&s["time"], "time") > 5.0 {
+            break;
+        }
+    }
     assert_eq!(s["playing"], true, "playing");
     let t = number(&s["time"], "time");
-    // A slow (debug) frame advances at most 0.1 s: the time runs, if slower than the clock.
     assert!(t > 5.0, "time runs: {t}");
     let frame_ms = number(&s["frame_ms"], "frame_ms after frames ran");
     assert!(frame_ms >= 0.0, "frame_ms {frame_ms}");
