@@ -611,3 +611,36 @@ fn a_long_change_shows_progress_and_the_app_keeps_drawing() {
         "learned with the new K"
     );
 }
+
+#[test]
+fn a_typed_k_applies_on_enter_not_at_each_key() {
+    let mut h = harness();
+    let revision = h.state().session().revision();
+    h.get_by_role_and_label(egui::accesskit::Role::SpinButton, "K kernels")
+        .click();
+    h.run();
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.run();
+    for digit in ["4", "0"] {
+        h.get_by_role_and_label(egui::accesskit::Role::SpinButton, "K kernels")
+            .type_text(digit);
+        h.run();
+        // While typing (4, then 40) nothing is applied: no rebuild at K = 4, no refusal.
+        assert_eq!(h.state().session().document().params.model.kernels, 10);
+        assert_eq!(h.state().session().revision(), revision, "typed {digit}");
+    }
+    h.key_press(egui::Key::Enter);
+    h.run();
+    let session = h.state().session();
+    assert_eq!(
+        session.document().params.model.kernels,
+        40,
+        "Enter applies it"
+    );
+    assert_eq!(session.revision(), revision + 1, "one change");
+    assert!(
+        !matches!(session.status(), Status::Error(_)),
+        "{:?}",
+        session.status()
+    );
+}

@@ -54,6 +54,7 @@ fn path_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
                 MIN_STROKE_POINTS..=MAX_STROKE_POINTS,
             )
             .clamping(SliderClamping::Never)
+            .update_while_editing(false)
             .text("points per stroke"),
         )
         .on_hover_text("A drawn stroke is resampled to this many evenly spaced points")
@@ -161,7 +162,7 @@ fn weights_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     });
     ui.horizontal(|ui| {
         let label = ui.label("random seed");
-        ui.add(egui::DragValue::new(&mut view.random_seed))
+        ui.add(egui::DragValue::new(&mut view.random_seed).update_while_editing(false))
             .labelled_by(label.id);
     });
     let mut params = session.document().params.clone();
@@ -189,6 +190,7 @@ fn parameters_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     ui.add(
         Slider::new(&mut p.model.kernels, MIN_KERNELS..=MAX_KERNELS)
             .clamping(SliderClamping::Never)
+            .update_while_editing(false)
             .text("K kernels"),
     )
     .on_hover_text(format!(
@@ -263,7 +265,7 @@ fn parameters_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     );
     ui.horizontal(|ui| {
         let label = ui.label("noise seed");
-        ui.add(egui::DragValue::new(&mut p.model.seed))
+        ui.add(egui::DragValue::new(&mut p.model.seed).update_while_editing(false))
             .labelled_by(label.id);
     });
     ui.horizontal(|ui| {
@@ -276,9 +278,13 @@ fn parameters_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     }
 }
 
+/// A parameter's slider; a typed value applies on Enter or when the field loses focus, not at
+/// each key (typing 1000 would otherwise rebuild at 1, 10 and 100 first, and refuse 10000 if
+/// the field held a 0 already).
 fn number<'a>(value: &'a mut f64, range: std::ops::RangeInclusive<f64>, label: &str) -> Slider<'a> {
     Slider::new(value, range)
         .clamping(SliderClamping::Never)
+        .update_while_editing(false)
         .text(label.to_owned())
 }
 
