@@ -24,6 +24,11 @@ mod in_steps;
 
 pub use in_steps::DmpLearning;
 
+/// A learner's least squares gave no finite solution.
+const NOT_FINITE: Error = Error::Degenerate {
+    reason: "the least-squares solution is not finite",
+};
+
 /// Learned weights and how well they fit the learning problem.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Learned {
@@ -487,18 +492,14 @@ fn solve(mut a: DMatrix<f64>, mut b: DMatrix<f64>) -> Result<Learned> {
         k,
         rank_tolerance(rows, k),
     )
-    .ok_or(Error::Degenerate {
-        reason: "the least-squares solution is not finite",
-    })?;
+    .ok_or(NOT_FINITE)?;
     learned(solved, k, dims)
 }
 
 /// A solution (column-major `K × D`) as [`Learned`] weights.
 fn learned(solved: least_squares::Solved, k: usize, dims: usize) -> Result<Learned> {
     if solved.solution.iter().any(|v| !v.is_finite()) {
-        return Err(Error::Degenerate {
-            reason: "the least-squares solution is not finite",
-        });
+        return Err(NOT_FINITE);
     }
     let rows_out: Vec<Vec<f64>> = solved
         .solution

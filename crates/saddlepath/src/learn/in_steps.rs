@@ -6,8 +6,8 @@
 use alloc::boxed::Box;
 
 use super::{
-    BANDED_FROM_KERNELS, Learned, column_norms, dmp_band, dmp_problem, ensure_usable, learned,
-    rank_tolerance,
+    BANDED_FROM_KERNELS, Learned, NOT_FINITE, column_norms, dmp_band, dmp_problem, ensure_usable,
+    learned, rank_tolerance,
 };
 use crate::dmp::Dmp;
 use crate::error::{Error, Result};
@@ -62,10 +62,6 @@ impl core::fmt::Debug for State {
         })
     }
 }
-
-const NOT_FINITE: Error = Error::Degenerate {
-    reason: "the least-squares solution is not finite",
-};
 
 impl DmpLearning {
     /// [`super::reference_dmp`] of `dmp` on `trajectory`, not started.

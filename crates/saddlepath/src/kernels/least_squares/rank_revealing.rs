@@ -90,9 +90,6 @@ pub(crate) fn solve_ridge(
     tolerance: f64,
     lambda: f64,
 ) -> Option<MinimumNorm> {
-    if !(lambda.is_finite() && lambda >= 0.0) {
-        return None;
-    }
     solve_with(a, b, rows, cols, tolerance, Some(lambda))
 }
 
@@ -106,19 +103,17 @@ fn solve_with(
     ridge: Option<f64>,
 ) -> Option<MinimumNorm> {
     let mut work = Work::start(a, b, rows, cols, tolerance, ridge)?;
+    // The pieces of `InSteps`, one after another.
     let solution = crate::kernels::vector_width::widest(
         #[inline(always)]
         || {
-            work.candidates();
-            if work.candidates < work.kept() {
-                // In pieces as `InSteps` does (the same bits): each piece's products stay in cache.
-                let reflector = work.reflector();
-                for from in (work.candidates..work.kept()).step_by(CATCH_UP_PIECE) {
-                    work.catch_up(&reflector, from, from + CATCH_UP_PIECE);
-                }
+            let mut phase = Phase::Candidates;
+            loop {
+                phase = match work.step(phase) {
+                    Phase::Solved(solution) => break solution,
+                    next => next,
+                };
             }
-            work.rest();
-            work.solution()
         },
     )?;
     finish(a, b, rows, cols, solution, work.factor.steps)
@@ -141,7 +136,8 @@ pub(crate) struct InSteps {
     phase: Phase,
 }
 
-/// Where an [`InSteps`] is.
+/// Where a solve is: the factorisation's pieces ([`Work::step`]), its solution (`None` if not
+/// finite), and for [`InSteps`] the result with its residual.
 #[derive(Clone)]
 enum Phase {
     Candidates,
@@ -151,7 +147,7 @@ enum Phase {
     },
     Rest,
     Solution,
-    Residual(Vec<f64>),
+    Solved(Option<Vec<f64>>),
     Done(Option<MinimumNorm>),
 }
 
@@ -167,9 +163,6 @@ impl InSteps {
         tolerance: f64,
         ridge: Option<f64>,
     ) -> Option<Self> {
-        if ridge.is_some_and(|l| !(l.is_finite() && l >= 0.0)) {
-            return None;
-        }
         let work = Work::start(&a, &b, rows, cols, tolerance, ridge)?;
         Some(Self {
             a,
@@ -183,56 +176,24 @@ impl InSteps {
     pub(crate) fn advance(&mut self) -> bool {
         let phase = core::mem::replace(&mut self.phase, Phase::Done(None));
         let work = &mut self.work;
-        self.phase = crate::kernels::vector_width::widest(
+        self.phase = match crate::kernels::vector_width::widest(
             #[inline(always)]
-            || match phase {
-                Phase::Candidates => {
-                    work.candidates();
-                    if work.candidates < work.kept() {
-                        Phase::CatchUp {
-                            reflector: work.reflector(),
-                            next: work.candidates,
-                        }
-                    } else {
-                        // Every column was a candidate: nothing to catch up.
-                        Phase::Rest
-                    }
-                }
-                Phase::CatchUp { reflector, next } => {
-                    let to = (next + CATCH_UP_PIECE).min(work.kept());
-                    work.catch_up(&reflector, next, to);
-                    if to < work.kept() {
-                        Phase::CatchUp {
-                            reflector,
-                            next: to,
-                        }
-                    } else {
-                        Phase::Rest
-                    }
-                }
-                Phase::Rest => {
-                    work.rest();
-                    Phase::Solution
-                }
-                Phase::Solution => match work.solution() {
-                    Some(solution) => Phase::Residual(solution),
-                    None => Phase::Done(None),
-                },
-                Phase::Residual(_) | Phase::Done(_) => phase,
-            },
-        );
-        if let Phase::Residual(solution) = &mut self.phase {
-            let solution = core::mem::take(solution);
-            let (rows, cols) = (self.work.factor.rows, self.work.cols);
-            self.phase = Phase::Done(finish(
-                &self.a,
-                &self.b,
-                rows,
-                cols,
-                solution,
-                self.work.factor.steps,
-            ));
-        }
+            || work.step(phase),
+        ) {
+            // The residual goes with the solution's piece.
+            Phase::Solved(solution) => Phase::Done(solution.and_then(|solution| {
+                let (rows, cols) = (self.work.factor.rows, self.work.cols);
+                finish(
+                    &self.a,
+                    &self.b,
+                    rows,
+                    cols,
+                    solution,
+                    self.work.factor.steps,
+                )
+            })),
+            next => next,
+        };
         matches!(self.phase, Phase::Done(_))
     }
 
@@ -245,7 +206,7 @@ impl InSteps {
             Phase::Candidates => 0.0,
             Phase::CatchUp { next, .. } => 0.2 + 0.7 * catch_up(*next) / pieces.max(1.0),
             Phase::Rest => 0.9,
-            Phase::Solution | Phase::Residual(_) => 0.95,
+            Phase::Solution | Phase::Solved(_) => 0.95,
             Phase::Done(_) => 1.0,
         }
     }
@@ -273,7 +234,8 @@ struct Work {
 }
 
 impl Work {
-    /// Step 1 of the module doc and the factorisation's start; `None` for shapes that do not fit.
+    /// Step 1 of the module doc and the factorisation's start; `None` for shapes that do not fit
+    /// or a negative or non-finite ridge.
     fn start(
         a: &[f64],
         b: &[f64],
@@ -282,7 +244,9 @@ impl Work {
         tolerance: f64,
         ridge: Option<f64>,
     ) -> Option<Self> {
-        if rows == 0 || cols == 0 || a.len() != rows * cols || !b.len().is_multiple_of(rows) {
+        let shapes_fit =
+            rows > 0 && cols > 0 && a.len() == rows * cols && b.len().is_multiple_of(rows);
+        if !shapes_fit || ridge.is_some_and(|l| !(l.is_finite() && l >= 0.0)) {
             return None;
         }
         let repeated = Repeated::of(a, rows, cols);
@@ -305,29 +269,44 @@ impl Work {
         self.repeated.len()
     }
 
-    /// Pivoting among the candidates (step 2's first part).
+    /// The piece `phase` and where the solve is after it: the pivoting among the candidates
+    /// (step 2's first part), the catch-up [`CATCH_UP_PIECE`] columns at a time (skipped when
+    /// every column was a candidate), the pivoting over every column (step 2's last part), then
+    /// step 3. [`Phase::Solved`] and [`Phase::Done`] stay as they are.
     #[inline(always)]
-    fn candidates(&mut self) {
-        self.factor.pivot(self.candidates, self.cut);
-    }
-
-    /// The reflections so far as one block.
-    #[inline(always)]
-    fn reflector(&self) -> BlockReflector {
-        self.factor.reflector()
-    }
-
-    /// The columns `from..to` brought up to date with `reflector`.
-    #[inline(always)]
-    fn catch_up(&mut self, reflector: &BlockReflector, from: usize, to: usize) {
-        self.factor.catch_up(reflector, from, to);
-    }
-
-    /// Pivoting over every column (step 2's last part).
-    #[inline(always)]
-    fn rest(&mut self) {
+    fn step(&mut self, phase: Phase) -> Phase {
         let kept = self.kept();
-        self.factor.pivot(kept, self.cut);
+        match phase {
+            Phase::Candidates => {
+                self.factor.pivot(self.candidates, self.cut);
+                if self.candidates < kept {
+                    Phase::CatchUp {
+                        reflector: self.factor.reflector(),
+                        next: self.candidates,
+                    }
+                } else {
+                    Phase::Rest
+                }
+            }
+            Phase::CatchUp { reflector, next } => {
+                let to = (next + CATCH_UP_PIECE).min(kept);
+                self.factor.catch_up(&reflector, next, to);
+                if to < kept {
+                    Phase::CatchUp {
+                        reflector,
+                        next: to,
+                    }
+                } else {
+                    Phase::Rest
+                }
+            }
+            Phase::Rest => {
+                self.factor.pivot(kept, self.cut);
+                Phase::Solution
+            }
+            Phase::Solution => Phase::Solved(self.solution()),
+            done @ (Phase::Solved(_) | Phase::Done(_)) => done,
+        }
     }
 
     /// Step 3, and the weights back on every column (each repeat gets its share, `u / √m`);
@@ -1001,11 +980,13 @@ pub(crate) mod tests {
             #[inline(always)]
             || {
                 let mut work = Work::start(&a, &b, rows, cols, 1e-12, None).expect("shapes fit");
-                work.candidates();
-                let reflector = work.reflector();
-                work.catch_up(&reflector, work.candidates, work.kept());
-                work.rest();
-                let x = work.solution().expect("finite");
+                let mut phase = Phase::Candidates;
+                let x = loop {
+                    phase = match work.step(phase) {
+                        Phase::Solved(solution) => break solution.expect("finite"),
+                        next => next,
+                    };
+                };
                 (
                     work.factor.steps,
                     x.iter().map(|v| v.to_bits()).collect::<Vec<u64>>(),
