@@ -7,6 +7,7 @@
 //! [`crate::rebuild::Rebuild`], in slices when it takes longer than a frame. The Fig. 4 table is
 //! the library's [`Experiment`], computed only when a view asks for it.
 
+use saddlepath::linear::LinearRolloutBuild;
 use saddlepath::{
     Activations, CostBreakdown, CostKind, CostTable, Experiment, LinearRollout, ModelCosts,
     ModelKind, ModelParams, Models, Task, Trajectory, Weights, cost,
@@ -31,35 +32,6 @@ pub struct ModelView {
 }
 
 impl ModelView {
-    /// The rollout of `weights` on `activations` for `trajectory`, its cost and colours.
-    ///
-    /// # Errors
-    /// When the rollout diverges.
-    pub fn build(
-        kind: ModelKind,
-        params: &ModelParams,
-        activations: Activations,
-        weights: &Weights,
-        trajectory: &Trajectory,
-    ) -> AppResult<Self> {
-        let dominant = (0..activations.steps())
-            .map(|k| activations.dominant(k))
-            .collect();
-        let linear = LinearRollout::new(
-            params.system,
-            activations,
-            weights.clone(),
-            Task::reference(trajectory),
-        )?;
-        let cost = cost::script_cost(linear.rollout(), trajectory)?;
-        Ok(Self {
-            kind,
-            linear,
-            cost,
-            dominant,
-        })
-    }
-
     /// This view with all weights replaced (one full rollout, the unit responses kept).
     ///
     /// # Errors
@@ -77,6 +49,72 @@ impl ModelView {
     #[must_use]
     pub fn activations(&self) -> &Activations {
         self.linear.activations()
+    }
+}
+
+/// A [`ModelView`] being built, for a rebuild that spreads its work over frames: the rollout
+/// and colours when it starts, then the unit responses a group of kernels at a time
+/// ([`LinearRolloutBuild`]: at `K = 1000`, or with a long duration, they are millions of
+/// integration steps), then the cost.
+#[derive(Debug, Clone)]
+pub struct ViewBuild {
+    kind: ModelKind,
+    dominant: Vec<usize>,
+    linear: LinearRolloutBuild,
+}
+
+impl ViewBuild {
+    /// Rolls out `weights` on `activations` for `trajectory` and computes the colours.
+    ///
+    /// # Errors
+    /// When the rollout diverges.
+    pub fn start(
+        kind: ModelKind,
+        params: &ModelParams,
+        activations: Activations,
+        weights: &Weights,
+        trajectory: &Trajectory,
+    ) -> AppResult<Self> {
+        let dominant = (0..activations.steps())
+            .map(|k| activations.dominant(k))
+            .collect();
+        let linear = LinearRolloutBuild::start(
+            params.system,
+            activations,
+            weights.clone(),
+            Task::reference(trajectory),
+        )?;
+        Ok(Self {
+            kind,
+            dominant,
+            linear,
+        })
+    }
+
+    /// Runs the next piece; `true` once the unit responses are done.
+    pub fn advance(&mut self) -> bool {
+        self.linear.advance()
+    }
+
+    /// The fraction done, in `[0, 1]`.
+    #[must_use]
+    pub fn progress(&self) -> f32 {
+        self.linear.progress()
+    }
+
+    /// The view, with its cost on `trajectory` (running what is left first).
+    ///
+    /// # Errors
+    /// When a unit response diverges or the cost cannot be computed.
+    pub fn finish(self, trajectory: &Trajectory) -> AppResult<ModelView> {
+        let linear = self.linear.finish()?;
+        let cost = cost::script_cost(linear.rollout(), trajectory)?;
+        Ok(ModelView {
+            kind: self.kind,
+            linear,
+            cost,
+            dominant: self.dominant,
+        })
     }
 }
 

@@ -4,14 +4,16 @@
 //! A [`Rebuild`] plans only what the change needs: the models are built (and so checked) once,
 //! and only when the parameters changed, as are their activations; learning runs only for the
 //! models a command re-learns; a rollout keeps its unit responses when the activations and the
-//! path are unchanged. Each stage is one library call, except the DMP's batch learning, which
-//! runs in pieces of bounded work (`saddlepath::learn::DmpLearning`), so that at `K = 1000` no
-//! piece holds a frame for long; a slice lasts at least one stage or piece.
+//! path are unchanged. Each stage is one library call, except the DMP's batch learning
+//! (`saddlepath::learn::DmpLearning`) and a new view's unit responses
+//! (`saddlepath::linear::LinearRolloutBuild`), which run in pieces of bounded work, so that at
+//! `K = 1000` or with a long duration no piece holds a frame for long; a slice lasts at least
+//! one stage or piece.
 
 use saddlepath::{Activations, Model, ModelKind, Models, Trajectory};
 
 use crate::clock::now_ms;
-use crate::derived::{Derived, ModelView};
+use crate::derived::{Derived, ModelView, ViewBuild};
 use crate::document::Document;
 use crate::error::AppResult;
 use crate::fit::Learning;
@@ -69,6 +71,8 @@ pub struct Rebuild {
     views: [Option<ModelView>; 2],
     /// The learning stage in progress, between its pieces.
     learning: Option<Learning>,
+    /// The view stage in progress, between its pieces.
+    viewing: Option<ViewBuild>,
     spent_ms: f64,
     /// The longest single stage or piece so far, in milliseconds, and its stage.
     longest_piece_ms: f64,
@@ -132,6 +136,7 @@ impl Rebuild {
             reusable,
             views: [None, None],
             learning: None,
+            viewing: None,
             spent_ms: 0.0,
             longest_piece_ms: 0.0,
             longest_stage: None,
@@ -152,7 +157,11 @@ impl Rebuild {
         if self.stages.is_empty() {
             return 1.0;
         }
-        let partial = self.learning.as_ref().map_or(0.0, Learning::progress);
+        let partial = match (&self.learning, &self.viewing) {
+            (Some(learning), _) => learning.progress(),
+            (None, Some(viewing)) => viewing.progress(),
+            (None, None) => 0.0,
+        };
         (self.next as f32 + partial) / self.stages.len() as f32
     }
 
@@ -248,16 +257,25 @@ impl Rebuild {
             }
             Stage::View(kind) => {
                 let weights = self.doc.weights(kind);
-                let view = match self.reusable[slot(kind)].take() {
-                    Some(v) => v.with_weights(weights, &self.doc.trajectory)?,
-                    None => {
+                let mut viewing = match (self.viewing.take(), self.reusable[slot(kind)].take()) {
+                    (Some(viewing), _) => viewing,
+                    (None, Some(v)) => {
+                        let view = v.with_weights(weights, &self.doc.trajectory)?;
+                        self.views[slot(kind)] = Some(view);
+                        return Ok(true);
+                    }
+                    (None, None) => {
                         let act = self.activations[slot(kind)]
                             .take()
                             .ok_or_else(|| missing(kind))?;
-                        ModelView::build(kind, &params.model, act, weights, &self.doc.trajectory)?
+                        ViewBuild::start(kind, &params.model, act, weights, &self.doc.trajectory)?
                     }
                 };
-                self.views[slot(kind)] = Some(view);
+                if !viewing.advance() {
+                    self.viewing = Some(viewing);
+                    return Ok(false);
+                }
+                self.views[slot(kind)] = Some(viewing.finish(&self.doc.trajectory)?);
             }
         }
         Ok(true)

@@ -10,6 +10,8 @@ use crate::math;
 use crate::rollout::{Rollout, Task, rollout};
 use crate::system::TransformationSystem;
 use crate::weights::Weights;
+use alloc::vec;
+use alloc::vec::Vec;
 
 /// A rollout kept current under single-weight edits, with the unit responses cached.
 #[derive(Debug, Clone)]
@@ -21,12 +23,13 @@ pub struct LinearRollout {
     /// `G_i` for every kernel, stored as a rollout whose "dimension" `i` is kernel `i`.
     unit: Rollout,
     /// The largest magnitude in each `G_i` (position, velocity or acceleration).
-    unit_peak: alloc::vec::Vec<f64>,
+    unit_peak: Vec<f64>,
     current: Rollout,
 }
 
 impl LinearRollout {
-    /// Caches the unit responses (`K` scalar rollouts) and rolls out `weights`.
+    /// Caches the unit responses (`K` scalar rollouts) and rolls out `weights`: a
+    /// [`LinearRolloutBuild`] run to its end.
     ///
     /// # Errors
     /// As [`rollout`].
@@ -36,38 +39,7 @@ impl LinearRollout {
         weights: Weights,
         task: Task,
     ) -> Result<Self> {
-        let current = rollout(&system, &activations, &weights, &task)?;
-        let k = activations.kernels();
-        let n = system.steps;
-        let mut unit = Rollout::zeroed(k, n, system.dt_secs);
-        for i in 0..k {
-            unit.forcing[i * n..(i + 1) * n].copy_from_slice(activations.kernel(i));
-        }
-        if let Some(step) =
-            unit.integrate_all(&system, &alloc::vec![(0.0, 0.0); k], &alloc::vec![0.0; k])
-        {
-            return Err(Error::Diverged {
-                step,
-                quantity: "unit response",
-            });
-        }
-        let peak = |s: &[f64]| s.iter().fold(0.0f64, |m, v| m.max(math::abs(*v)));
-        let unit_peak = (0..k)
-            .map(|i| {
-                peak(unit.position(i))
-                    .max(peak(unit.velocity(i)))
-                    .max(peak(unit.acceleration(i)))
-            })
-            .collect();
-        Ok(Self {
-            system,
-            task,
-            activations,
-            weights,
-            unit,
-            unit_peak,
-            current,
-        })
+        LinearRolloutBuild::start(system, activations, weights, task)?.finish()
     }
 
     /// The current rollout.
@@ -164,5 +136,144 @@ impl LinearRollout {
         self.current = rollout(&self.system, &self.activations, &weights, &self.task)?;
         self.weights = weights;
         Ok(())
+    }
+}
+
+/// About how many kernel-steps (unit responses times steps) one piece of a
+/// [`LinearRolloutBuild`] integrates: a few milliseconds, whatever `K` and the duration.
+pub const PIECE_KERNEL_STEPS: usize = 1 << 18;
+
+/// A [`LinearRollout`] being built in pieces of bounded work, for a caller that must keep its
+/// thread responsive (the app draws a frame between pieces): the rollout of the weights when it
+/// starts, then the unit responses `G_i` a group of kernels at a time (about
+/// [`PIECE_KERNEL_STEPS`] kernel-steps each). [`LinearRollout::new`] is this run to its end, so
+/// the pieces give its result bit for bit.
+///
+/// ```
+/// use saddlepath::linear::LinearRolloutBuild;
+/// use saddlepath::{Dmp, LinearRollout, Model, Preset, Task, TransformationSystem, Weights};
+///
+/// let system = TransformationSystem::default();
+/// let activations = Model::Dmp(Dmp::paper(10).unwrap()).activations(&system, 0).unwrap();
+/// let weights = Weights::zeros(2, 10).unwrap();
+/// let task = Task::reference(&Preset::Circle.trajectory());
+/// let mut build =
+///     LinearRolloutBuild::start(system, activations.clone(), weights.clone(), task.clone())
+///         .unwrap();
+/// while !build.advance() {
+///     // draw a frame, handle input...
+/// }
+/// let built = build.finish().unwrap();
+/// let one_go = LinearRollout::new(system, activations, weights, task).unwrap();
+/// assert_eq!(built.rollout(), one_go.rollout());
+/// ```
+#[derive(Debug, Clone)]
+pub struct LinearRolloutBuild {
+    system: TransformationSystem,
+    task: Task,
+    activations: Activations,
+    weights: Weights,
+    current: Rollout,
+    unit: Rollout,
+    unit_peak: Vec<f64>,
+    /// The first kernel whose unit response is still to come.
+    next: usize,
+    /// The first diverged step of a unit response so far.
+    diverged: Option<usize>,
+}
+
+impl LinearRolloutBuild {
+    /// Rolls out `weights` (checking everything, as [`rollout`]) and prepares the unit responses.
+    ///
+    /// # Errors
+    /// As [`rollout`].
+    pub fn start(
+        system: TransformationSystem,
+        activations: Activations,
+        weights: Weights,
+        task: Task,
+    ) -> Result<Self> {
+        let current = rollout(&system, &activations, &weights, &task)?;
+        let k = activations.kernels();
+        Ok(Self {
+            unit: Rollout::zeroed(k, system.steps, system.dt_secs),
+            unit_peak: Vec::with_capacity(k),
+            system,
+            task,
+            activations,
+            weights,
+            current,
+            next: 0,
+            diverged: None,
+        })
+    }
+
+    /// How many kernels one piece takes: a multiple of four (the integrator's groups), so that
+    /// the pieces group the kernels as one call for all does.
+    fn kernels_per_piece(&self) -> usize {
+        let per = PIECE_KERNEL_STEPS / self.system.steps.max(1);
+        (per / 4).max(1) * 4
+    }
+
+    /// Integrates the next group of unit responses; `true` once every one is done.
+    pub fn advance(&mut self) -> bool {
+        let (k, n) = (self.activations.kernels(), self.system.steps);
+        if self.next >= k {
+            return true;
+        }
+        let (from, to) = (self.next, (self.next + self.kernels_per_piece()).min(k));
+        for i in from..to {
+            self.unit.forcing[i * n..(i + 1) * n].copy_from_slice(self.activations.kernel(i));
+        }
+        let (start, goal) = (vec![(0.0, 0.0); to], vec![0.0; to]);
+        let bad = self
+            .unit
+            .integrate_dimensions(&self.system, from, to, &start, &goal);
+        self.diverged = match (self.diverged, bad) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        };
+        let peak = |s: &[f64]| s.iter().fold(0.0f64, |m, v| m.max(math::abs(*v)));
+        self.unit_peak.extend((from..to).map(|i| {
+            peak(self.unit.position(i))
+                .max(peak(self.unit.velocity(i)))
+                .max(peak(self.unit.acceleration(i)))
+        }));
+        self.next = to;
+        to >= k
+    }
+
+    /// The fraction of the unit responses done, in `[0, 1]`.
+    #[must_use]
+    pub fn progress(&self) -> f32 {
+        let k = self.activations.kernels();
+        if k == 0 {
+            1.0
+        } else {
+            self.next as f32 / k as f32
+        }
+    }
+
+    /// The linear rollout (running what is left first).
+    ///
+    /// # Errors
+    /// [`Error::Diverged`] when a unit response diverges, as [`LinearRollout::new`].
+    pub fn finish(mut self) -> Result<LinearRollout> {
+        while !self.advance() {}
+        if let Some(step) = self.diverged {
+            return Err(Error::Diverged {
+                step,
+                quantity: "unit response",
+            });
+        }
+        Ok(LinearRollout {
+            system: self.system,
+            task: self.task,
+            activations: self.activations,
+            weights: self.weights,
+            unit: self.unit,
+            unit_peak: self.unit_peak,
+            current: self.current,
+        })
     }
 }

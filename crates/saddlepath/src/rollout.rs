@@ -155,10 +155,26 @@ impl Rollout {
         start: &[(f64, f64)],
         goal: &[f64],
     ) -> Option<usize> {
+        self.integrate_dimensions(system, 0, self.dimensions, start, goal)
+    }
+
+    /// [`Rollout::integrate_all`] for the dimensions `from..to` only (`start` and `goal` are
+    /// still indexed by dimension). With `from` a multiple of four, and `to` too unless it is
+    /// the last dimension, the dimensions go in the same groups of four as in one call for
+    /// all, so they get the same bits.
+    pub(crate) fn integrate_dimensions(
+        &mut self,
+        system: &TransformationSystem,
+        from: usize,
+        to: usize,
+        start: &[(f64, f64)],
+        goal: &[f64],
+    ) -> Option<usize> {
+        let to = to.min(self.dimensions).min(start.len()).min(goal.len());
         let mut first_bad: Option<usize> = None;
-        let mut d = 0;
-        while d < self.dimensions {
-            let (lanes, bad) = match self.dimensions - d {
+        let mut d = from;
+        while d < to {
+            let (lanes, bad) = match to - d {
                 1 => (1, self.integrate_block::<1>(system, d, start, goal)),
                 2 | 3 => (2, self.integrate_block::<2>(system, d, start, goal)),
                 _ => (4, self.integrate_block::<4>(system, d, start, goal)),

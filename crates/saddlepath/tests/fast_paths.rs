@@ -151,3 +151,52 @@ fn an_update_that_would_diverge_changes_nothing() {
     assert_eq!(live.rollout(), &before, "the rollout is unchanged");
     assert_eq!(live.weights().get(0, 3), 0.0, "the weight is unchanged");
 }
+
+#[test]
+fn a_linear_rollout_built_in_pieces_has_each_kernels_own_unit_response() {
+    // 20 000 steps: 13 kernels' worth of work a piece, so 12 kernels (the integrator's groups
+    // of four) and four pieces for 37 kernels, the last one short.
+    let system = TransformationSystem {
+        steps: 20_000,
+        ..TransformationSystem::default()
+    };
+    let kernels = 37;
+    let act = saddlepath::Model::paper(saddlepath::ModelKind::Dmp, kernels)
+        .expect("model")
+        .activations(&system, 1)
+        .expect("activations");
+    let path = Preset::Circle.trajectory();
+    let mut rng = SeededRng::seed_from_u64(9);
+    let weights = Weights::random_uniform(2, kernels, (-5.0, 5.0), &mut rng).expect("weights");
+    let task = Task::reference(&path);
+    let mut build = saddlepath::linear::LinearRolloutBuild::start(
+        system,
+        act.clone(),
+        weights.clone(),
+        task.clone(),
+    )
+    .expect("starts");
+    let (mut pieces, mut progress) = (0, 0.0);
+    while !build.advance() {
+        pieces += 1;
+        assert!(build.progress() > progress, "progress moves on");
+        progress = build.progress();
+    }
+    assert_eq!(pieces + 1, 4, "four pieces");
+    assert_eq!(build.progress(), 1.0);
+    let built = build.finish().expect("built");
+    let full = rollout(&system, &act, &weights, &task).expect("rollout");
+    assert_eq!(built.rollout(), &full, "the weights' rollout");
+    // G_i is the one-dimensional rollout of weight 1 on kernel i from rest at 0, goal 0.
+    let at_rest = Task {
+        start: vec![0.0],
+        start_velocity: vec![0.0],
+        goal: vec![0.0],
+    };
+    for i in 0..kernels {
+        let mut one = Weights::zeros(1, kernels).expect("zeros");
+        one.set(0, i, 1.0).expect("set");
+        let own = rollout(&system, &act, &one, &at_rest).expect("unit rollout");
+        assert_eq!(built.unit_position(i), own.position(0), "kernel {i}");
+    }
+}
