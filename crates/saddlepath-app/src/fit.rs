@@ -88,14 +88,15 @@ pub fn learn_weights(
     Learning::start(model, activations, params, trajectory)?.finish()
 }
 
-/// A model's learning in progress, for a rebuild that spreads its work over frames: the DMP's
-/// script and ridge learners in pieces of bounded work (`saddlepath::learn::DmpLearning`: at
-/// `K = 1000` with the paper's widths the whole learning is far longer than a frame), every
-/// other learner in one piece when it starts.
+/// A model's learning in progress, for a rebuild that spreads its work over frames: the
+/// script's learners (and the DMP's ridge learner) in pieces of bounded work
+/// (`saddlepath::learn::BatchLearning`: at `K = 1000` with the paper's widths, or on a long
+/// duration's step grid, the whole learning is far longer than a frame), the rollout fit in
+/// one piece when it starts.
 #[derive(Debug, Clone)]
 pub enum Learning {
-    /// The DMP's batch learning, piece by piece.
-    Dmp(Box<learn::DmpLearning>),
+    /// The batch learning, piece by piece.
+    Batch(Box<learn::BatchLearning>),
     /// Learned already.
     Done(Weights),
 }
@@ -124,17 +125,20 @@ impl Learning {
                     grid = learn::step_grid(trajectory, &m.system)?;
                     &grid
                 };
-                match (params.learner, model) {
-                    (Learner::Ridge, Model::Dmp(dmp)) => Self::Dmp(Box::new(
-                        learn::DmpLearning::ridge(&m.system, dmp, samples, learn::DEFAULT_RIDGE)?,
-                    )),
-                    (_, Model::Dmp(dmp)) => Self::Dmp(Box::new(learn::DmpLearning::reference(
-                        &m.system, dmp, samples,
-                    )?)),
-                    (_, Model::Smp(_)) => {
-                        Self::Done(model.learn_reference(&m.system, samples, m.seed)?.weights)
+                Self::Batch(Box::new(match (params.learner, model) {
+                    (Learner::Ridge, Model::Dmp(dmp)) => learn::BatchLearning::dmp_ridge(
+                        &m.system,
+                        dmp,
+                        samples,
+                        learn::DEFAULT_RIDGE,
+                    )?,
+                    (_, Model::Dmp(dmp)) => {
+                        learn::BatchLearning::dmp_reference(&m.system, dmp, samples)?
                     }
-                }
+                    (_, Model::Smp(smp)) => {
+                        learn::BatchLearning::smp_reference(&m.system, smp, samples, m.seed)?
+                    }
+                }))
             }
             Learner::RolloutFit => Self::Done(
                 learn::rollout_fit(
@@ -151,7 +155,7 @@ impl Learning {
     /// Runs the next piece; `true` once the weights are ready.
     pub fn advance(&mut self) -> bool {
         match self {
-            Self::Dmp(learning) => learning.advance(),
+            Self::Batch(learning) => learning.advance(),
             Self::Done(_) => true,
         }
     }
@@ -160,7 +164,7 @@ impl Learning {
     #[must_use]
     pub fn progress(&self) -> f32 {
         match self {
-            Self::Dmp(learning) => learning.progress(),
+            Self::Batch(learning) => learning.progress(),
             Self::Done(_) => 1.0,
         }
     }
@@ -171,7 +175,7 @@ impl Learning {
     /// When the learning problem is degenerate.
     pub fn finish(self) -> AppResult<Weights> {
         Ok(match self {
-            Self::Dmp(learning) => learning.finish()?.weights,
+            Self::Batch(learning) => learning.finish()?.weights,
             Self::Done(weights) => weights,
         })
     }

@@ -5,7 +5,7 @@
 //! and only when the parameters changed, as are their activations; learning runs only for the
 //! models a command re-learns; a rollout keeps its unit responses when the activations and the
 //! path are unchanged. Each stage is one library call, except the DMP's batch learning
-//! (`saddlepath::learn::DmpLearning`) and a new view's unit responses
+//! (`saddlepath::learn::BatchLearning`) and a new view's unit responses
 //! (`saddlepath::linear::LinearRolloutBuild`), which run in pieces of bounded work, so that at
 //! `K = 1000` or with a long duration no piece holds a frame for long; a slice lasts at least
 //! one stage or piece.

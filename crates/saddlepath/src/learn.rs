@@ -22,7 +22,7 @@ use crate::weights::Weights;
 
 mod in_steps;
 
-pub use in_steps::DmpLearning;
+pub use in_steps::BatchLearning;
 
 /// A learner's least squares gave no finite solution.
 const NOT_FINITE: Error = Error::Degenerate {
@@ -122,7 +122,7 @@ pub fn reference_dmp(
     dmp: &Dmp,
     trajectory: &Trajectory,
 ) -> Result<Learned> {
-    DmpLearning::reference(system, dmp, trajectory)?.finish()
+    BatchLearning::dmp_reference(system, dmp, trajectory)?.finish()
 }
 
 /// The script's DMP learning problem with a ridge term: `min ‖A W − b‖² + λ ‖W‖²` with
@@ -142,7 +142,7 @@ pub fn ridge_dmp(
     trajectory: &Trajectory,
     ridge: f64,
 ) -> Result<Learned> {
-    DmpLearning::ridge(system, dmp, trajectory, ridge)?.finish()
+    BatchLearning::dmp_ridge(system, dmp, trajectory, ridge)?.finish()
 }
 
 /// The relative ridge the app, the command line and the benchmarks use with [`ridge_dmp`]:
@@ -398,6 +398,17 @@ pub fn reference_smp_run<R: rand::Rng + ?Sized>(
     trajectory: &Trajectory,
     rng: &mut R,
 ) -> Result<Learned> {
+    let (e, b) = smp_problem(system, smp, trajectory, rng)?;
+    solve(e, b)
+}
+
+/// The SMP's learning problem `(E, F_d)` of [`reference_smp_run`], the channel run from `rng`.
+fn smp_problem<R: rand::Rng + ?Sized>(
+    system: &TransformationSystem,
+    smp: &Smp,
+    trajectory: &Trajectory,
+    rng: &mut R,
+) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
     system.validate()?;
     let network = smp.network()?;
     let (l, k, dims) = (trajectory.len(), smp.kernels(), trajectory.dimensions());
@@ -421,8 +432,7 @@ pub fn reference_smp_run<R: rand::Rng + ?Sized>(
     let mut sink = |step: usize, state: &[f64]| take(step + 1, state);
     crate::kernels::smp::run_channel(smp, &network, system, rng, StepRule::Fast, &mut sink)?;
     // The last sample is m = N, so every step ran, as in `Smp::activations`.
-    let b = DMatrix::from_row_slice(l, dims, &fd);
-    solve(e, b)
+    Ok((e, DMatrix::from_row_slice(l, dims, &fd)))
 }
 
 /// The weight of the goal row in [`rollout_fit`], relative to one time step's row.

@@ -115,12 +115,9 @@ impl Model {
     ) -> Result<Learned> {
         match self {
             Self::Dmp(m) => learn::reference_dmp(system, m, trajectory),
-            Self::Smp(m) => learn::reference_smp_run(
-                system,
-                m,
-                trajectory,
-                &mut seeded(seed, Stream::LearningNoise),
-            ),
+            Self::Smp(m) => {
+                learn::BatchLearning::smp_reference(system, m, trajectory, seed)?.finish()
+            }
         }
     }
 }

@@ -1,10 +1,12 @@
-//! `learn::DmpLearning`: the DMP's learning in pieces, for callers that must stay responsive.
-//! The pieces give `reference_dmp`'s and `ridge_dmp`'s results, and no piece does the whole
-//! work when the problem is large.
+//! `learn::BatchLearning`: batch learning in pieces, for callers that must stay responsive.
+//! The pieces give `reference_dmp`'s, `ridge_dmp`'s and the SMP's `reference_smp_run`'s
+//! results, and no piece does the whole work when the problem is large.
 
-use saddlepath::learn::{self, DmpLearning};
+use saddlepath::learn::{self, BatchLearning};
+use saddlepath::noise::{Stream, seeded};
 use saddlepath::{
-    Dmp, Error, KernelSpacing, KernelWidths, Preset, Trajectory, TransformationSystem,
+    Dmp, DwellRequest, Error, KernelSpacing, KernelWidths, Model, Preset, Smp, Trajectory,
+    TransformationSystem,
 };
 
 /// A smooth two-dimensional demonstration of `points` samples.
@@ -35,7 +37,7 @@ fn bits(learned: &learn::Learned) -> Vec<u64> {
 }
 
 /// Advances to the end, counting pieces and checking the progress only grows.
-fn run(mut learning: DmpLearning) -> (usize, learn::Learned) {
+fn run(mut learning: BatchLearning) -> (usize, learn::Learned) {
     let mut pieces = 1;
     let mut progress = learning.progress();
     while !learning.advance() {
@@ -73,11 +75,11 @@ fn pieces_give_the_learners_results_and_large_problems_take_many() {
         let what = format!("K = {k}, {widths:?} widths, ridge {ridge:?}");
         let (learning, whole) = match ridge {
             None => (
-                DmpLearning::reference(&system, &dmp, &path),
+                BatchLearning::dmp_reference(&system, &dmp, &path),
                 learn::reference_dmp(&system, &dmp, &path),
             ),
             Some(r) => (
-                DmpLearning::ridge(&system, &dmp, &path, r),
+                BatchLearning::dmp_ridge(&system, &dmp, &path, r),
                 learn::ridge_dmp(&system, &dmp, &path, r),
             ),
         };
@@ -88,13 +90,65 @@ fn pieces_give_the_learners_results_and_large_problems_take_many() {
 }
 
 #[test]
+fn the_smps_pieces_give_its_learners_results_and_a_long_step_grid_takes_many() {
+    // The paper's SMP on the script's grid, and saddles fitted to a 100 s run learned on its
+    // step grid (10 001 samples, the app's learning with designed timing).
+    let short = TransformationSystem::default();
+    let long = TransformationSystem {
+        steps: 10_000,
+        ..short
+    };
+    let path = demonstration(1000);
+    let fitted = Smp::paper(100)
+        .expect("smp")
+        .designed(&DwellRequest::Auto, &long)
+        .expect("1 s a saddle can be designed");
+    let grid = learn::step_grid(&path, &long).expect("step grid");
+    let cases = [
+        (
+            short,
+            Smp::paper(10).expect("smp"),
+            &path,
+            1,
+            "paper, K = 10",
+        ),
+        (
+            short,
+            Smp::paper(200).expect("smp"),
+            &path,
+            2,
+            "paper, K = 200",
+        ),
+        (long, fitted, &grid, 4, "fitted, K = 100, step grid"),
+    ];
+    for (system, smp, samples, at_least, what) in cases {
+        let seed = 5;
+        let (pieces, staged) =
+            run(BatchLearning::smp_reference(&system, &smp, samples, seed).expect("starts"));
+        assert!(pieces >= at_least, "{what}: {pieces} pieces");
+        let streamed = learn::reference_smp_run(
+            &system,
+            &smp,
+            samples,
+            &mut seeded(seed, Stream::LearningNoise),
+        )
+        .expect("learns");
+        assert_eq!(bits(&staged), bits(&streamed), "{what}");
+        let model = Model::Smp(smp.clone())
+            .learn_reference(&system, samples, seed)
+            .expect("learns");
+        assert_eq!(bits(&staged), bits(&model), "{what}");
+    }
+}
+
+#[test]
 fn bad_input_is_an_error_from_the_start_or_at_the_end() {
     let system = TransformationSystem::default();
     let dmp = Dmp::paper(10).expect("dmp");
     let path = Preset::Circle.trajectory();
     for bad in [-1.0, f64::NAN, f64::INFINITY] {
         assert!(matches!(
-            DmpLearning::ridge(&system, &dmp, &path, bad),
+            BatchLearning::dmp_ridge(&system, &dmp, &path, bad),
             Err(Error::InvalidParameter { name: "ridge", .. })
         ));
     }
@@ -102,7 +156,12 @@ fn bad_input_is_an_error_from_the_start_or_at_the_end() {
         dt_secs: -1.0,
         ..system
     };
-    assert!(DmpLearning::reference(&bad_system, &dmp, &path).is_err());
+    assert!(BatchLearning::dmp_reference(&bad_system, &dmp, &path).is_err());
+    let smp = Smp::paper(10).expect("smp");
+    assert!(BatchLearning::smp_reference(&bad_system, &smp, &path, 0).is_err());
+    let mut bad_smp = smp.clone();
+    bad_smp.alpha[3] = f64::NAN;
+    assert!(BatchLearning::smp_reference(&system, &bad_smp, &path, 0).is_err());
     // A path far too fast for the step (its accelerations overflow): found when the problem is
     // built, as `reference_dmp` finds it.
     let fast = Trajectory::new(1, vec![0.0, 1e12, -1e12, 1e12], vec![1e12]).expect("path");
@@ -110,7 +169,7 @@ fn bad_input_is_an_error_from_the_start_or_at_the_end() {
         dt_secs: 1e-300,
         ..system
     };
-    let staged = DmpLearning::reference(&tiny_steps, &dmp, &fast)
+    let staged = BatchLearning::dmp_reference(&tiny_steps, &dmp, &fast)
         .expect("starts")
         .finish();
     let whole = learn::reference_dmp(&tiny_steps, &dmp, &fast);

@@ -123,12 +123,14 @@ pub(crate) struct Solving(SolvingState);
 
 #[derive(Clone)]
 enum SolvingState {
-    Small {
+    /// Not started: the first piece looks at the problem (its repeated columns, its norms).
+    Start {
         a: Vec<f64>,
         b: Vec<f64>,
         rows: usize,
         cols: usize,
         tolerance: f64,
+        ridge: Option<f64>,
     },
     Pivoted(Box<rank_revealing::InSteps>),
     Done(Option<Solved>),
@@ -136,7 +138,7 @@ enum SolvingState {
 
 impl Solving {
     /// The solve of `A` (`rows × cols`) and `B`, column-major, with the rank tolerance and,
-    /// for `rank_revealing::solve_ridge`'s problem, `λ`.
+    /// for `rank_revealing::solve_ridge`'s problem, `λ`; nothing is computed yet.
     pub(crate) fn new(
         a: Vec<f64>,
         b: Vec<f64>,
@@ -145,44 +147,57 @@ impl Solving {
         tolerance: f64,
         ridge: Option<f64>,
     ) -> Self {
-        Self(match ridge {
-            None if cols <= HOUSEHOLDER_FIRST_COLUMNS => SolvingState::Small {
-                a,
-                b,
-                rows,
-                cols,
-                tolerance,
-            },
-            _ => match rank_revealing::InSteps::new(a, b, rows, cols, tolerance, ridge) {
-                Some(pivoted) => SolvingState::Pivoted(Box::new(pivoted)),
-                None => SolvingState::Done(None),
-            },
+        Self(SolvingState::Start {
+            a,
+            b,
+            rows,
+            cols,
+            tolerance,
+            ridge,
         })
     }
 
     /// Runs the next piece; `true` once the solve is done.
     pub(crate) fn advance(&mut self) -> bool {
-        match &mut self.0 {
-            SolvingState::Small {
+        let state = core::mem::replace(&mut self.0, SolvingState::Done(None));
+        self.0 = match state {
+            SolvingState::Start {
+                mut a,
+                mut b,
+                rows,
+                cols,
+                tolerance,
+                ridge: None,
+            } if cols <= HOUSEHOLDER_FIRST_COLUMNS => {
+                SolvingState::Done(solve(&mut a, &mut b, rows, cols, tolerance))
+            }
+            SolvingState::Start {
                 a,
                 b,
                 rows,
                 cols,
                 tolerance,
-            } => {
-                let solved = solve(a, b, *rows, *cols, *tolerance);
-                self.0 = SolvingState::Done(solved);
-                true
+                ridge,
+            } => match rank_revealing::InSteps::new(a, b, rows, cols, tolerance, ridge) {
+                Some(pivoted) => SolvingState::Pivoted(Box::new(pivoted)),
+                None => SolvingState::Done(None),
+            },
+            SolvingState::Pivoted(mut pivoted) => {
+                if pivoted.advance() {
+                    SolvingState::Done(pivoted.finish().map(Solved::from))
+                } else {
+                    SolvingState::Pivoted(pivoted)
+                }
             }
-            SolvingState::Pivoted(pivoted) => pivoted.advance(),
-            SolvingState::Done(_) => true,
-        }
+            done @ SolvingState::Done(_) => done,
+        };
+        matches!(self.0, SolvingState::Done(_))
     }
 
     /// The fraction done, in `[0, 1]`.
     pub(crate) fn progress(&self) -> f32 {
         match &self.0 {
-            SolvingState::Small { .. } => 0.0,
+            SolvingState::Start { .. } => 0.0,
             SolvingState::Pivoted(pivoted) => pivoted.progress(),
             SolvingState::Done(_) => 1.0,
         }
@@ -194,8 +209,7 @@ impl Solving {
         while !self.advance() {}
         match self.0 {
             SolvingState::Done(solved) => solved,
-            SolvingState::Pivoted(pivoted) => pivoted.finish().map(Solved::from),
-            SolvingState::Small { .. } => None,
+            _ => None,
         }
     }
 }

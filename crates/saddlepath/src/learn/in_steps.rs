@@ -1,41 +1,46 @@
-//! The DMP's batch learning ([`super::reference_dmp`], [`super::ridge_dmp`]) in pieces of
-//! bounded work, for a caller that must keep its thread responsive: the app computes in the
-//! browser's one thread and draws a frame between pieces. Both functions are this run to its
-//! end, so the pieces give their results bit for bit.
+//! Batch learning ([`super::reference_dmp`], [`super::ridge_dmp`], the SMP's
+//! [`super::reference_smp_run`]) in pieces of bounded work, for a caller that must keep its
+//! thread responsive: the app computes in the browser's one thread and draws a frame between
+//! pieces. The functions are this run to its end (or give the same bits), so the pieces give
+//! their results bit for bit.
 
 use alloc::boxed::Box;
 
 use super::{
     BANDED_FROM_KERNELS, Learned, NOT_FINITE, column_norms, dmp_band, dmp_problem, ensure_usable,
-    learned, rank_tolerance,
+    learned, rank_tolerance, smp_problem,
 };
 use crate::dmp::Dmp;
 use crate::error::{Error, Result};
 use crate::kernels::least_squares;
+use crate::noise::{Stream, seeded};
+use crate::smp::Smp;
 use crate::system::TransformationSystem;
 use crate::trajectory::Trajectory;
 
-/// A DMP learning in progress: the learning problem is built in the first piece
-/// ([`DmpLearning::advance`]), then solved a piece at a time (the pivoted QR's catch-up a block
-/// of columns at a time: `O(L r · 128)` for rank `r`), so no piece holds the thread for long
-/// whatever `K` is (at the paper's widths and `K = 1000`, the whole learning is about 300
-/// million floating-point operations).
+/// A batch learning in progress: the learning problem is built in the first piece
+/// ([`BatchLearning::advance`]; for the SMP, with its learning channel's run), then solved a
+/// piece at a time (the pivoted QR a bounded number of reflections' work at a time, its
+/// catch-up a block of columns at a time), so no piece holds the thread for long whatever `K`
+/// and the number of samples are (at the paper's widths and `K = 1000`, the DMP's whole
+/// learning is about 300 million floating-point operations; on a long duration's step grid,
+/// 20 000 samples at `K = 100`, either model's is about 400 million).
 ///
 /// ```
-/// use saddlepath::learn::{DmpLearning, reference_dmp};
+/// use saddlepath::learn::{BatchLearning, reference_dmp};
 /// use saddlepath::{Dmp, Preset, TransformationSystem};
 ///
 /// let system = TransformationSystem::default();
 /// let dmp = Dmp::paper(10).unwrap();
 /// let path = Preset::Circle.trajectory();
-/// let mut learning = DmpLearning::reference(&system, &dmp, &path).unwrap();
+/// let mut learning = BatchLearning::dmp_reference(&system, &dmp, &path).unwrap();
 /// while !learning.advance() {
 ///     // draw a frame, handle input...
 /// }
 /// assert_eq!(learning.finish().unwrap(), reference_dmp(&system, &dmp, &path).unwrap());
 /// ```
 #[derive(Debug, Clone)]
-pub struct DmpLearning {
+pub struct BatchLearning {
     kernels: usize,
     dimensions: usize,
     state: State,
@@ -45,12 +50,18 @@ pub struct DmpLearning {
 enum State {
     Start {
         system: TransformationSystem,
-        dmp: Dmp,
         trajectory: Trajectory,
-        ridge: Option<f64>,
+        model: Learner,
     },
     Solving(Box<least_squares::Solving>),
     Done(Result<Learned>),
+}
+
+/// Which learning problem, with what it needs.
+#[derive(Clone)]
+enum Learner {
+    Dmp { dmp: Dmp, ridge: Option<f64> },
+    Smp { smp: Smp, seed: u64 },
 }
 
 impl core::fmt::Debug for State {
@@ -63,24 +74,24 @@ impl core::fmt::Debug for State {
     }
 }
 
-impl DmpLearning {
+impl BatchLearning {
     /// [`super::reference_dmp`] of `dmp` on `trajectory`, not started.
     ///
     /// # Errors
     /// The validation errors of [`super::reference_dmp`].
-    pub fn reference(
+    pub fn dmp_reference(
         system: &TransformationSystem,
         dmp: &Dmp,
         trajectory: &Trajectory,
     ) -> Result<Self> {
-        Self::new(system, dmp, trajectory, None)
+        Self::dmp(system, dmp, trajectory, None)
     }
 
     /// [`super::ridge_dmp`] of `dmp` on `trajectory` with the relative ridge `ridge`, not started.
     ///
     /// # Errors
     /// The validation errors of [`super::ridge_dmp`], a bad `ridge` included.
-    pub fn ridge(
+    pub fn dmp_ridge(
         system: &TransformationSystem,
         dmp: &Dmp,
         trajectory: &Trajectory,
@@ -92,40 +103,84 @@ impl DmpLearning {
                 reason: "must be finite and at least zero",
             });
         }
-        Self::new(system, dmp, trajectory, Some(ridge))
+        Self::dmp(system, dmp, trajectory, Some(ridge))
     }
 
-    fn new(
+    /// The SMP's script learning of `smp` on `trajectory` with the learning channel's noise
+    /// drawn from `seed` ([`crate::Model::learn_reference`], that is [`super::reference_smp_run`]
+    /// with `seeded(seed, Stream::LearningNoise)`), not started.
+    ///
+    /// # Errors
+    /// The validation errors of [`super::reference_smp_run`].
+    pub fn smp_reference(
+        system: &TransformationSystem,
+        smp: &Smp,
+        trajectory: &Trajectory,
+        seed: u64,
+    ) -> Result<Self> {
+        smp.validate()?;
+        Self::new(
+            system,
+            smp.kernels(),
+            trajectory,
+            Learner::Smp {
+                smp: smp.clone(),
+                seed,
+            },
+        )
+    }
+
+    fn dmp(
         system: &TransformationSystem,
         dmp: &Dmp,
         trajectory: &Trajectory,
         ridge: Option<f64>,
     ) -> Result<Self> {
         dmp.validate()?;
+        Self::new(
+            system,
+            dmp.kernels(),
+            trajectory,
+            Learner::Dmp {
+                dmp: dmp.clone(),
+                ridge,
+            },
+        )
+    }
+
+    fn new(
+        system: &TransformationSystem,
+        kernels: usize,
+        trajectory: &Trajectory,
+        model: Learner,
+    ) -> Result<Self> {
         system.validate()?;
         Ok(Self {
-            kernels: dmp.kernels(),
+            kernels,
             dimensions: trajectory.dimensions(),
             state: State::Start {
                 system: *system,
-                dmp: dmp.clone(),
                 trajectory: trajectory.clone(),
-                ridge,
+                model,
             },
         })
     }
 
-    /// Runs the next piece; `true` once the learning is done (then [`DmpLearning::finish`]
+    /// Runs the next piece; `true` once the learning is done (then [`BatchLearning::finish`]
     /// returns at once).
     pub fn advance(&mut self) -> bool {
         let state = core::mem::replace(&mut self.state, State::Done(Err(NOT_FINITE)));
         self.state = match state {
             State::Start {
                 system,
-                dmp,
                 trajectory,
-                ridge,
-            } => self.start(&system, &dmp, &trajectory, ridge),
+                model: Learner::Dmp { dmp, ridge },
+            } => self.start_dmp(&system, &dmp, &trajectory, ridge),
+            State::Start {
+                system,
+                trajectory,
+                model: Learner::Smp { smp, seed },
+            } => self.start_smp(&system, &smp, &trajectory, seed),
             State::Solving(mut solving) => {
                 if solving.advance() {
                     let solved = solving.finish().ok_or(NOT_FINITE);
@@ -152,7 +207,7 @@ impl DmpLearning {
     /// The learned weights (running what is left first).
     ///
     /// # Errors
-    /// As [`super::reference_dmp`] or [`super::ridge_dmp`].
+    /// As [`super::reference_dmp`], [`super::ridge_dmp`] or [`super::reference_smp_run`].
     pub fn finish(mut self) -> Result<Learned> {
         while !self.advance() {}
         match self.state {
@@ -161,9 +216,37 @@ impl DmpLearning {
         }
     }
 
-    /// The first piece: the problem, banded where that pays (then solved at once: the banded
-    /// solver is linear in `K`), else dense and handed to the staged solver.
-    fn start(
+    /// The SMP's first piece: the learning channel's run into the problem, handed to the
+    /// staged solver.
+    fn start_smp(
+        &self,
+        system: &TransformationSystem,
+        smp: &Smp,
+        trajectory: &Trajectory,
+        seed: u64,
+    ) -> State {
+        let rng = &mut seeded(seed, Stream::LearningNoise);
+        let problem = smp_problem(system, smp, trajectory, rng).and_then(|(e, b)| {
+            ensure_usable(e.as_slice(), b.as_slice())?;
+            let rows = e.nrows();
+            Ok(Box::new(least_squares::Solving::new(
+                e.data.into(),
+                b.data.into(),
+                rows,
+                self.kernels,
+                rank_tolerance(rows, self.kernels),
+                None,
+            )))
+        });
+        match problem {
+            Ok(solving) => State::Solving(solving),
+            Err(error) => State::Done(Err(error)),
+        }
+    }
+
+    /// The DMP's first piece: the problem, banded where that pays (then solved at once: the
+    /// banded solver is linear in `K`), else dense and handed to the staged solver.
+    fn start_dmp(
         &self,
         system: &TransformationSystem,
         dmp: &Dmp,

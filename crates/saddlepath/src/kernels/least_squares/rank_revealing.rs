@@ -123,6 +123,10 @@ fn solve_with(
 /// `s` reflections, stay in the L2 cache).
 const CATCH_UP_PIECE: usize = 128;
 
+/// About how many entries one piece of the pivoting updates (a tall problem's reflections: at
+/// 20 000 rows and 100 columns the pivoting is 10⁸ of them): comparable with a catch-up piece.
+const PIVOT_PIECE: usize = 1 << 23;
+
 /// A [`solve`] or `solve_ridge` in progress, owning its problem: the same arithmetic in the
 /// same order (so the same bits), in pieces of bounded work, for a caller that must not hold
 /// its thread for the whole solve (the app draws a frame between pieces). The pieces: the
@@ -202,8 +206,19 @@ impl InSteps {
         let kept = self.work.kept().max(1);
         let catch_up = |next: usize| next.saturating_sub(self.work.candidates) as f32;
         let pieces = (kept - self.work.candidates.min(kept)) as f32;
+        // The pivoting among the candidates is nearly all the work when nothing is left to
+        // catch up; its steps are counted against the most it can take.
+        let candidates_share = if self.work.candidates < kept {
+            0.2
+        } else {
+            0.9
+        };
+        let most_steps = self.work.candidates.min(self.work.factor.rows).max(1);
         match &self.phase {
-            Phase::Candidates => 0.0,
+            Phase::Candidates => {
+                candidates_share * (self.work.factor.steps.min(most_steps) as f32)
+                    / most_steps as f32
+            }
             Phase::CatchUp { next, .. } => 0.2 + 0.7 * catch_up(*next) / pieces.max(1.0),
             Phase::Rest => 0.9,
             Phase::Solution | Phase::Solved(_) => 0.95,
@@ -278,7 +293,9 @@ impl Work {
         let kept = self.kept();
         match phase {
             Phase::Candidates => {
-                self.factor.pivot(self.candidates, self.cut);
+                if !self.factor.pivot(self.candidates, self.cut, PIVOT_PIECE) {
+                    return Phase::Candidates;
+                }
                 if self.candidates < kept {
                     Phase::CatchUp {
                         reflector: self.factor.reflector(),
@@ -301,8 +318,11 @@ impl Work {
                 }
             }
             Phase::Rest => {
-                self.factor.pivot(kept, self.cut);
-                Phase::Solution
+                if self.factor.pivot(kept, self.cut, PIVOT_PIECE) {
+                    Phase::Solution
+                } else {
+                    Phase::Rest
+                }
             }
             Phase::Solution => Phase::Solved(self.solution()),
             done @ (Phase::Solved(_) | Phase::Done(_)) => done,
@@ -429,12 +449,19 @@ impl Pivoted {
     }
 
     /// Pivoted steps over the up-to-date columns `steps..end` until every remaining norm is at
-    /// most `cut` or the rows run out.
+    /// most `cut` or the rows run out (`true`), or until the steps' work (entries updated) has
+    /// passed `work` (`false`: the next call goes on where this one stopped, with the same
+    /// arithmetic as one call).
     #[inline(always)]
-    fn pivot(&mut self, end: usize, cut: f64) {
+    fn pivot(&mut self, end: usize, cut: f64, work: usize) -> bool {
         let rows = self.rows;
+        let mut done = 0usize;
         while self.steps < end.min(rows) {
+            if done >= work {
+                return false;
+            }
             let j = self.steps;
+            done = done.saturating_add((rows - j).saturating_mul(end - j));
             // The first largest, so every width picks the same pivot.
             let (p, largest) = (j..end).fold((j, f64::NEG_INFINITY), |(p, m), c| {
                 if self.norms[c] > m {
@@ -444,7 +471,7 @@ impl Pivoted {
                 }
             });
             if largest.is_nan() || largest <= cut * cut {
-                return;
+                return true;
             }
             self.swap(j, p);
             let (done, rest) = self.a.split_at_mut((j + 1) * rows);
@@ -478,6 +505,7 @@ impl Pivoted {
                 };
             }
         }
+        true
     }
 
     /// Swaps columns `i` and `j` with their bookkeeping.
@@ -877,6 +905,46 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn the_pivoting_paused_and_resumed_is_the_pivoting_in_one_go() {
+        // A tall problem (a long duration's learning grid): every step updates about
+        // `rows × cols` entries, so a piece of `PIVOT_PIECE` takes a few steps.
+        let (rows, cols) = (6000, 90);
+        for (a, what) in [
+            (sample(rows, cols, 41), "full rank"),
+            (low_rank(rows, cols, 40, 42).0, "rank 40"),
+        ] {
+            let b = sample(rows, 2, 43);
+            let factor = || Pivoted::new(a.clone(), b.clone(), rows, cols, (0..cols).collect());
+            let mut one_go = factor();
+            let cut = 1e-12 * one_go.largest_norm();
+            assert!(one_go.pivot(cols, cut, usize::MAX), "{what}");
+            let mut paused = factor();
+            let mut pieces = 1;
+            while !paused.pivot(cols, cut, PIVOT_PIECE) {
+                pieces += 1;
+            }
+            // Each piece but the last does at least `PIVOT_PIECE` and less than one more step.
+            let work: usize = (0..one_go.steps).map(|j| (rows - j) * (cols - j)).sum();
+            assert!(
+                pieces <= work / PIVOT_PIECE + 1 && pieces >= work / (PIVOT_PIECE + rows * cols),
+                "{what}: {pieces} pieces for {work} entries"
+            );
+            assert!(pieces > 1, "{what}");
+            assert_eq!(paused.steps, one_go.steps, "{what}");
+            for (name, x, y) in [
+                ("a", &paused.a, &one_go.a),
+                ("qtb", &paused.qtb, &one_go.qtb),
+                ("diagonal", &paused.diagonal, &one_go.diagonal),
+                ("norms", &paused.norms, &one_go.norms),
+            ] {
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(x), bits(y), "{what}: {name}");
+            }
+            assert_eq!(paused.order, one_go.order, "{what}");
+        }
+    }
+
+    #[test]
     fn the_catch_up_is_the_column_by_column_reflection() {
         // More columns than candidates, full rank: every column is pivoted on eventually, some
         // after the catch-up. The same problem with all columns as candidates (stride 1) goes
@@ -894,7 +962,7 @@ pub(crate) mod tests {
             (low_rank(rows, cols, 60, 33).0, "rank 60"),
         ] {
             let mut f = Pivoted::new(a.clone(), b.clone(), rows, cols, (0..cols).collect());
-            f.pivot(CANDIDATES, 1e-12 * f.largest_norm());
+            assert!(f.pivot(CANDIDATES, 1e-12 * f.largest_norm(), usize::MAX));
             assert!(f.steps > 0, "{what}");
             let mut by_reflect = f.a.clone();
             let mut qtb = b.clone();
