@@ -6,6 +6,7 @@ use saddlepath::{ModelKind, Preset, Trajectory};
 use crate::document::{DIMENSIONS, Document, Params, PathSource};
 use crate::error::{AppError, AppResult};
 use crate::fit::{WeightAction, weights_for};
+use crate::timing::TimingChoice;
 
 /// Which models a weight action applies to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -82,12 +83,21 @@ pub enum Command {
 pub struct Edit {
     /// The models whose weights are learned next.
     pub learn: &'static [ModelKind],
+    /// The SMP's timing was reset to saddles fitted to the duration, which fall back to the
+    /// paper's parameters if they cannot be designed ([`TimingChoice::tentative_default`]).
+    pub timing_fallback: bool,
 }
 
 impl Edit {
-    const NONE: Self = Self { learn: &[] };
-    const LEARN_BOTH: Self = Self {
+    /// Nothing to learn.
+    pub const NONE: Self = Self {
+        learn: &[],
+        timing_fallback: false,
+    };
+    /// Both models to learn.
+    pub const LEARN_BOTH: Self = Self {
         learn: Target::Both.kinds(),
+        timing_fallback: false,
     };
 }
 
@@ -140,6 +150,7 @@ impl Command {
                         None => {
                             learn = Edit {
                                 learn: target.kinds(),
+                                timing_fallback: false,
                             }
                         }
                     }
@@ -148,20 +159,26 @@ impl Command {
             }
             Self::SetParams(params) => {
                 let mut params = params.clone();
-                if params.timing == doc.params.timing {
-                    // Not a timing edit: the timing follows K and the duration (`crate::timing`).
-                    params.timing = doc
-                        .params
-                        .timing
-                        .after_change(&doc.params.model, &params.model);
+                let mut timing_fallback = false;
+                if params.timing == doc.params.timing
+                    && doc.params.timing.resets(&doc.params.model, &params.model)
+                {
+                    // Not a timing edit: the timing follows K and the duration (`crate::timing`);
+                    // whether fitted saddles can be designed, the rebuild finds out.
+                    params.timing = TimingChoice::tentative_default(&params.model);
+                    timing_fallback = params.timing == TimingChoice::FitDuration;
                 }
                 params.check_limits()?;
                 let reshape = params.kernels() != doc.params.kernels();
                 doc.params = params.clone();
-                Ok(if reshape || params.relearn {
+                let edit = if reshape || params.relearn {
                     Edit::LEARN_BOTH
                 } else {
                     Edit::NONE
+                };
+                Ok(Edit {
+                    timing_fallback,
+                    ..edit
                 })
             }
             Self::Replace(new) => {

@@ -187,9 +187,11 @@ impl Derived {
     /// When a model cannot be built or its rollout diverges.
     pub fn build(doc: &Document) -> AppResult<Self> {
         let mut counts = BuildCounts::default();
-        Ok(Rebuild::new(doc.clone(), &[], None, &mut counts)?
-            .complete(&mut counts)?
-            .1)
+        Ok(
+            Rebuild::new(doc.clone(), crate::command::Edit::NONE, None, &mut counts)?
+                .complete(&mut counts)?
+                .1,
+        )
     }
 
     /// One model's derived state.

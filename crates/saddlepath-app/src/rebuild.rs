@@ -10,13 +10,16 @@
 //! `K = 1000` or with a long duration no piece holds a frame for long; a slice lasts at least
 //! one stage or piece.
 
+use saddlepath::smp::Designing;
 use saddlepath::{Activations, Model, ModelKind, Models, Trajectory};
 
 use crate::clock::now_ms;
+use crate::command::Edit;
 use crate::derived::{Derived, ModelView, ViewBuild};
 use crate::document::Document;
 use crate::error::AppResult;
 use crate::fit::Learning;
+use crate::timing::{self, Plan, TimingChoice};
 
 /// How often models and their activations were built (for tests and the status line).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -30,6 +33,8 @@ pub struct BuildCounts {
 /// One stage of a rebuild: one library call.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Stage {
+    /// The SMP's timing designed for the document's choice ([`Designing`]).
+    Design,
     /// The model's rollout activations (eq. 3-4 or eqs. 6-7).
     Activations(ModelKind),
     /// The model's weights, learned with the document's learner.
@@ -41,6 +46,7 @@ enum Stage {
 impl Stage {
     fn label(self) -> String {
         let (what, kind) = match self {
+            Self::Design => ("timing design", ModelKind::Smp),
             Self::Activations(k) => ("activations", k),
             Self::Learn(k) => ("learning", k),
             Self::View(k) => ("rollout", k),
@@ -62,7 +68,12 @@ fn slot(kind: ModelKind) -> usize {
 #[derive(Debug, Clone)]
 pub struct Rebuild {
     doc: Document,
+    /// The models; the SMP is the untimed one until its design (the first stage) is done.
     models: Models,
+    /// The SMP's design in progress, between its simulations.
+    designing: Option<Designing>,
+    /// A design that fails falls back to the paper's parameters ([`Edit::timing_fallback`]).
+    timing_fallback: bool,
     stages: Vec<Stage>,
     next: usize,
     activations: [Option<Activations>; 2],
@@ -82,31 +93,51 @@ pub struct Rebuild {
 }
 
 impl Rebuild {
-    /// Plans the rebuild for `doc`, re-learning the models in `learn`, reusing what `current`
-    /// (the state of the document shown now, if any) already has. The models are built here,
-    /// only when the parameters differ from `current`'s: that is the one check of the library's
+    /// Plans the rebuild for `doc`, re-learning the models in `edit.learn`, reusing what
+    /// `current` (the state of the document shown now, if any) already has. The models are
+    /// built here, only when the parameters differ from `current`'s: that is the one check of
+    /// the library's parameters. An SMP timing that needs a design not done before is the first
+    /// stage; with `edit.timing_fallback`, one that cannot be designed becomes the paper's
     /// parameters.
     ///
     /// # Errors
     /// When a value is out of the app's limits or the library refuses the parameters.
     pub fn new(
-        doc: Document,
-        learn: &[ModelKind],
+        mut doc: Document,
+        edit: Edit,
         current: Option<&Derived>,
         counts: &mut BuildCounts,
     ) -> AppResult<Self> {
         doc.params.check_limits()?;
         let same_params =
             current.filter(|c| *c.params() == doc.params.model && *c.timing() == doc.params.timing);
+        let mut designing = None;
         let models = match same_params {
             Some(c) => c.models().clone(),
             None => {
                 counts.models += 2;
-                doc.params.models()?
+                let dmp = doc.params.model.dmp()?;
+                let smp = match timing::plan(&doc.params.model, &doc.params.timing)? {
+                    Plan::Ready(Ok(smp)) => smp,
+                    Plan::Ready(Err(_)) if edit.timing_fallback => {
+                        doc.params.timing = TimingChoice::Parameters;
+                        doc.params.model.smp()?
+                    }
+                    Plan::Ready(Err(e)) => return Err(e.into()),
+                    Plan::Design(base, request) => {
+                        designing =
+                            Some(Designing::start(&base, &request, &doc.params.model.system)?);
+                        base
+                    }
+                };
+                Models { dmp, smp }
             }
         };
         let same_path = same_params.filter(|c| *c.trajectory() == doc.trajectory);
         let mut stages = Vec::new();
+        if designing.is_some() {
+            stages.push(Stage::Design);
+        }
         let mut activations = [None, None];
         let mut reusable = [None, None];
         for kind in KINDS {
@@ -119,7 +150,7 @@ impl Rebuild {
                 }
                 (None, _) => stages.push(Stage::Activations(kind)),
             }
-            if learn.contains(&kind) {
+            if edit.learn.contains(&kind) {
                 stages.push(Stage::Learn(kind));
             }
             if let Some(c) = same_path {
@@ -130,6 +161,8 @@ impl Rebuild {
         Ok(Self {
             doc,
             models,
+            designing,
+            timing_fallback: edit.timing_fallback,
             stages,
             next: 0,
             activations,
@@ -157,10 +190,11 @@ impl Rebuild {
         if self.stages.is_empty() {
             return 1.0;
         }
-        let partial = match (&self.learning, &self.viewing) {
-            (Some(learning), _) => learning.progress(),
-            (None, Some(viewing)) => viewing.progress(),
-            (None, None) => 0.0,
+        let partial = match (&self.designing, &self.learning, &self.viewing) {
+            (Some(designing), _, _) => designing.progress(),
+            (None, Some(learning), _) => learning.progress(),
+            (None, None, Some(viewing)) => viewing.progress(),
+            (None, None, None) => 0.0,
         };
         (self.next as f32 + partial) / self.stages.len() as f32
     }
@@ -230,8 +264,12 @@ impl Rebuild {
 
     /// Runs `stage`, or its next piece; whether the stage is done.
     fn step(&mut self, stage: Stage, counts: &mut BuildCounts) -> AppResult<bool> {
+        if stage == Stage::Design {
+            return self.design();
+        }
         let params = &self.doc.params;
         match stage {
+            Stage::Design => {}
             Stage::Activations(kind) => {
                 counts.activations += 1;
                 let act = self
@@ -277,6 +315,31 @@ impl Rebuild {
                 }
                 self.views[slot(kind)] = Some(viewing.finish(&self.doc.trajectory)?);
             }
+        }
+        Ok(true)
+    }
+
+    /// The design's next simulation; at its end the SMP (the design remembered for later), or
+    /// the fallback to the paper's parameters.
+    fn design(&mut self) -> AppResult<bool> {
+        let Some(designing) = self.designing.as_mut() else {
+            return Ok(true);
+        };
+        if !designing.advance() {
+            return Ok(false);
+        }
+        let designed = self.designing.take().map(Designing::finish);
+        let Some(designed) = designed else {
+            return Ok(true);
+        };
+        let params = &mut self.doc.params;
+        timing::remember(&params.model, &params.timing, designed.clone());
+        match designed {
+            Ok(smp) => self.models.smp = smp,
+            Err(_) if self.timing_fallback => {
+                params.timing = TimingChoice::Parameters;
+            }
+            Err(e) => return Err(e.into()),
         }
         Ok(true)
     }

@@ -17,7 +17,7 @@ use std::collections::VecDeque;
 use saddlepath::{ModelKind, Preset};
 
 use crate::clock::now_ms;
-use crate::command::{Command, GestureId, History};
+use crate::command::{Command, Edit, GestureId, History};
 use crate::derived::Derived;
 use crate::document::{Document, Params, PathSource};
 use crate::error::{AppError, AppResult};
@@ -94,7 +94,7 @@ fn default_state(counts: &mut BuildCounts) -> AppResult<(Document, Derived)> {
         Preset::Circle.trajectory(),
         Params::default(),
     )?;
-    Rebuild::new(doc, &[ModelKind::Dmp, ModelKind::Smp], None, counts)?.complete(counts)
+    Rebuild::new(doc, Edit::LEARN_BOTH, None, counts)?.complete(counts)
 }
 
 impl Session {
@@ -106,7 +106,8 @@ impl Session {
         doc.check_shape()?;
         let mut counts = BuildCounts::default();
         let start = now_ms();
-        let (doc, derived) = Rebuild::new(doc, &[], None, &mut counts)?.complete(&mut counts)?;
+        let (doc, derived) =
+            Rebuild::new(doc, Edit::NONE, None, &mut counts)?.complete(&mut counts)?;
         Ok(Self::around(doc, derived, counts, now_ms() - start))
     }
 
@@ -318,7 +319,7 @@ impl Session {
             if edit.learn.is_empty() && candidate == self.doc {
                 return Ok(None);
             }
-            Rebuild::new(candidate, edit.learn, Some(&self.derived), &mut self.counts).map(Some)
+            Rebuild::new(candidate, edit, Some(&self.derived), &mut self.counts).map(Some)
         });
         match planned {
             Ok(Some(rebuild)) => {
@@ -511,7 +512,7 @@ impl Session {
     }
 
     fn restore(&mut self, doc: Document, what: &'static str) -> bool {
-        match Rebuild::new(doc, &[], Some(&self.derived), &mut self.counts) {
+        match Rebuild::new(doc, Edit::NONE, Some(&self.derived), &mut self.counts) {
             Ok(rebuild) => {
                 self.work = Some((rebuild, Cause::Restore(what)));
                 self.run_budget().is_ok()
@@ -663,6 +664,60 @@ mod tests {
             (s.derived().smp.cost.total - fresh.smp.cost.total).abs() < 1e-6,
             "same cost"
         );
+    }
+
+    /// Polls to the end with a frame budget, collecting the stage shown before each frame.
+    fn stages_until_done(s: &mut Session) -> Vec<String> {
+        let mut stages = Vec::new();
+        while s.is_busy() {
+            stages.extend(s.progress().map(|p| p.stage));
+            s.poll();
+            assert!(stages.len() < 10_000, "never finishes");
+        }
+        stages
+    }
+
+    #[test]
+    fn a_design_runs_one_simulation_a_frame_and_gives_the_one_go_design() {
+        let mut s = session();
+        s.set_frame_budget(Some(0.001));
+        let mut p = s.document().params.clone();
+        p.model.kernels = 40;
+        p.model.system.steps = 4000; // 40 s: 1 s a saddle
+        s.apply(Command::SetParams(p), None).expect("accepted");
+        let stages = stages_until_done(&mut s);
+        let simulations = stages
+            .iter()
+            .filter(|st| *st == "SMP timing design")
+            .count();
+        assert!(simulations >= 2, "{stages:?}");
+        let doc = s.document().clone();
+        assert_eq!(doc.params.timing, crate::timing::TimingChoice::FitDuration);
+        let one_go = doc
+            .params
+            .model
+            .smp()
+            .expect("smp")
+            .designed(&saddlepath::DwellRequest::Auto, &doc.params.model.system)
+            .expect("designed");
+        assert_eq!(s.derived().models().smp, one_go);
+        // A design that cannot be done (0.05 s a saddle at dt = 0.01) found out over frames
+        // falls back to the paper's parameters, as at once.
+        let mut p = doc.params.clone();
+        p.model.kernels = 200;
+        p.model.system.steps = 1000;
+        s.apply(Command::SetParams(p), None).expect("accepted");
+        let stages = stages_until_done(&mut s);
+        assert!(
+            stages.iter().any(|st| st == "SMP timing design"),
+            "{stages:?}"
+        );
+        assert_eq!(s.document().params.model.kernels, 200);
+        assert_eq!(
+            s.document().params.timing,
+            crate::timing::TimingChoice::Parameters
+        );
+        assert!(!matches!(s.status(), Status::Error(_)), "{:?}", s.status());
     }
 
     #[test]

@@ -44,10 +44,24 @@ impl TimingChoice {
     /// goes through, and the saddles that are never active are named, instead of refusing `K`.
     #[must_use]
     pub fn default_for(model: &ModelParams) -> Self {
+        let tentative = Self::tentative_default(model);
+        if tentative == Self::FitDuration && smp(model, &tentative).is_err() {
+            Self::Parameters
+        } else {
+            tentative
+        }
+    }
+
+    /// [`TimingChoice::default_for`] before the design is known (nothing is simulated): the
+    /// paper's parameters at the paper's `K` and duration on the paper's chain, else the saddles
+    /// fitted to the duration, which fall back to the paper's parameters if they cannot be
+    /// designed (a [`crate::rebuild::Rebuild`] finds out, in pieces).
+    #[must_use]
+    pub fn tentative_default(model: &ModelParams) -> Self {
         let paper_time = (model.system.duration_secs() - PAPER_DURATION_S).abs() < 1e-9;
         let papers =
             model.kernels == PAPER_KERNELS && paper_time && model.smp.topology == Topology::Chain;
-        if papers || smp(model, &Self::FitDuration).is_err() {
+        if papers {
             Self::Parameters
         } else {
             Self::FitDuration
@@ -71,16 +85,25 @@ impl TimingChoice {
         matches!(self, Self::Parameters | Self::FitDuration)
     }
 
-    /// The choice to keep when the parameters go from `old` to `new`: a change of `K`, the
-    /// duration or the topology resets a default choice to the new default (and per-saddle
-    /// values, whose length is `K`, when `K` changed); anything else is kept.
+    /// Whether going from `old` to `new` resets this choice to the default: a change of `K`
+    /// (per-saddle values are `K` long), or of the duration or the topology for a default
+    /// choice.
     #[must_use]
-    pub fn after_change(&self, old: &ModelParams, new: &ModelParams) -> Self {
+    pub fn resets(&self, old: &ModelParams, new: &ModelParams) -> bool {
         let k_changed = old.kernels != new.kernels;
         let duration_changed =
             (old.system.duration_secs() - new.system.duration_secs()).abs() > 1e-12;
         let topology_changed = old.smp.topology != new.smp.topology;
-        if k_changed || ((duration_changed || topology_changed) && self.is_default_kind()) {
+        k_changed || ((duration_changed || topology_changed) && self.is_default_kind())
+    }
+
+    /// The choice to keep when the parameters go from `old` to `new`: the new default where
+    /// the change [resets](TimingChoice::resets) it, this one otherwise. This designs at once
+    /// where the default needs it; a command takes the [tentative
+    /// default](TimingChoice::tentative_default) instead and leaves the design to its rebuild.
+    #[must_use]
+    pub fn after_change(&self, old: &ModelParams, new: &ModelParams) -> Self {
+        if self.resets(old, new) {
             Self::default_for(new)
         } else {
             self.clone()
@@ -121,47 +144,83 @@ pub fn designs_run() -> u64 {
 /// When the library refuses the parameters, or a design cannot reach its dwells (the library's
 /// error names the saddle).
 pub fn smp(model: &ModelParams, choice: &TimingChoice) -> saddlepath::Result<Smp> {
+    match plan(model, choice)? {
+        Plan::Ready(smp) => smp,
+        Plan::Design(base, request) => {
+            let designed = base.designed(&request, &model.system);
+            remember(model, choice, designed.clone());
+            designed
+        }
+    }
+}
+
+/// How to get the SMP of a timing choice: at once (no design needed, or one remembered), or by
+/// a design.
+#[derive(Debug, Clone)]
+pub enum Plan {
+    /// The SMP, or the design's error, known now.
+    Ready(saddlepath::Result<Smp>),
+    /// The untimed SMP and the request to design it for (then [`remember`] the result).
+    Design(Smp, DwellRequest),
+}
+
+/// [`smp`] without designing: what needs a design that is not remembered is a
+/// [`Plan::Design`].
+///
+/// # Errors
+/// When the library refuses the parameters.
+pub fn plan(model: &ModelParams, choice: &TimingChoice) -> saddlepath::Result<Plan> {
     let base = model.smp()?;
     let request = match choice {
-        TimingChoice::Parameters => return Ok(base),
+        TimingChoice::Parameters => return Ok(Plan::Ready(Ok(base))),
         TimingChoice::Saddles { alpha, beta, nu } => {
             let mut smp = base;
             smp.alpha.clone_from(alpha);
             smp.beta.clone_from(beta);
             smp.nu.clone_from(nu);
-            smp.validate()?;
-            return Ok(smp);
+            return Ok(Plan::Ready(smp.validate().map(|()| smp)));
         }
         TimingChoice::FitDuration => DwellRequest::Auto,
         TimingChoice::Dwells(dwells) => DwellRequest::PerSaddle(dwells.clone()),
     };
-    // Only the SMP's parameters and the time grid (`dt`, steps) shape a design: a change of the
-    // DMP's or the transformation system's (`α_y`, `β_y`, `τ`, checked above) finds it here.
+    let key = cache_key(model, choice);
+    Ok(
+        match DESIGNS.with(|c| {
+            c.borrow()
+                .iter()
+                .find(|(k, _)| *k == key)
+                .map(|(_, v)| v.clone())
+        }) {
+            Some(hit) => Plan::Ready(hit),
+            None => Plan::Design(base, request),
+        },
+    )
+}
+
+/// Remembers the design of `choice` for `model` (a [`Plan::Design`]'s result).
+pub fn remember(model: &ModelParams, choice: &TimingChoice, designed: saddlepath::Result<Smp>) {
+    DESIGNS_RUN.with(|n| n.set(n.get() + 1));
+    let key = cache_key(model, choice);
+    DESIGNS.with(|c| {
+        let mut c = c.borrow_mut();
+        c.retain(|(k, _)| *k != key);
+        if c.len() >= CACHE_SIZE {
+            drop(c.remove(0));
+        }
+        c.push((key, designed));
+    });
+}
+
+/// Only the SMP's parameters and the time grid (`dt`, steps) shape a design: a change of the
+/// DMP's or the transformation system's (`α_y`, `β_y`, `τ`) finds it in the cache.
+fn cache_key(model: &ModelParams, choice: &TimingChoice) -> (ModelParams, TimingChoice) {
     let mut smp_side = model.clone();
     smp_side.dmp = saddlepath::DmpParams::default();
     let grid = saddlepath::TransformationSystem::default();
     smp_side.system.alpha_y = grid.alpha_y;
     smp_side.system.beta_y = grid.beta_y;
     smp_side.system.tau = grid.tau;
-    let key = (smp_side, choice.clone());
-    if let Some(hit) = DESIGNS.with(|c| {
-        c.borrow()
-            .iter()
-            .find(|(k, _)| *k == key)
-            .map(|(_, v)| v.clone())
-    }) {
-        return hit;
-    }
-    DESIGNS_RUN.with(|n| n.set(n.get() + 1));
-    let designed = base.designed(&request, &model.system);
-    DESIGNS.with(|c| {
-        let mut c = c.borrow_mut();
-        if c.len() >= CACHE_SIZE {
-            drop(c.remove(0));
-        }
-        c.push((key, designed.clone()));
-    });
-    designed
+    (smp_side, choice.clone())
 }
 
 #[cfg(test)]

@@ -16,12 +16,14 @@ use crate::system::TransformationSystem;
 use crate::weights::ensure_kernel_count;
 
 mod channel;
+mod design;
 mod input;
 mod network;
 pub mod timing;
 
 pub(crate) use channel::Channel;
 pub use channel::StepRule;
+pub use design::Designing;
 pub use input::{HOLD_GAIN, Hold};
 pub(crate) use input::{add_hold, ensure_input, ensure_saddle};
 pub use network::SaddleNetwork;

@@ -17,7 +17,7 @@
 //!   `T = (1/(2λ_u)) [ln(4λ_u) − ln(1 + λ_u/λ_s) + γ_E + 2 ln(δ/ε)] + T_t`, 2.86 s at the paper's
 //!   parameters; a run scatters around it from saddle to saddle and seed to seed.
 //!
-//! Neither formula is used as the answer. [`Smp::designed`] starts from them and then solves for
+//! Neither formula is used as the answer. [`Smp::designed`] (`super::design`) starts from them and then solves for
 //! the `α_i` whose *measured* dwells match the request, by simulating the channel with the
 //! system's own step: at fixed `ν` the dwell scales as `1/α` (both terms above do), so each
 //! iteration rescales every `α_i` by its measured-over-requested ratio until all agree.
@@ -25,9 +25,9 @@
 use alloc::vec;
 use alloc::vec::Vec;
 
-use super::{Smp, Topology};
+use super::Smp;
 use crate::activations::Activations;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::math;
 use crate::noise::{Stream, seeded};
 use crate::system::TransformationSystem;
@@ -37,26 +37,6 @@ pub const NEIGHBOURHOOD: f64 = 0.1;
 
 /// The Euler-Mascheroni constant `γ_E`.
 const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
-
-/// The largest `α dt` a design may reach: the step's logistic part stays stable up to 2, and
-/// its decays stop changing sign near 1.
-const MAX_ALPHA_DT: f64 = 1.8;
-
-/// How close every measured dwell must come to its request before a design stops (relative).
-const DESIGN_TOLERANCE: f64 = 0.002;
-
-/// How far off a design may be and still be returned (relative); beyond it, an error.
-const ACCEPTED_ERROR: f64 = 0.05;
-
-/// The largest saddle value a design raises `ν` to.
-const MAX_NU: f64 = 50.0;
-
-/// At most this many simulations per design.
-const DESIGN_ITERATIONS: usize = 60;
-
-/// A design stops after this many simulations in a row that did not beat its best error (the
-/// designs that succeed take 3 to 10 simulations in all).
-const STALLED_ITERATIONS: usize = 8;
 
 /// The dwell times asked of a channel.
 #[derive(Debug, Clone, PartialEq)]
@@ -75,8 +55,8 @@ impl DwellRequest {
     /// The requested dwell of every saddle, in seconds.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a dwell that is not finite and positive, or
-    /// [`Error::SizeMismatch`] when a per-saddle list is not `K` long.
+    /// [`crate::Error::InvalidParameter`] for a dwell that is not finite and positive, or
+    /// [`crate::Error::SizeMismatch`] when a per-saddle list is not `K` long.
     pub fn dwells_s(&self, kernels: usize, duration_s: f64) -> Result<Vec<f64>> {
         let dwells = match self {
             Self::Auto => vec![duration_s / kernels.max(1) as f64; kernels],
@@ -148,9 +128,9 @@ pub fn measure_dwells(activations: &Activations, dt_secs: f64) -> Vec<(Option<f6
 
 /// One saddle's visits in a run.
 #[derive(Debug, Clone, Copy, Default)]
-struct Visits {
+pub(super) struct Visits {
     /// When it first leads.
-    enter_s: Option<f64>,
+    pub(super) enter_s: Option<f64>,
     /// Visits that ended in a handover, and their total time.
     complete: usize,
     complete_s: f64,
@@ -160,13 +140,13 @@ struct Visits {
 
 impl Visits {
     /// The mean dwell of the visits that ended in a handover.
-    fn complete_dwell_s(&self) -> Option<f64> {
+    pub(super) fn complete_dwell_s(&self) -> Option<f64> {
         (self.complete > 0).then(|| self.complete_s / self.complete as f64)
     }
 }
 
 /// The visits of every saddle, handovers placed where the two activations cross.
-fn visits(activations: &Activations, dt_secs: f64) -> Vec<Visits> {
+pub(super) fn visits(activations: &Activations, dt_secs: f64) -> Vec<Visits> {
     let k = activations.kernels();
     let mut out = vec![Visits::default(); k];
     let steps = activations.steps();
@@ -202,7 +182,7 @@ fn visits(activations: &Activations, dt_secs: f64) -> Vec<Visits> {
 
 /// Where the successor of a saddle starts its escape: the clamp floor, or (without one) the
 /// noise's scale.
-fn escape_start(smp: &Smp) -> Option<f64> {
+pub(super) fn escape_start(smp: &Smp) -> Option<f64> {
     match smp.clamp {
         Some(c) if c.lower > 0.0 => Some(c.lower),
         _ => None,
@@ -247,7 +227,7 @@ pub fn predicted_dwell_s(smp: &Smp, i: usize) -> Option<f64> {
 
 /// The `α` whose predicted dwell is `dwell_s` at fixed `ν`, `β` (the formulas inverted; the
 /// design's starting point).
-fn alpha_estimate(smp: &Smp, i: usize, dwell_s: f64) -> f64 {
+pub(super) fn alpha_estimate(smp: &Smp, i: usize, dwell_s: f64) -> f64 {
     let mut trial = smp.clone();
     // The dwell falls as α grows: bisect on ln α.
     let (mut low, mut high) = (math::ln(1e-3), math::ln(1e5));
@@ -302,197 +282,6 @@ impl Smp {
             saddles,
         }
     }
-
-    /// The same channel with `α_i` (and, where the channel needs it, `ν_i`) chosen so that the
-    /// measured dwells in `system` match `request`; `a_0` starts at the first saddle (`β_0`,
-    /// the others at the floor), and on a cycle it is the state in which the first saddle takes
-    /// over again, so every period is alike. `β`, `ε`, the clamp and the topology are kept, `ν`
-    /// is the starting point.
-    ///
-    /// Found by simulation (see the module documentation), with the noise off when a clamp
-    /// floor sets the timing, and with seed 0's noise otherwise. The last saddle of a chain
-    /// never hands over: it leads from its entry to the end of the run, so only its entry is
-    /// designed.
-    ///
-    /// # Errors
-    /// Validation errors; [`Error::UnreachableDwell`] naming the first saddle whose dwell the
-    /// system cannot produce within 5 % (too short for the step `dt`, for one).
-    pub fn designed(&self, request: &DwellRequest, system: &TransformationSystem) -> Result<Smp> {
-        self.validate()?;
-        system.validate()?;
-        let k = self.kernels();
-        let dwells = request.dwells_s(k, system.duration_secs())?;
-        let mut smp = self.clone();
-        let floor = escape_start(self);
-        // Start at the first saddle, the others at the floor (or near the noise without one).
-        for (i, a) in smp.a0.iter_mut().enumerate() {
-            *a = if i == 0 {
-                self.beta[0]
-            } else {
-                floor.unwrap_or(1e-9)
-            };
-        }
-        for (i, dwell) in dwells.iter().enumerate() {
-            smp.alpha[i] = alpha_estimate(&smp, i, *dwell);
-        }
-        keep_channel_valid(&mut smp);
-        // The simulation: long enough for every requested dwell plus slack; noise off when the
-        // floor sets the timing.
-        let total: f64 = dwells.iter().sum();
-        let periods = if smp.topology == Topology::Cycle {
-            2.0
-        } else {
-            1.0
-        };
-        let design_steps = math::floor((periods * total * 1.3 + 1.0) / system.dt_secs) + 1.0;
-        if !(design_steps.is_finite() && design_steps <= crate::system::MAX_STEPS as f64) {
-            return Err(Error::InvalidParameter {
-                name: "dwell",
-                reason: "the requested dwells need more steps than a run may have",
-            });
-        }
-        let design_system = TransformationSystem {
-            steps: design_steps as usize,
-            ..*system
-        };
-        let mut probe = smp.clone();
-        if floor.is_some() {
-            probe.epsilon.fill(0.0);
-        }
-        let designed_saddles = designed_saddles(&smp);
-        let max_alpha = MAX_ALPHA_DT / system.dt_secs;
-        let mut worst = (0, f64::INFINITY);
-        let (mut best_error, mut since_best) = (f64::INFINITY, 0);
-        for _ in 0..DESIGN_ITERATIONS {
-            probe.alpha.clone_from(&smp.alpha);
-            probe.nu.clone_from(&smp.nu);
-            probe.a0.clone_from(&smp.a0);
-            let activations = probe
-                .activations(&design_system, &mut seeded(0, Stream::RolloutNoise))
-                .map_err(|e| match e {
-                    // The cap on α (the step) or on ν left the channel unable to hand over.
-                    Error::InvalidSaddle { saddle, .. } => Error::UnreachableDwell {
-                        saddle,
-                        requested_s: dwells[saddle],
-                        reason: if smp.alpha.iter().any(|a| *a >= max_alpha) {
-                            "too short for the integration step: use a smaller dt"
-                        } else {
-                            "the neighbouring dwells differ too much for a valid channel"
-                        },
-                    },
-                    other => other,
-                })?;
-            let measured = visits(&activations, system.dt_secs);
-            worst = (0, 0.0);
-            for &i in &designed_saddles {
-                // Only a visit that ended in a handover is a whole dwell: a saddle not reached,
-                // or still leading at the end of the run, waits for the saddles upstream.
-                let Some(dwell) = measured[i].complete_dwell_s() else {
-                    worst = (i, f64::INFINITY);
-                    continue;
-                };
-                let ratio = dwell / dwells[i];
-                let error = (ratio - 1.0).abs();
-                if error > worst.1 {
-                    worst = (i, error);
-                }
-                // The dwell scales as 1/α: rescale by the ratio (bounded per iteration, and
-                // within what the step can integrate).
-                smp.alpha[i] = (smp.alpha[i] * ratio.clamp(0.5, 2.0)).min(max_alpha);
-            }
-            if smp.topology == Topology::Cycle
-                && let Some(state) = first_return(&activations, &measured)
-            {
-                smp.a0 = state;
-            }
-            keep_channel_valid(&mut smp);
-            if worst.1 <= DESIGN_TOLERANCE {
-                break;
-            }
-            // A design that has stopped getting better will not: say so now, not after every
-            // iteration (a channel that never reaches a saddle took 60 long runs to fail).
-            if worst.1 < best_error {
-                (best_error, since_best) = (worst.1, 0);
-            } else {
-                since_best += 1;
-                if since_best >= STALLED_ITERATIONS {
-                    break;
-                }
-            }
-        }
-        if worst.1 > ACCEPTED_ERROR {
-            let (i, requested_s) = (worst.0, dwells[worst.0]);
-            let reason = if smp.alpha[i] >= max_alpha {
-                "too short for the integration step: use a smaller dt"
-            } else if smp
-                .successor(i)
-                .is_some_and(|j| smp.alpha[j] > 4.0 * smp.alpha[i])
-            {
-                "much longer than the next saddle's: through the clamp floor, a much faster \
-                 next saddle cuts it short (bring neighbouring dwells closer)"
-            } else {
-                "the channel does not settle on it (try other saddle values nu)"
-            };
-            return Err(Error::UnreachableDwell {
-                saddle: i,
-                requested_s,
-                reason,
-            });
-        }
-        if let Some(i) = (0..k).find(|&i| smp.alpha[i] > max_alpha) {
-            return Err(Error::UnreachableDwell {
-                saddle: i,
-                requested_s: dwells[i],
-                reason: "too short for the integration step: use a smaller dt",
-            });
-        }
-        smp.validate()?;
-        Ok(smp)
-    }
-}
-
-/// The saddles whose dwell a design controls: all of a cycle's, all but a chain's last.
-fn designed_saddles(smp: &Smp) -> Vec<usize> {
-    (0..smp.kernels())
-        .filter(|&i| smp.successor(i).is_some())
-        .collect()
-}
-
-/// Keeps `α_j ≥ α_i/ν_i` for every saddle `i` and its successor `j` (`docs/reference.md`
-/// §6.6). Where it fails, the successor's `α_j` and `ν_j` grow by the same factor: that keeps
-/// its escape rate `α_j/ν_j`, so its dwell changes only through the (shorter) transition, which
-/// the next iteration corrects.
-fn keep_channel_valid(smp: &mut Smp) {
-    for i in 0..smp.kernels() {
-        let Some(j) = smp.successor(i) else { continue };
-        let needed = smp.alpha[i] / smp.nu[i];
-        if smp.alpha[j] < needed {
-            let factor = (needed / smp.alpha[j] * (1.0 + 1e-9)).min(MAX_NU / smp.nu[j]);
-            smp.alpha[j] *= factor;
-            smp.nu[j] *= factor;
-        }
-    }
-}
-
-/// On a cycle: the first state in which the first saddle leads again after the last one has
-/// (the start of the second period), if the run got there.
-fn first_return(activations: &Activations, measured: &[Visits]) -> Option<Vec<f64>> {
-    let k = activations.kernels();
-    if k < 2 || measured.iter().any(|v| v.enter_s.is_none()) {
-        return None;
-    }
-    let mut seen_last = false;
-    for step in 0..activations.steps() {
-        let leader = activations.dominant(step);
-        if leader == k - 1 {
-            seen_last = true;
-        } else if seen_last && leader == 0 {
-            // The first state in which saddle 0 leads again: a run from it starts as saddle 0
-            // takes over.
-            return Some((0..k).map(|i| activations.at(step, i)).collect());
-        }
-    }
-    None
 }
 
 #[cfg(test)]

@@ -1,0 +1,339 @@
+//! Designing dwells (`docs/reference.md` §6): the `α_i` whose *measured* dwells match a request,
+//! found by simulating the channel with the system's own step. At fixed `ν` a dwell scales as
+//! `1/α` (both of [`super::timing`]'s formulas do), so each simulation rescales every `α_i` by
+//! its measured-over-requested ratio, starting from the formulas inverted, until all agree.
+//!
+//! Each simulation is a run of the whole channel over the requested time, so a design with many
+//! saddles over a long time is long work: [`Designing`] does it one simulation at a time, for a
+//! caller that must keep its thread responsive, and [`Smp::designed`] is it run to the end.
+
+use alloc::vec::Vec;
+
+use super::timing::{Visits, alpha_estimate, escape_start, visits};
+use super::{DwellRequest, Smp, Topology};
+use crate::activations::Activations;
+use crate::error::{Error, Result};
+use crate::math;
+use crate::noise::{Stream, seeded};
+use crate::system::TransformationSystem;
+
+/// The largest `α dt` a design may reach: the step's logistic part stays stable up to 2, and
+/// its decays stop changing sign near 1.
+const MAX_ALPHA_DT: f64 = 1.8;
+
+/// How close every measured dwell must come to its request before a design stops (relative).
+const DESIGN_TOLERANCE: f64 = 0.002;
+
+/// How far off a design may be and still be returned (relative); beyond it, an error.
+const ACCEPTED_ERROR: f64 = 0.05;
+
+/// The largest saddle value a design raises `ν` to.
+const MAX_NU: f64 = 50.0;
+
+/// At most this many simulations per design.
+const DESIGN_ITERATIONS: usize = 60;
+
+/// A design stops after this many simulations in a row that did not beat its best error (the
+/// designs that succeed take 3 to 10 simulations in all).
+const STALLED_ITERATIONS: usize = 8;
+
+impl Smp {
+    /// The same channel with `α_i` (and, where the channel needs it, `ν_i`) chosen so that the
+    /// measured dwells in `system` match `request`; `a_0` starts at the first saddle (`β_0`,
+    /// the others at the floor), and on a cycle it is the state in which the first saddle takes
+    /// over again, so every period is alike. `β`, `ε`, the clamp and the topology are kept, `ν`
+    /// is the starting point.
+    ///
+    /// Found by simulation (see the module documentation), with the noise off when a clamp
+    /// floor sets the timing, and with seed 0's noise otherwise. The last saddle of a chain
+    /// never hands over: it leads from its entry to the end of the run, so only its entry is
+    /// designed. A [`Designing`] run to its end.
+    ///
+    /// # Errors
+    /// Validation errors; [`Error::UnreachableDwell`] naming the first saddle whose dwell the
+    /// system cannot produce within 5 % (too short for the step `dt`, for one).
+    pub fn designed(&self, request: &DwellRequest, system: &TransformationSystem) -> Result<Smp> {
+        Designing::start(self, request, system)?.finish()
+    }
+}
+
+/// A design ([`Smp::designed`]) in progress, one simulation of the channel a piece.
+///
+/// ```
+/// use saddlepath::smp::Designing;
+/// use saddlepath::{DwellRequest, Smp, TransformationSystem};
+///
+/// let system = TransformationSystem::default();
+/// let smp = Smp::paper(10).unwrap();
+/// let mut design = Designing::start(&smp, &DwellRequest::Auto, &system).unwrap();
+/// while !design.advance() {
+///     // draw a frame, handle input...
+/// }
+/// let designed = design.finish().unwrap();
+/// assert_eq!(designed, smp.designed(&DwellRequest::Auto, &system).unwrap());
+/// ```
+#[derive(Debug, Clone)]
+pub struct Designing {
+    /// The channel being designed.
+    smp: Smp,
+    /// Its copy that is simulated (noise off when a clamp floor sets the timing).
+    probe: Smp,
+    dwells: Vec<f64>,
+    dt_secs: f64,
+    /// The simulations' system: long enough for every requested dwell plus slack.
+    design_system: TransformationSystem,
+    designed_saddles: Vec<usize>,
+    max_alpha: f64,
+    /// The saddle furthest from its request in the last simulation, and how far (relative).
+    worst: (usize, f64),
+    best_error: f64,
+    since_best: usize,
+    simulations: usize,
+    /// `None` while simulating; then how the simulations ended.
+    ended: Option<Result<()>>,
+}
+
+impl Designing {
+    /// Checks the request and prepares the design (the formulas' starting point); no
+    /// simulation runs yet.
+    ///
+    /// # Errors
+    /// As [`Smp::designed`], for what can be told before simulating.
+    pub fn start(smp: &Smp, request: &DwellRequest, system: &TransformationSystem) -> Result<Self> {
+        smp.validate()?;
+        system.validate()?;
+        let k = smp.kernels();
+        let dwells = request.dwells_s(k, system.duration_secs())?;
+        let base = smp;
+        let mut smp = base.clone();
+        let floor = escape_start(base);
+        // Start at the first saddle, the others at the floor (or near the noise without one).
+        for (i, a) in smp.a0.iter_mut().enumerate() {
+            *a = if i == 0 {
+                base.beta[0]
+            } else {
+                floor.unwrap_or(1e-9)
+            };
+        }
+        for (i, dwell) in dwells.iter().enumerate() {
+            smp.alpha[i] = alpha_estimate(&smp, i, *dwell);
+        }
+        keep_channel_valid(&mut smp);
+        let total: f64 = dwells.iter().sum();
+        let periods = if smp.topology == Topology::Cycle {
+            2.0
+        } else {
+            1.0
+        };
+        let design_steps = math::floor((periods * total * 1.3 + 1.0) / system.dt_secs) + 1.0;
+        if !(design_steps.is_finite() && design_steps <= crate::system::MAX_STEPS as f64) {
+            return Err(Error::InvalidParameter {
+                name: "dwell",
+                reason: "the requested dwells need more steps than a run may have",
+            });
+        }
+        let design_system = TransformationSystem {
+            steps: design_steps as usize,
+            ..*system
+        };
+        let mut probe = smp.clone();
+        if floor.is_some() {
+            probe.epsilon.fill(0.0);
+        }
+        Ok(Self {
+            designed_saddles: designed_saddles(&smp),
+            max_alpha: MAX_ALPHA_DT / system.dt_secs,
+            dt_secs: system.dt_secs,
+            smp,
+            probe,
+            dwells,
+            design_system,
+            worst: (0, f64::INFINITY),
+            best_error: f64::INFINITY,
+            since_best: 0,
+            simulations: 0,
+            ended: None,
+        })
+    }
+
+    /// How many simulations have run.
+    #[must_use]
+    pub fn simulations(&self) -> usize {
+        self.simulations
+    }
+
+    /// About how far the design is, in `[0, 1]`: the designs that succeed take 3 to 10
+    /// simulations, so each counts a tenth until the end.
+    #[must_use]
+    pub fn progress(&self) -> f32 {
+        if self.ended.is_some() {
+            1.0
+        } else {
+            (self.simulations.min(9) as f32) / 10.0
+        }
+    }
+
+    /// Runs the next simulation and rescales the `α_i`; `true` once the design has ended
+    /// (then [`Designing::finish`] returns at once).
+    pub fn advance(&mut self) -> bool {
+        if self.ended.is_none() {
+            self.ended = self.simulate().err().map(Err);
+            if self.ended.is_none() && self.stop() {
+                self.ended = Some(Ok(()));
+            }
+        }
+        self.ended.is_some()
+    }
+
+    /// The designed channel (running what is left first).
+    ///
+    /// # Errors
+    /// As [`Smp::designed`].
+    pub fn finish(mut self) -> Result<Smp> {
+        while !self.advance() {}
+        if let Some(Err(e)) = self.ended {
+            return Err(e);
+        }
+        let (smp, dwells, max_alpha) = (self.smp, self.dwells, self.max_alpha);
+        if self.worst.1 > ACCEPTED_ERROR {
+            let (i, requested_s) = (self.worst.0, dwells[self.worst.0]);
+            let reason = if smp.alpha[i] >= max_alpha {
+                "too short for the integration step: use a smaller dt"
+            } else if smp
+                .successor(i)
+                .is_some_and(|j| smp.alpha[j] > 4.0 * smp.alpha[i])
+            {
+                "much longer than the next saddle's: through the clamp floor, a much faster \
+                 next saddle cuts it short (bring neighbouring dwells closer)"
+            } else {
+                "the channel does not settle on it (try other saddle values nu)"
+            };
+            return Err(Error::UnreachableDwell {
+                saddle: i,
+                requested_s,
+                reason,
+            });
+        }
+        if let Some(i) = (0..smp.kernels()).find(|&i| smp.alpha[i] > max_alpha) {
+            return Err(Error::UnreachableDwell {
+                saddle: i,
+                requested_s: dwells[i],
+                reason: "too short for the integration step: use a smaller dt",
+            });
+        }
+        smp.validate()?;
+        Ok(smp)
+    }
+
+    /// One simulation: measures every designed dwell and rescales its `α_i`.
+    fn simulate(&mut self) -> Result<()> {
+        let (smp, probe, dwells) = (&mut self.smp, &mut self.probe, &self.dwells);
+        probe.alpha.clone_from(&smp.alpha);
+        probe.nu.clone_from(&smp.nu);
+        probe.a0.clone_from(&smp.a0);
+        self.simulations += 1;
+        let max_alpha = self.max_alpha;
+        let activations = probe
+            .activations(&self.design_system, &mut seeded(0, Stream::RolloutNoise))
+            .map_err(|e| match e {
+                // The cap on α (the step) or on ν left the channel unable to hand over.
+                Error::InvalidSaddle { saddle, .. } => Error::UnreachableDwell {
+                    saddle,
+                    requested_s: dwells[saddle],
+                    reason: if smp.alpha.iter().any(|a| *a >= max_alpha) {
+                        "too short for the integration step: use a smaller dt"
+                    } else {
+                        "the neighbouring dwells differ too much for a valid channel"
+                    },
+                },
+                other => other,
+            })?;
+        let measured = visits(&activations, self.dt_secs);
+        let mut worst = (0, 0.0);
+        for &i in &self.designed_saddles {
+            // Only a visit that ended in a handover is a whole dwell: a saddle not reached,
+            // or still leading at the end of the run, waits for the saddles upstream.
+            let Some(dwell) = measured[i].complete_dwell_s() else {
+                worst = (i, f64::INFINITY);
+                continue;
+            };
+            let ratio = dwell / dwells[i];
+            let error = (ratio - 1.0).abs();
+            if error > worst.1 {
+                worst = (i, error);
+            }
+            // The dwell scales as 1/α: rescale by the ratio (bounded per iteration, and
+            // within what the step can integrate).
+            smp.alpha[i] = (smp.alpha[i] * ratio.clamp(0.5, 2.0)).min(max_alpha);
+        }
+        if smp.topology == Topology::Cycle
+            && let Some(state) = first_return(&activations, &measured)
+        {
+            smp.a0 = state;
+        }
+        keep_channel_valid(smp);
+        self.worst = worst;
+        Ok(())
+    }
+
+    /// Whether the simulations should stop: every dwell within the tolerance, the error no
+    /// longer falling, or the most simulations run.
+    fn stop(&mut self) -> bool {
+        if self.worst.1 <= DESIGN_TOLERANCE || self.simulations >= DESIGN_ITERATIONS {
+            return true;
+        }
+        // A design that has stopped getting better will not: say so now, not after every
+        // iteration (a channel that never reaches a saddle took 60 long runs to fail).
+        if self.worst.1 < self.best_error {
+            (self.best_error, self.since_best) = (self.worst.1, 0);
+            false
+        } else {
+            self.since_best += 1;
+            self.since_best >= STALLED_ITERATIONS
+        }
+    }
+}
+
+/// The saddles whose dwell a design controls: all of a cycle's, all but a chain's last.
+fn designed_saddles(smp: &Smp) -> Vec<usize> {
+    (0..smp.kernels())
+        .filter(|&i| smp.successor(i).is_some())
+        .collect()
+}
+
+/// Keeps `α_j ≥ α_i/ν_i` for every saddle `i` and its successor `j` (`docs/reference.md`
+/// §6.6). Where it fails, the successor's `α_j` and `ν_j` grow by the same factor: that keeps
+/// its escape rate `α_j/ν_j`, so its dwell changes only through the (shorter) transition, which
+/// the next iteration corrects.
+fn keep_channel_valid(smp: &mut Smp) {
+    for i in 0..smp.kernels() {
+        let Some(j) = smp.successor(i) else { continue };
+        let needed = smp.alpha[i] / smp.nu[i];
+        if smp.alpha[j] < needed {
+            let factor = (needed / smp.alpha[j] * (1.0 + 1e-9)).min(MAX_NU / smp.nu[j]);
+            smp.alpha[j] *= factor;
+            smp.nu[j] *= factor;
+        }
+    }
+}
+
+/// On a cycle: the first state in which the first saddle leads again after the last one has
+/// (the start of the second period), if the run got there.
+fn first_return(activations: &Activations, measured: &[Visits]) -> Option<Vec<f64>> {
+    let k = activations.kernels();
+    if k < 2 || measured.iter().any(|v| v.enter_s.is_none()) {
+        return None;
+    }
+    let mut seen_last = false;
+    for step in 0..activations.steps() {
+        let leader = activations.dominant(step);
+        if leader == k - 1 {
+            seen_last = true;
+        } else if seen_last && leader == 0 {
+            // The first state in which saddle 0 leads again: a run from it starts as saddle 0
+            // takes over.
+            return Some((0..k).map(|i| activations.at(step, i)).collect());
+        }
+    }
+    None
+}
