@@ -35,7 +35,7 @@ const DRAG_MOVES = 20;
 const DRAG_PIXELS = 40;
 const RESTORE_TOLERANCE = 1e-9;
 /** The number of checks below; any that did not run count as failed. */
-const CHECKS = 15;
+const CHECKS = 16;
 /** The issue's bound on the median update CPU time at K = 100, playing and dragging. */
 const FRAME_MS_BOUND = 8;
 
@@ -450,6 +450,27 @@ try {
     console.log(`frame_ms at K = 1000 playing: ${JSON.stringify(readings)} (median ${median(readings)}), ${idle} idle saddles; the change: ${JSON.stringify(change)}`);
     writeFileSync(join(artifacts, "frame_ms_k1000.json"), JSON.stringify({ kernels: 1000, playing: readings, median: median(readings), idle, change }, null, 2) + "\n");
     assert(readings.every(isFiniteNumber), "a frame_ms reading is not a number");
+    assert(pageErrors.length === 0, `page errors: ${pageErrors.join(" | ")}`);
+  });
+
+  await check("a long duration (K = 300 over 60 s) is designed, learned and rolled out over frames (longest piece recorded)", async () => {
+    await hook(page, "set_kernels", 300);
+    await hook(page, "set_param", "duration", 60);
+    const s = await state(page);
+    assert(s.kernels === 300 && Math.abs(s.duration_s - 60) < 1e-9, `K ${s.kernels}, ${s.duration_s} s`);
+    assert(s.timing === "fitted to the duration", `timing: ${s.timing}`);
+    const change = { update_ms: s.last_update_ms, longest_piece_ms: s.longest_piece_ms, longest_piece_stage: s.longest_piece_stage };
+    assert(isFiniteNumber(change.longest_piece_ms) && change.longest_piece_ms > 0 && change.longest_piece_ms <= change.update_ms, `longest piece ${change.longest_piece_ms} ms of ${change.update_ms} ms`);
+    // Fitted: every saddle but the chain's last leads for about 60 s / 300 = 0.2 s.
+    const fitted = s.dwell.measured.slice(0, 299).filter((d) => Math.abs(d - 0.2) < 0.02).length;
+    assert(fitted >= 290, `only ${fitted} of 299 dwells near 0.2 s`);
+    assert(s.dmp.weights[0].every(isFiniteNumber) && s.smp.weights[0].every(isFiniteNumber), "a weight is not finite");
+    console.log(`K = 300 over 60 s: ${fitted} dwells near 0.2 s; the change: ${JSON.stringify(change)}`);
+    writeFileSync(join(artifacts, "long_duration.json"), JSON.stringify({ kernels: 300, duration_s: 60, change }, null, 2) + "\n");
+    // Back to 10 s: 1/30 s a saddle cannot be designed at dt = 0.01, so the paper's timing.
+    await hook(page, "set_param", "duration", 10);
+    const back = await state(page);
+    assert(back.timing === "uniform α, β, ν" && Math.abs(back.duration_s - 10) < 1e-9, `timing ${back.timing}, ${back.duration_s} s`);
     assert(pageErrors.length === 0, `page errors: ${pageErrors.join(" | ")}`);
   });
 

@@ -378,11 +378,18 @@ impl SaddlepathApp {
 
     /// Sets one model parameter by name, as typing it into its slider does (one command,
     /// undoable; both models re-learn when re-learning is on): `alpha_y`, `beta_y`, `tau`,
-    /// `alpha_x`, `smp_alpha`, `smp_beta`, `smp_nu` or `noise`.
+    /// `alpha_x`, `smp_alpha`, `smp_beta`, `smp_nu`, `noise`, or `duration` (seconds; `dt`
+    /// stays, so the number of steps changes).
     ///
     /// # Errors
     /// For another name, or a value the document refuses (nothing changes).
     pub fn set_param(&mut self, name: &str, value: f64) -> Result<(), AppError> {
+        if name == "duration" {
+            return self.change_params(|p| {
+                let system = &mut p.model.system;
+                system.steps = crate::document::steps_for(value, system.dt_secs);
+            });
+        }
         let field: fn(&mut crate::document::Params) -> &mut f64 = match name {
             "alpha_y" => |p| &mut p.model.system.alpha_y,
             "beta_y" => |p| &mut p.model.system.beta_y,
@@ -395,7 +402,7 @@ impl SaddlepathApp {
             other => {
                 return Err(AppError::Invalid(format!(
                     "unknown parameter `{other}`: expected alpha_y, beta_y, tau, alpha_x, \
-                     smp_alpha, smp_beta, smp_nu or noise"
+                     smp_alpha, smp_beta, smp_nu, noise or duration"
                 )));
             }
         };
@@ -840,6 +847,8 @@ impl SaddlepathApp {
         json!({
             "revision": self.session.revision(),
             "kernels": doc.params.kernels(),
+            "duration_s": doc.params.model.system.duration_secs(),
+            "timing": doc.params.timing.label(),
             "goal": doc.goal(),
             "trajectory": doc.trajectory.points().map(<[f64]>::to_vec).collect::<Vec<_>>(),
             "dmp": model(ModelKind::Dmp),

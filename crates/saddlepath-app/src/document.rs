@@ -174,6 +174,19 @@ impl Params {
     }
 }
 
+/// The number of integration steps of `duration_s` at `dt_s`, rounded; 0 (refused by the
+/// checks) for values that give none, `usize::MAX` (refused too) for huge ones.
+#[must_use]
+pub fn steps_for(duration_s: f64, dt_s: f64) -> usize {
+    let steps = (duration_s / dt_s).round();
+    if steps.is_finite() && steps >= 0.0 {
+        // Saturating float-to-int cast: huge values become usize::MAX.
+        steps as usize
+    } else {
+        0
+    }
+}
+
 /// Where the path came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PathSource {

@@ -306,7 +306,15 @@ impl Rebuild {
                         let act = self.activations[slot(kind)]
                             .take()
                             .ok_or_else(|| missing(kind))?;
-                        ViewBuild::start(kind, &params.model, act, weights, &self.doc.trajectory)?
+                        // The rollout and colours are a piece of their own.
+                        self.viewing = Some(ViewBuild::start(
+                            kind,
+                            &params.model,
+                            act,
+                            weights,
+                            &self.doc.trajectory,
+                        )?);
+                        return Ok(false);
                     }
                 };
                 if !viewing.advance() {

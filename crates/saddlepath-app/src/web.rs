@@ -8,7 +8,8 @@
 //! # The test hook: `state()`
 //! A JSON object, kept small on purpose (it is a public test interface, not the app's internals):
 //! - `revision`: counts every change of the document (each drag move included);
-//! - `kernels`: `K`;
+//! - `kernels`: `K`; `duration_s`: the duration in seconds; `timing`: the SMP timing choice
+//!   (`"fitted to the duration"`, `"uniform α, β, ν"`, ...);
 //! - `goal`: `[x, y]`; `trajectory`: the desired points, `[[x, y], …]`;
 //! - `dmp`, `smp`: each `{ weights: [[w_x1 … w_xK], [w_y1 … w_yK]], cost: { total, goal,
 //!   velocity, acceleration, trajectory }, rollout_end: [x, y] }`;
@@ -36,7 +37,7 @@
 //! no undo step, nothing saved). `hold()` and `release()` act as H (the SMP is stepped live and
 //! parks at the active saddle's point; not an edit). `set_dwell(i, seconds)` acts as typing saddle
 //! `i`'s dwell (one undoable command). `set_kernels(k)`, `set_param(name, value)` (`alpha_y`, `beta_y`, `tau`, `alpha_x`,
-//! `smp_alpha`, `smp_beta`, `smp_nu`, `noise`) and `set_topology("chain" | "cycle")` act as the
+//! `smp_alpha`, `smp_beta`, `smp_nu`, `noise`, `duration` in seconds) and `set_topology("chain" | "cycle")` act as the
 //! K slider and the topology buttons (one undoable command each); `show_tab(label)` shows the figure
 //! tab whose label starts with `label`.
 

@@ -215,13 +215,7 @@ fn parameters_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
         .changed();
     if dt_changed || duration_changed {
         s.dt_secs = dt;
-        let steps = (duration / dt).round();
-        s.steps = if steps.is_finite() && steps >= 0.0 {
-            // Saturating float-to-int cast: huge values become usize::MAX and are refused.
-            steps as usize
-        } else {
-            0
-        };
+        s.steps = crate::document::steps_for(duration, dt);
     }
     ui.label(format!("{} steps", s.steps));
 
