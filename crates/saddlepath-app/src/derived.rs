@@ -75,9 +75,7 @@ impl ViewBuild {
         weights: &Weights,
         trajectory: &Trajectory,
     ) -> AppResult<Self> {
-        let dominant = (0..activations.steps())
-            .map(|k| activations.dominant(k))
-            .collect();
+        let dominant = activations.dominant_all();
         let linear = LinearRolloutBuild::start(
             params.system,
             activations,

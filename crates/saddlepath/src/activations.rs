@@ -95,6 +95,24 @@ impl Activations {
         largest((0..self.kernels).map(|i| self.at(step, i)))
     }
 
+    /// [`Activations::dominant`] at every step, read kernel by kernel in storage order (one
+    /// pass over the `K × N` values instead of `K` strided reads a step).
+    #[must_use]
+    pub fn dominant_all(&self) -> Vec<usize> {
+        let mut best = vec![f64::NEG_INFINITY; self.steps];
+        let mut dominant = vec![0; self.steps];
+        for i in 0..self.kernels {
+            for ((b, d), v) in best.iter_mut().zip(&mut dominant).zip(self.kernel(i)) {
+                // Strictly larger, so the first of equal values stays, as in `largest`.
+                if *v > *b {
+                    *b = *v;
+                    *d = i;
+                }
+            }
+        }
+        dominant
+    }
+
     /// The forcing term of one dimension, `f(k) = Σ_i w_i φ_i(k)`, written into `out` (`N` values).
     #[inline(always)]
     pub(crate) fn forcing_into(&self, weights: &[f64], out: &mut [f64]) {

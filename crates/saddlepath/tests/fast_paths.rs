@@ -200,3 +200,29 @@ fn a_linear_rollout_built_in_pieces_has_each_kernels_own_unit_response() {
         assert_eq!(built.unit_position(i), own.position(0), "kernel {i}");
     }
 }
+
+#[test]
+fn the_dominant_kernels_in_one_pass_are_each_steps_own() {
+    let system = TransformationSystem::default();
+    for (kind, kernels) in [
+        (saddlepath::ModelKind::Smp, 10),
+        (saddlepath::ModelKind::Dmp, 37),
+    ] {
+        let act = saddlepath::Model::paper(kind, kernels)
+            .expect("model")
+            .activations(&system, 2)
+            .expect("activations");
+        let each: Vec<usize> = (0..act.steps()).map(|k| act.dominant(k)).collect();
+        assert_eq!(act.dominant_all(), each, "{kind}");
+    }
+    // Ties go to the first kernel.
+    let act = saddlepath::Activations::from_kernel_major(
+        3,
+        3,
+        vec![1.0, 0.0, 0.0, 1.0, 2.0, 0.0, 0.5, 2.0, 0.0],
+    )
+    .expect("valid");
+    let each: Vec<usize> = (0..3).map(|k| act.dominant(k)).collect();
+    assert_eq!(each, vec![0, 1, 0]);
+    assert_eq!(act.dominant_all(), each);
+}

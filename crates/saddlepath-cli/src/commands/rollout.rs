@@ -60,11 +60,7 @@ pub struct KernelColumns<'a> {
 impl KernelColumns<'_> {
     /// The active saddle at every step, if asked for.
     fn active(&self) -> Option<Vec<usize>> {
-        self.active.then(|| {
-            (0..self.activations.steps())
-                .map(|k| self.activations.dominant(k))
-                .collect()
-        })
+        self.active.then(|| self.activations.dominant_all())
     }
 
     /// Every kernel's series, if asked for.

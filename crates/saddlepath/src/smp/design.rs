@@ -9,10 +9,11 @@
 
 use alloc::vec::Vec;
 
-use super::timing::{Visits, alpha_estimate, escape_start, visits};
+use super::StepRule;
+use super::timing::{VisitTracker, alpha_estimate, escape_start};
 use super::{DwellRequest, Smp, Topology};
-use crate::activations::Activations;
 use crate::error::{Error, Result};
+use crate::kernels::smp::run_channel;
 use crate::math;
 use crate::noise::{Stream, seeded};
 use crate::system::TransformationSystem;
@@ -233,22 +234,36 @@ impl Designing {
         probe.a0.clone_from(&smp.a0);
         self.simulations += 1;
         let max_alpha = self.max_alpha;
-        let activations = probe
-            .activations(&self.design_system, &mut seeded(0, Stream::RolloutNoise))
-            .map_err(|e| match e {
-                // The cap on α (the step) or on ν left the channel unable to hand over.
-                Error::InvalidSaddle { saddle, .. } => Error::UnreachableDwell {
-                    saddle,
-                    requested_s: dwells[saddle],
-                    reason: if smp.alpha.iter().any(|a| *a >= max_alpha) {
-                        "too short for the integration step: use a smaller dt"
-                    } else {
-                        "the neighbouring dwells differ too much for a valid channel"
-                    },
+        let unreachable = |e: Error| match e {
+            // The cap on α (the step) or on ν left the channel unable to hand over.
+            Error::InvalidSaddle { saddle, .. } => Error::UnreachableDwell {
+                saddle,
+                requested_s: dwells[saddle],
+                reason: if smp.alpha.iter().any(|a| *a >= max_alpha) {
+                    "too short for the integration step: use a smaller dt"
+                } else {
+                    "the neighbouring dwells differ too much for a valid channel"
                 },
-                other => other,
-            })?;
-        let measured = visits(&activations, self.dt_secs);
+            },
+            other => other,
+        };
+        // The run's states go straight into the measurement, as `Smp::activations` would
+        // give them.
+        self.design_system.validate()?;
+        let network = probe.network().map_err(unreachable)?;
+        let mut tracker = VisitTracker::new(probe.kernels(), self.dt_secs);
+        let mut sink = |_: usize, state: &[f64]| tracker.push(state);
+        let rng = &mut seeded(0, Stream::RolloutNoise);
+        run_channel(
+            probe,
+            &network,
+            &self.design_system,
+            rng,
+            StepRule::Fast,
+            &mut sink,
+        )
+        .map_err(unreachable)?;
+        let (measured, second_period) = tracker.finish();
         let mut worst = (0, 0.0);
         for &i in &self.designed_saddles {
             // Only a visit that ended in a handover is a whole dwell: a saddle not reached,
@@ -267,7 +282,7 @@ impl Designing {
             smp.alpha[i] = (smp.alpha[i] * ratio.clamp(0.5, 2.0)).min(max_alpha);
         }
         if smp.topology == Topology::Cycle
-            && let Some(state) = first_return(&activations, &measured)
+            && let Some(state) = second_period
         {
             smp.a0 = state;
         }
@@ -315,25 +330,4 @@ fn keep_channel_valid(smp: &mut Smp) {
             smp.nu[j] *= factor;
         }
     }
-}
-
-/// On a cycle: the first state in which the first saddle leads again after the last one has
-/// (the start of the second period), if the run got there.
-fn first_return(activations: &Activations, measured: &[Visits]) -> Option<Vec<f64>> {
-    let k = activations.kernels();
-    if k < 2 || measured.iter().any(|v| v.enter_s.is_none()) {
-        return None;
-    }
-    let mut seen_last = false;
-    for step in 0..activations.steps() {
-        let leader = activations.dominant(step);
-        if leader == k - 1 {
-            seen_last = true;
-        } else if seen_last && leader == 0 {
-            // The first state in which saddle 0 leads again: a run from it starts as saddle 0
-            // takes over.
-            return Some((0..k).map(|i| activations.at(step, i)).collect());
-        }
-    }
-    None
 }

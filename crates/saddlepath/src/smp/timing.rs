@@ -26,7 +26,7 @@ use alloc::vec;
 use alloc::vec::Vec;
 
 use super::Smp;
-use crate::activations::Activations;
+use crate::activations::{Activations, largest};
 use crate::error::Result;
 use crate::math;
 use crate::noise::{Stream, seeded};
@@ -127,7 +127,7 @@ pub fn measure_dwells(activations: &Activations, dt_secs: f64) -> Vec<(Option<f6
 }
 
 /// One saddle's visits in a run.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub(super) struct Visits {
     /// When it first leads.
     pub(super) enter_s: Option<f64>,
@@ -148,36 +148,98 @@ impl Visits {
 /// The visits of every saddle, handovers placed where the two activations cross.
 pub(super) fn visits(activations: &Activations, dt_secs: f64) -> Vec<Visits> {
     let k = activations.kernels();
-    let mut out = vec![Visits::default(); k];
-    let steps = activations.steps();
-    if steps == 0 || k == 0 {
-        return out;
-    }
-    let mut leader = activations.dominant(0);
-    let mut since = 0.0;
-    out[leader].enter_s = Some(0.0);
-    for step in 1..steps {
-        let next = activations.dominant(step);
-        if next == leader {
-            continue;
+    let mut tracker = VisitTracker::new(k, dt_secs);
+    let mut state = vec![0.0; k];
+    for step in 0..activations.steps() {
+        for (i, v) in state.iter_mut().enumerate() {
+            *v = activations.at(step, i);
         }
-        // The two cross between samples `step − 1` and `step` (times `step dt`, `(step + 1) dt`).
-        let before = activations.at(step - 1, leader) - activations.at(step - 1, next);
-        let after = activations.at(step, leader) - activations.at(step, next);
-        let fraction = if before - after > 0.0 {
-            (before / (before - after)).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let crossing = (step as f64 + fraction) * dt_secs;
-        out[leader].complete += 1;
-        out[leader].complete_s += crossing - since;
-        since = crossing;
-        leader = next;
-        out[leader].enter_s.get_or_insert(crossing);
+        tracker.push(&state);
     }
-    out[leader].open = steps as f64 * dt_secs - since;
-    out
+    tracker.finish().0
+}
+
+/// [`visits`] of a run taken a state at a time, as the channel makes them (no `K × N`
+/// activations stored, and each state read in order), and on a cycle the first state in which
+/// the first saddle leads again after the last one has (the start of the second period).
+#[derive(Debug, Clone)]
+pub(super) struct VisitTracker {
+    out: Vec<Visits>,
+    dt_secs: f64,
+    /// The states seen so far; the last one.
+    steps: usize,
+    previous: Vec<f64>,
+    leader: usize,
+    since: f64,
+    seen_last: bool,
+    second_period: Option<Vec<f64>>,
+}
+
+impl VisitTracker {
+    /// A tracker for `kernels` saddles sampled every `dt_secs`.
+    pub(super) fn new(kernels: usize, dt_secs: f64) -> Self {
+        Self {
+            out: vec![Visits::default(); kernels],
+            dt_secs,
+            steps: 0,
+            previous: vec![0.0; kernels],
+            leader: 0,
+            since: 0.0,
+            seen_last: false,
+            second_period: None,
+        }
+    }
+
+    /// The next sample's state (`K` values).
+    pub(super) fn push(&mut self, state: &[f64]) {
+        let k = self.out.len();
+        if k == 0 || state.len() != k {
+            return;
+        }
+        let next = largest(state.iter().copied());
+        if self.steps == 0 {
+            self.leader = next;
+            self.out[next].enter_s = Some(0.0);
+        } else if next != self.leader {
+            let leader = self.leader;
+            // The two cross between samples `step − 1` and `step` (times `step dt`,
+            // `(step + 1) dt`).
+            let before = self.previous[leader] - self.previous[next];
+            let after = state[leader] - state[next];
+            let fraction = if before - after > 0.0 {
+                (before / (before - after)).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let crossing = (self.steps as f64 + fraction) * self.dt_secs;
+            self.out[leader].complete += 1;
+            self.out[leader].complete_s += crossing - self.since;
+            self.since = crossing;
+            self.leader = next;
+            self.out[next].enter_s.get_or_insert(crossing);
+        }
+        if k >= 2 && self.second_period.is_none() {
+            if next == k - 1 {
+                self.seen_last = true;
+            } else if self.seen_last && next == 0 {
+                // A run from this state starts as saddle 0 takes over.
+                self.second_period = Some(state.to_vec());
+            }
+        }
+        self.previous.copy_from_slice(state);
+        self.steps += 1;
+    }
+
+    /// Every saddle's visits, and the second period's first state if every saddle led and
+    /// the run got there.
+    pub(super) fn finish(mut self) -> (Vec<Visits>, Option<Vec<f64>>) {
+        if self.steps > 0 {
+            let leader = self.leader;
+            self.out[leader].open = self.steps as f64 * self.dt_secs - self.since;
+        }
+        let all_led = self.out.iter().all(|v| v.enter_s.is_some());
+        (self.out, self.second_period.filter(|_| all_led))
+    }
 }
 
 /// Where the successor of a saddle starts its escape: the clamp floor, or (without one) the
@@ -302,6 +364,51 @@ mod tests {
             None,
             "the chain's last saddle is a sink"
         );
+    }
+
+    #[test]
+    fn the_tracker_places_handovers_where_the_activations_cross() {
+        // Three saddles leading in turn, 0 -> 1 -> 2 -> 0, sampled every 0.1 s (sample k at
+        // (k + 1) dt): saddle 0 falls 1, 0.7, 0.4 while saddle 1 rises 0, 0.3, 0.6, so their
+        // difference goes 0.4 -> -0.2 between samples 1 and 2: they cross two thirds of the way
+        // from t = 0.2 s to 0.3 s.
+        let states = [
+            [1.0, 0.0, 0.0],
+            [0.7, 0.3, 0.0],
+            [0.4, 0.6, 0.0],
+            [0.1, 0.5, 0.2],
+            [0.0, 0.2, 0.9],
+            [0.6, 0.0, 0.1],
+            [0.9, 0.0, 0.0],
+        ];
+        let mut tracker = VisitTracker::new(3, 0.1);
+        for s in &states {
+            tracker.push(s);
+        }
+        let (tracked, second_period) = tracker.finish();
+        let first = (2.0 + 2.0 / 3.0) * 0.1;
+        assert!((tracked[1].enter_s.expect("leads") - first).abs() < 1e-12);
+        assert_eq!(tracked[0].enter_s, Some(0.0));
+        assert_eq!(
+            (
+                tracked[0].complete,
+                tracked[1].complete,
+                tracked[2].complete
+            ),
+            (1, 1, 1)
+        );
+        assert!((tracked[0].complete_s - first).abs() < 1e-12);
+        // Saddle 0 leads again from sample 5 on, after the last saddle led: the second period
+        // starts in that state; the visit still going at the end is open.
+        assert_eq!(second_period, Some(states[5].to_vec()));
+        assert!(tracked[0].open > 0.0 && tracked[0].open < 0.2);
+        // The same states stored as activations give the same visits.
+        let kernel_major = (0..3)
+            .flat_map(|i| states.iter().map(move |s| s[i]))
+            .collect();
+        let act = Activations::from_kernel_major(3, states.len(), kernel_major).expect("valid");
+        let stored = visits(&act, 0.1);
+        assert_eq!(stored, tracked);
     }
 
     #[test]
