@@ -10,7 +10,8 @@
 //! `K = 1000` or with a long duration no piece holds a frame for long; a slice lasts at least
 //! one stage or piece.
 
-use saddlepath::smp::Designing;
+use saddlepath::noise::{Stream, seeded};
+use saddlepath::smp::{ActivationsBuild, Designing};
 use saddlepath::{Activations, Model, ModelKind, Models, Trajectory};
 
 use crate::clock::now_ms;
@@ -80,6 +81,8 @@ pub struct Rebuild {
     /// The current views, when they can be kept (same activations and path).
     reusable: [Option<ModelView>; 2],
     views: [Option<ModelView>; 2],
+    /// The SMP's activations in progress, between their pieces.
+    activating: Option<ActivationsBuild>,
     /// The learning stage in progress, between its pieces.
     learning: Option<Learning>,
     /// The view stage in progress, between its pieces.
@@ -168,6 +171,7 @@ impl Rebuild {
             activations,
             reusable,
             views: [None, None],
+            activating: None,
             learning: None,
             viewing: None,
             spent_ms: 0.0,
@@ -190,12 +194,16 @@ impl Rebuild {
         if self.stages.is_empty() {
             return 1.0;
         }
-        let partial = match (&self.designing, &self.learning, &self.viewing) {
-            (Some(designing), _, _) => designing.progress(),
-            (None, Some(learning), _) => learning.progress(),
-            (None, None, Some(viewing)) => viewing.progress(),
-            (None, None, None) => 0.0,
-        };
+        let partial = [
+            self.designing.as_ref().map(Designing::progress),
+            self.activating.as_ref().map(ActivationsBuild::progress),
+            self.learning.as_ref().map(Learning::progress),
+            self.viewing.as_ref().map(ViewBuild::progress),
+        ]
+        .into_iter()
+        .flatten()
+        .next()
+        .unwrap_or(0.0);
         (self.next as f32 + partial) / self.stages.len() as f32
     }
 
@@ -271,11 +279,26 @@ impl Rebuild {
         match stage {
             Stage::Design => {}
             Stage::Activations(kind) => {
-                counts.activations += 1;
-                let act = self
-                    .model(kind)
-                    .activations(&params.model.system, params.model.seed)?;
-                self.activations[slot(kind)] = Some(act);
+                let mut activating = match (self.activating.take(), self.model(kind)) {
+                    (Some(activating), _) => activating,
+                    // The SMP's channel runs in pieces (`K × N` saddle-steps).
+                    (None, Model::Smp(smp)) => {
+                        counts.activations += 1;
+                        let rng = &mut seeded(params.model.seed, Stream::RolloutNoise);
+                        ActivationsBuild::start(&smp, &params.model.system, rng)?
+                    }
+                    (None, dmp @ Model::Dmp(_)) => {
+                        counts.activations += 1;
+                        let act = dmp.activations(&params.model.system, params.model.seed)?;
+                        self.activations[slot(kind)] = Some(act);
+                        return Ok(true);
+                    }
+                };
+                if !activating.advance()? {
+                    self.activating = Some(activating);
+                    return Ok(false);
+                }
+                self.activations[slot(kind)] = Some(activating.finish()?);
             }
             Stage::Learn(kind) => {
                 let mut learning = match self.learning.take() {

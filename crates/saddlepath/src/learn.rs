@@ -11,11 +11,12 @@ use crate::dmp::Dmp;
 use crate::error::{Error, Result, all_finite, ensure_len};
 use crate::kernels::exp;
 use crate::kernels::least_squares;
+use crate::kernels::smp::ChannelInPieces;
 use crate::linear::LinearRollout;
 use crate::math;
 use crate::paper::grid::linspace;
 use crate::rollout::Task;
-use crate::smp::{Smp, StepRule};
+use crate::smp::Smp;
 use crate::system::TransformationSystem;
 use crate::trajectory::Trajectory;
 use crate::weights::Weights;
@@ -409,30 +410,98 @@ fn smp_problem<R: rand::Rng + ?Sized>(
     trajectory: &Trajectory,
     rng: &mut R,
 ) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
-    system.validate()?;
-    let network = smp.network()?;
-    let (l, k, dims) = (trajectory.len(), smp.kernels(), trajectory.dimensions());
-    let fd = desired_forcing(system, trajectory);
-    let mut e = DMatrix::<f64>::zeros(l, k);
-    let samples = smp_sample_steps(system.steps, l);
-    // Row j is the state after m_j steps (a_0 for m_j = 0); the samples never decrease.
-    let mut row = 0;
-    let mut take = |after: usize, state: &[f64]| {
-        while samples.get(row) == Some(&after) {
-            let e = e.as_mut_slice();
-            for (i, v) in state.iter().enumerate() {
-                if let Some(x) = e.get_mut(i * l + row) {
-                    *x = *v;
-                }
+    let mut problem = SmpProblem::start(system, smp, trajectory, rng)?;
+    while !problem.advance()? {}
+    Ok(problem.finish())
+}
+
+/// [`smp_problem`] in pieces: `E`'s rows filled as the learning channel runs, a bounded number
+/// of saddle-steps a piece ([`crate::kernels::smp::ChannelInPieces`]).
+#[derive(Clone)]
+pub(super) struct SmpProblem {
+    e: DMatrix<f64>,
+    b: DMatrix<f64>,
+    samples: Vec<usize>,
+    /// The next row of `E` to fill.
+    row: usize,
+    run: ChannelInPieces,
+}
+
+impl SmpProblem {
+    /// The problem's start: `F_d`, the rows at `a_0`, and the channel seeded from `rng` (run
+    /// whole here when a vector kernel takes it).
+    pub(super) fn start<R: rand::Rng + ?Sized>(
+        system: &TransformationSystem,
+        smp: &Smp,
+        trajectory: &Trajectory,
+        rng: &mut R,
+    ) -> Result<Self> {
+        system.validate()?;
+        smp.network()?;
+        let (l, k, dims) = (trajectory.len(), smp.kernels(), trajectory.dimensions());
+        let fd = desired_forcing(system, trajectory);
+        let mut e = DMatrix::<f64>::zeros(l, k);
+        let samples = smp_sample_steps(system.steps, l);
+        let mut row = 0;
+        take_sampled(&mut e, &samples, &mut row, 0, &smp.a0);
+        let mut sink = |step: usize, state: &[f64]| {
+            take_sampled(&mut e, &samples, &mut row, step + 1, state);
+        };
+        let run = ChannelInPieces::start(smp, system, rng, &mut sink)?;
+        Ok(Self {
+            e,
+            b: DMatrix::from_row_slice(l, dims, &fd),
+            samples,
+            row,
+            run,
+        })
+    }
+
+    /// Runs the next steps of the channel; `true` once it has run every step (the last sample
+    /// is `m = N`, so every step runs, as in `Smp::activations`).
+    pub(super) fn advance(&mut self) -> Result<bool> {
+        let Self {
+            e,
+            samples,
+            row,
+            run,
+            ..
+        } = self;
+        run.advance(&mut |step: usize, state: &[f64]| {
+            take_sampled(e, samples, row, step + 1, state);
+        })
+    }
+
+    /// The fraction of the channel's steps run, in `[0, 1]`.
+    pub(super) fn progress(&self) -> f32 {
+        self.run.progress()
+    }
+
+    /// `(E, F_d)`.
+    pub(super) fn finish(self) -> (DMatrix<f64>, DMatrix<f64>) {
+        (self.e, self.b)
+    }
+}
+
+/// Row `j` of `E` is the state after `m_j` steps (`a_0` for `m_j = 0`); the samples never
+/// decrease, so the state after `after` steps fills the rows from `row` on whose sample it is.
+fn take_sampled(
+    e: &mut DMatrix<f64>,
+    samples: &[usize],
+    row: &mut usize,
+    after: usize,
+    state: &[f64],
+) {
+    let l = e.nrows();
+    while samples.get(*row) == Some(&after) {
+        let e = e.as_mut_slice();
+        for (i, v) in state.iter().enumerate() {
+            if let Some(x) = e.get_mut(i * l + *row) {
+                *x = *v;
             }
-            row += 1;
         }
-    };
-    take(0, &smp.a0);
-    let mut sink = |step: usize, state: &[f64]| take(step + 1, state);
-    crate::kernels::smp::run_channel(smp, &network, system, rng, StepRule::Fast, &mut sink)?;
-    // The last sample is m = N, so every step ran, as in `Smp::activations`.
-    Ok((e, DMatrix::from_row_slice(l, dims, &fd)))
+        *row += 1;
+    }
 }
 
 /// The weight of the goal row in [`rollout_fit`], relative to one time step's row.

@@ -196,7 +196,8 @@ impl LinearRolloutBuild {
         let current = rollout(&system, &activations, &weights, &task)?;
         let k = activations.kernels();
         Ok(Self {
-            unit: Rollout::zeroed(k, system.steps, system.dt_secs),
+            // Filled a group of kernels a piece, its memory touched as it goes.
+            unit: Rollout::reserved(k, system.steps, system.dt_secs),
             unit_peak: Vec::with_capacity(k),
             system,
             task,
@@ -222,6 +223,7 @@ impl LinearRolloutBuild {
             return true;
         }
         let (from, to) = (self.next, (self.next + self.kernels_per_piece()).min(k));
+        self.unit.zero_up_to(to);
         for i in from..to {
             self.unit.forcing[i * n..(i + 1) * n].copy_from_slice(self.activations.kernel(i));
         }

@@ -145,6 +145,38 @@ impl Rollout {
         }
     }
 
+    /// A rollout of `dimensions` whose storage is reserved but holds none yet: the first
+    /// `d` dimensions become usable (zero) with [`Rollout::zero_up_to`]`(d)`, so a rollout
+    /// filled a few dimensions at a time touches its memory as it goes.
+    pub(crate) fn reserved(dimensions: usize, steps: usize, dt_secs: f64) -> Self {
+        let (m, n) = (dimensions * (steps + 1), dimensions * steps);
+        Self {
+            dimensions,
+            steps,
+            dt_secs,
+            position: Vec::with_capacity(m),
+            velocity: Vec::with_capacity(m),
+            acceleration: Vec::with_capacity(n),
+            forcing: Vec::with_capacity(n),
+        }
+    }
+
+    /// Makes the first `dimensions` dimensions usable, zero where they were not yet.
+    pub(crate) fn zero_up_to(&mut self, dimensions: usize) {
+        let d = dimensions.min(self.dimensions);
+        let (m, n) = (self.steps + 1, self.steps);
+        for (values, per) in [(&mut self.position, m), (&mut self.velocity, m)] {
+            if values.len() < d * per {
+                values.resize(d * per, 0.0);
+            }
+        }
+        for (values, per) in [(&mut self.acceleration, n), (&mut self.forcing, n)] {
+            if values.len() < d * per {
+                values.resize(d * per, 0.0);
+            }
+        }
+    }
+
     /// Integrates every dimension from its stored forcing, up to four at a time
     /// ([`TransformationSystem::integrate_lanes`]); returns the first diverged step.
     ///

@@ -226,3 +226,41 @@ fn the_dominant_kernels_in_one_pass_are_each_steps_own() {
     assert_eq!(each, vec![0, 1, 0]);
     assert_eq!(act.dominant_all(), each);
 }
+
+#[test]
+fn an_smps_activations_in_pieces_are_the_one_go_run() {
+    // 100 saddles over 10 000 steps: a million saddle-steps, several pieces; and a few saddles
+    // (a vector kernel's run where there is one, done when the build starts).
+    let system = TransformationSystem {
+        steps: 10_000,
+        ..TransformationSystem::default()
+    };
+    let mut rng = SeededRng::seed_from_u64(13);
+    for (kernels, topology) in [
+        (100, Topology::Chain),
+        (60, Topology::Cycle),
+        (8, Topology::Chain),
+    ] {
+        let smp = random_smp(&mut rng, kernels, topology);
+        let mut build = saddlepath::smp::ActivationsBuild::start(
+            &smp,
+            &system,
+            &mut seeded(4, Stream::RolloutNoise),
+        )
+        .expect("starts");
+        let mut pieces = 1;
+        while !build.advance().expect("runs") {
+            pieces += 1;
+        }
+        if kernels > 16 {
+            assert!(
+                pieces >= kernels * system.steps / (1 << 18),
+                "K = {kernels}: {pieces}"
+            );
+        }
+        let one_go = smp
+            .activations(&system, &mut seeded(4, Stream::RolloutNoise))
+            .expect("runs");
+        assert_eq!(build.finish().expect("done"), one_go, "K = {kernels}");
+    }
+}

@@ -138,6 +138,12 @@ fn the_smps_pieces_give_its_learners_results_and_a_long_step_grid_takes_many() {
             .learn_reference(&system, samples, seed)
             .expect("learns");
         assert_eq!(bits(&staged), bits(&model), "{what}");
+        // The channel run in one go (its activations stored), then learned from.
+        let activations = smp
+            .activations(&system, &mut seeded(seed, Stream::LearningNoise))
+            .expect("runs");
+        let stored = learn::reference_smp(&system, &smp, samples, &activations).expect("learns");
+        assert_eq!(bits(&staged), bits(&stored), "{what}");
     }
 }
 

@@ -78,6 +78,96 @@ pub(crate) fn run_channel<R: Rng + ?Sized>(
     run_portable(smp, network, system, rng, rule, sink)
 }
 
+/// [`run_channel`] (fast product) in pieces, for a caller that must keep its thread
+/// responsive: a run that a vector kernel takes (few saddles: short) is done in the first
+/// piece, as [`run_channel`] does it; any other steps a [`Channel`] a bounded number of steps a
+/// piece. The same states in the same order as [`run_channel`], so the same bits.
+#[derive(Clone)]
+pub(crate) struct ChannelInPieces {
+    network: SaddleNetwork,
+    system: TransformationSystem,
+    stepping: Option<(Channel, usize)>,
+}
+
+/// About how many saddle-steps one piece of [`ChannelInPieces`] runs.
+pub(crate) const CHANNEL_PIECE: usize = 1 << 18;
+
+impl ChannelInPieces {
+    /// Starts the run of `smp` (its noise seeded from `rng` now, as [`run_channel`] seeds it);
+    /// when a vector kernel takes the run, the whole run happens here, into `sink`.
+    ///
+    /// # Errors
+    /// As [`run_channel`].
+    pub(crate) fn start<R: Rng + ?Sized>(
+        smp: &Smp,
+        system: &TransformationSystem,
+        rng: &mut R,
+        sink: &mut impl FnMut(usize, &[f64]),
+    ) -> Result<Self> {
+        let network = smp.network()?;
+        let stepping = if takes_a_vector_kernel(&network) {
+            run_channel(smp, &network, system, rng, StepRule::Fast, sink)?;
+            None
+        } else {
+            Some((Channel::new(&network, smp, rng), 0))
+        };
+        Ok(Self {
+            network,
+            system: *system,
+            stepping,
+        })
+    }
+
+    /// The fraction of the steps run, in `[0, 1]`.
+    pub(crate) fn progress(&self) -> f32 {
+        match &self.stepping {
+            Some((_, next)) => *next as f32 / self.system.steps.max(1) as f32,
+            None => 1.0,
+        }
+    }
+
+    /// Runs the next steps into `sink` (`sink(k, a_{k+1})` as [`run_channel`]); `true` once
+    /// every step has run.
+    ///
+    /// # Errors
+    /// As [`run_channel`].
+    pub(crate) fn advance(&mut self, sink: &mut impl FnMut(usize, &[f64])) -> Result<bool> {
+        let Some((channel, next)) = self.stepping.as_mut() else {
+            return Ok(true);
+        };
+        let (network, system) = (&self.network, &self.system);
+        let per_piece = (CHANNEL_PIECE / network.kernels().max(1)).max(1);
+        let to = (*next + per_piece).min(system.steps);
+        let from = *next;
+        super::vector_width::widest(
+            #[inline(always)]
+            || {
+                for step in from..to {
+                    channel.step(network, system.dt_secs, StepRule::Fast, step)?;
+                    sink(step, channel.state());
+                }
+                Ok(())
+            },
+        )?;
+        *next = to;
+        Ok(to >= system.steps)
+    }
+}
+
+/// Whether [`run_channel`] with the fast product gives `network`'s run to a vector kernel.
+#[allow(clippy::missing_const_for_fn, unused_variables)]
+fn takes_a_vector_kernel(network: &SaddleNetwork) -> bool {
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    if network.kernels() <= avx512::MAX_KERNELS && std::is_x86_feature_detected!("avx512f") {
+        return true;
+    }
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    if network.kernels() <= simd128::MAX_KERNELS {
+        return true;
+    }
+    false
+}
+
 /// [`run_channel`] without the vector kernel: a [`Channel`] in the widest vector unit.
 ///
 /// # Errors

@@ -7,8 +7,8 @@
 use alloc::boxed::Box;
 
 use super::{
-    BANDED_FROM_KERNELS, Learned, NOT_FINITE, column_norms, dmp_band, dmp_problem, ensure_usable,
-    learned, rank_tolerance, smp_problem,
+    BANDED_FROM_KERNELS, Learned, NOT_FINITE, SmpProblem, column_norms, dmp_band, dmp_problem,
+    ensure_usable, learned, rank_tolerance,
 };
 use crate::dmp::Dmp;
 use crate::error::{Error, Result};
@@ -53,6 +53,8 @@ enum State {
         trajectory: Trajectory,
         model: Learner,
     },
+    /// The SMP's problem, filled as its learning channel runs.
+    SmpProblem(Box<SmpProblem>),
     Solving(Box<least_squares::Solving>),
     Done(Result<Learned>),
 }
@@ -68,6 +70,7 @@ impl core::fmt::Debug for State {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.write_str(match self {
             Self::Start { .. } => "Start",
+            Self::SmpProblem(_) => "SmpProblem",
             Self::Solving(_) => "Solving",
             Self::Done(_) => "Done",
         })
@@ -181,6 +184,7 @@ impl BatchLearning {
                 trajectory,
                 model: Learner::Smp { smp, seed },
             } => self.start_smp(&system, &smp, &trajectory, seed),
+            State::SmpProblem(problem) => self.continue_smp(problem),
             State::Solving(mut solving) => {
                 if solving.advance() {
                     let solved = solving.finish().ok_or(NOT_FINITE);
@@ -199,6 +203,7 @@ impl BatchLearning {
     pub fn progress(&self) -> f32 {
         match &self.state {
             State::Start { .. } => 0.0,
+            State::SmpProblem(problem) => 0.1 * problem.progress(),
             State::Solving(solving) => 0.1 + 0.9 * solving.progress(),
             State::Done(_) => 1.0,
         }
@@ -216,8 +221,7 @@ impl BatchLearning {
         }
     }
 
-    /// The SMP's first piece: the learning channel's run into the problem, handed to the
-    /// staged solver.
+    /// The SMP's first piece: the problem's start, its learning channel seeded.
     fn start_smp(
         &self,
         system: &TransformationSystem,
@@ -226,22 +230,32 @@ impl BatchLearning {
         seed: u64,
     ) -> State {
         let rng = &mut seeded(seed, Stream::LearningNoise);
-        let problem = smp_problem(system, smp, trajectory, rng).and_then(|(e, b)| {
-            ensure_usable(e.as_slice(), b.as_slice())?;
-            let rows = e.nrows();
-            Ok(Box::new(least_squares::Solving::new(
-                e.data.into(),
-                b.data.into(),
-                rows,
-                self.kernels,
-                rank_tolerance(rows, self.kernels),
-                None,
-            )))
-        });
-        match problem {
-            Ok(solving) => State::Solving(solving),
+        match SmpProblem::start(system, smp, trajectory, rng) {
+            Ok(problem) => State::SmpProblem(Box::new(problem)),
             Err(error) => State::Done(Err(error)),
         }
+    }
+
+    /// The SMP's channel's next steps; once it has run, the problem handed to the staged solver.
+    fn continue_smp(&self, mut problem: Box<SmpProblem>) -> State {
+        match problem.advance() {
+            Ok(false) => return State::SmpProblem(problem),
+            Ok(true) => {}
+            Err(error) => return State::Done(Err(error)),
+        }
+        let (e, b) = problem.finish();
+        if let Err(error) = ensure_usable(e.as_slice(), b.as_slice()) {
+            return State::Done(Err(error));
+        }
+        let rows = e.nrows();
+        State::Solving(Box::new(least_squares::Solving::new(
+            e.data.into(),
+            b.data.into(),
+            rows,
+            self.kernels,
+            rank_tolerance(rows, self.kernels),
+            None,
+        )))
     }
 
     /// The DMP's first piece: the problem, banded where that pays (then solved at once: the

@@ -255,6 +255,87 @@ impl Smp {
     }
 }
 
+/// [`Smp::activations`] in pieces of bounded work (a few hundred thousand saddle-steps each),
+/// for a caller that must keep its thread responsive: the same states, so the same bits. A run
+/// that a vector kernel takes (few saddles) is done when it starts.
+///
+/// ```
+/// use saddlepath::noise::{Stream, seeded};
+/// use saddlepath::smp::ActivationsBuild;
+/// use saddlepath::{Smp, TransformationSystem};
+///
+/// let system = TransformationSystem::default();
+/// let smp = Smp::paper(40).unwrap();
+/// let mut build =
+///     ActivationsBuild::start(&smp, &system, &mut seeded(1, Stream::RolloutNoise)).unwrap();
+/// while !build.advance().unwrap() {
+///     // draw a frame, handle input...
+/// }
+/// let one_go = smp.activations(&system, &mut seeded(1, Stream::RolloutNoise)).unwrap();
+/// assert_eq!(build.finish().unwrap(), one_go);
+/// ```
+#[derive(Clone)]
+pub struct ActivationsBuild {
+    activations: Activations,
+    run: crate::kernels::smp::ChannelInPieces,
+}
+
+impl core::fmt::Debug for ActivationsBuild {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("ActivationsBuild")
+            .field("progress", &self.run.progress())
+            .finish_non_exhaustive()
+    }
+}
+
+impl ActivationsBuild {
+    /// Checks `smp` and `system` and seeds the channel's noise from `rng`, as
+    /// [`Smp::activations`] does.
+    ///
+    /// # Errors
+    /// As [`Smp::activations`].
+    pub fn start<R: Rng + ?Sized>(
+        smp: &Smp,
+        system: &TransformationSystem,
+        rng: &mut R,
+    ) -> Result<Self> {
+        system.validate()?;
+        let mut activations = Activations::zeroed(smp.kernels(), system.steps);
+        let mut writer = activations.by_steps();
+        let mut sink = |step: usize, state: &[f64]| writer.push(step, state);
+        let run = crate::kernels::smp::ChannelInPieces::start(smp, system, rng, &mut sink)?;
+        writer.finish();
+        Ok(Self { activations, run })
+    }
+
+    /// Runs the next steps; `true` once every step has run.
+    ///
+    /// # Errors
+    /// As [`Smp::activations`] ([`Error::Diverged`]); the build cannot go on then.
+    pub fn advance(&mut self) -> Result<bool> {
+        let mut writer = self.activations.by_steps();
+        let mut sink = |step: usize, state: &[f64]| writer.push(step, state);
+        let done = self.run.advance(&mut sink);
+        writer.finish();
+        done
+    }
+
+    /// The fraction of the steps run, in `[0, 1]`.
+    #[must_use]
+    pub fn progress(&self) -> f32 {
+        self.run.progress()
+    }
+
+    /// The activations (running what is left first).
+    ///
+    /// # Errors
+    /// As [`Smp::activations`].
+    pub fn finish(mut self) -> Result<Activations> {
+        while !self.advance()? {}
+        Ok(self.activations)
+    }
+}
+
 /// The script's `a_0 = [1, 0.1, 1e-9, …, 1e-9]` for `K` saddles.
 #[must_use]
 pub fn reference_a0(kernels: usize) -> Vec<f64> {
