@@ -124,8 +124,9 @@ fn solve_with(
 const CATCH_UP_PIECE: usize = 128;
 
 /// About how many entries one piece of the pivoting updates (a tall problem's reflections: at
-/// 20 000 rows and 100 columns the pivoting is 10⁸ of them): comparable with a catch-up piece.
-const PIVOT_PIECE: usize = 1 << 23;
+/// 20 000 rows and 100 columns the pivoting is 10⁸ of them): a few milliseconds in the browser,
+/// comparable with a catch-up piece.
+const PIVOT_PIECE: usize = 1 << 21;
 
 /// A [`solve`] or `solve_ridge` in progress, owning its problem: the same arithmetic in the
 /// same order (so the same bits), in pieces of bounded work, for a caller that must not hold
