@@ -721,6 +721,29 @@ mod tests {
     }
 
     #[test]
+    fn an_explicit_fitted_timing_that_cannot_be_designed_is_refused_over_frames_too() {
+        for budget in [None, Some(0.001)] {
+            let mut s = session();
+            let mut p = s.document().params.clone();
+            p.model.kernels = 200;
+            s.apply(Command::SetParams(p), None).expect("K = 200");
+            s.finish().expect("rebuilt");
+            let before = s.document().clone();
+            s.set_frame_budget(budget);
+            let mut p = before.params.clone();
+            p.timing = crate::timing::TimingChoice::FitDuration;
+            let applied = s.apply(Command::SetParams(p), None);
+            stages_until_done(&mut s);
+            assert!(
+                applied.is_err() || budget.is_some(),
+                "without a budget the command itself fails"
+            );
+            assert!(matches!(s.status(), Status::Error(_)), "{:?}", s.status());
+            assert_eq!(s.document(), &before, "nothing changed ({budget:?})");
+        }
+    }
+
+    #[test]
     fn k_200_goes_through_with_the_papers_timing_where_fitting_cannot() {
         let mut s = session();
         let mut p = s.document().params.clone();
