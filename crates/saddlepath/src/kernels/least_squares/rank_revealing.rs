@@ -119,9 +119,13 @@ fn solve_with(
     finish(a, b, rows, cols, solution, work.factor.steps)
 }
 
-/// How many columns one piece of the catch-up brings up to date (its products, `s × 128` for
+/// The most columns one piece of the catch-up brings up to date (its products, `s × 128` for
 /// `s` reflections, stay in the L2 cache).
 const CATCH_UP_PIECE: usize = 128;
+
+/// About how many (row, reflection, column) triples one piece of the catch-up takes: the paper's
+/// DMP at `K = 1000` (1000 rows, about 90 reflections) in pieces of [`CATCH_UP_PIECE`] columns.
+const CATCH_UP_WORK: usize = 1000 * 90 * CATCH_UP_PIECE;
 
 /// About how many entries one piece of the pivoting updates (a tall problem's reflections: at
 /// 20 000 rows and 100 columns the pivoting is 10⁸ of them): a few milliseconds in the browser,
@@ -307,7 +311,11 @@ impl Work {
                 }
             }
             Phase::CatchUp { reflector, next } => {
-                let to = (next + CATCH_UP_PIECE).min(kept);
+                // At most `CATCH_UP_PIECE` columns, fewer on tall problems (a long duration's
+                // step grid), so that a piece's work stays about `CATCH_UP_WORK`.
+                let work = self.factor.rows.saturating_mul(self.factor.steps).max(1);
+                let columns = (CATCH_UP_WORK / work).clamp(2, CATCH_UP_PIECE);
+                let to = (next + columns).min(kept);
                 self.factor.catch_up(&reflector, next, to);
                 if to < kept {
                     Phase::CatchUp {
