@@ -247,15 +247,7 @@ impl BatchLearning {
         if let Err(error) = ensure_usable(e.as_slice(), b.as_slice()) {
             return State::Done(Err(error));
         }
-        let rows = e.nrows();
-        State::Solving(Box::new(least_squares::Solving::new(
-            e.data.into(),
-            b.data.into(),
-            rows,
-            self.kernels,
-            rank_tolerance(rows, self.kernels),
-            None,
-        )))
+        State::Solving(staged_solve(e, b, None))
     }
 
     /// The DMP's first piece: the problem, banded where that pays (then solved at once: the
@@ -296,7 +288,6 @@ impl BatchLearning {
         }
         let dense = dmp_problem(system, dmp, trajectory).and_then(|(a, b)| {
             ensure_usable(a.as_slice(), b.as_slice())?;
-            let rows = a.nrows();
             // The ridge is relative to the largest column (the paper's DMP at large K has rank
             // about 87, and the ridge applies to the pivoted QR's leading part: `docs/reference.md`
             // §7.1 and §7.3).
@@ -304,18 +295,28 @@ impl BatchLearning {
                 let largest = (0..k).map(|i| a.column(i).norm()).fold(0.0, f64::max);
                 (ridge * largest) * (ridge * largest)
             });
-            Ok(Box::new(least_squares::Solving::new(
-                a.data.into(),
-                b.data.into(),
-                rows,
-                k,
-                rank_tolerance(rows, k),
-                lambda,
-            )))
+            Ok(staged_solve(a, b, lambda))
         });
         match dense {
             Ok(solving) => State::Solving(solving),
             Err(error) => State::Done(Err(error)),
         }
     }
+}
+
+/// The staged solve of a learning problem `(A, B)` with the learners' rank tolerance.
+fn staged_solve(
+    a: nalgebra::DMatrix<f64>,
+    b: nalgebra::DMatrix<f64>,
+    ridge: Option<f64>,
+) -> Box<least_squares::Solving> {
+    let (rows, k) = a.shape();
+    Box::new(least_squares::Solving::new(
+        a.data.into(),
+        b.data.into(),
+        rows,
+        k,
+        rank_tolerance(rows, k),
+        ridge,
+    ))
 }
