@@ -7,6 +7,7 @@
 //! [`crate::rebuild::Rebuild`], in slices when it takes longer than a frame. The Fig. 4 table is
 //! the library's [`Experiment`], computed only when a view asks for it.
 
+use saddlepath::learn::Factored;
 use saddlepath::linear::LinearRolloutBuild;
 use saddlepath::{
     Activations, CostBreakdown, CostKind, CostTable, Experiment, LinearRollout, ModelCosts,
@@ -32,16 +33,21 @@ pub struct ModelView {
 }
 
 impl ModelView {
-    /// This view with all weights replaced (one full rollout, the unit responses kept).
+    /// This view with all weights replaced, on `trajectory` (its start and goal may have
+    /// moved): one full rollout, the unit responses kept (they depend on neither the weights
+    /// nor the task), and the cost on `trajectory`.
     ///
     /// # Errors
-    /// When the rollout diverges.
+    /// When the rollout diverges or the cost cannot be computed.
     pub fn with_weights(&self, weights: &Weights, trajectory: &Trajectory) -> AppResult<Self> {
         let mut next = self.clone();
-        if next.linear.weights() != weights {
+        let task = Task::reference(trajectory);
+        if *next.linear.task() != task {
+            next.linear.set_task_and_weights(task, weights.clone())?;
+        } else if next.linear.weights() != weights {
             next.linear.set_weights(weights.clone())?;
-            next.cost = cost::script_cost(next.linear.rollout(), trajectory)?;
         }
+        next.cost = cost::script_cost(next.linear.rollout(), trajectory)?;
         Ok(next)
     }
 
@@ -153,6 +159,9 @@ pub struct Derived {
     pub dmp: ModelView,
     /// The SMP's rollout, cost and colours.
     pub smp: ModelView,
+    /// Each model's learning problem's factors, from the last learning that kept them
+    /// (`[DMP, SMP]`): a learning of the same problem with other targets reuses them.
+    pub factored: [Option<Factored>; 2],
     cost_table: Option<Result<CostTable, String>>,
 }
 
@@ -175,7 +184,17 @@ impl Derived {
             trajectory,
             dmp,
             smp,
+            factored: [None, None],
             cost_table: None,
+        }
+    }
+
+    /// The factors of `kind`'s learning problem, if a learning kept them.
+    #[must_use]
+    pub fn factored(&self, kind: ModelKind) -> Option<&Factored> {
+        match kind {
+            ModelKind::Dmp => self.factored[0].as_ref(),
+            ModelKind::Smp => self.factored[1].as_ref(),
         }
     }
 

@@ -1,6 +1,7 @@
 //! Choosing weights: learning (`docs/reference.md` §2.7 or the rollout fit), eq. (9) sampling,
 //! scaling, random and zero, for the weight commands. (Fig. 4 is the library's `Experiment`.)
 
+use saddlepath::learn::Factored;
 use saddlepath::noise::{Stream, seeded};
 use saddlepath::{Activations, Model, ModelKind, Task, Trajectory, Weights, learn};
 
@@ -85,7 +86,24 @@ pub fn learn_weights(
     params: &Params,
     trajectory: &Trajectory,
 ) -> AppResult<Weights> {
-    Learning::start(model, activations, params, trajectory)?.finish()
+    Ok(
+        Learning::start(model, activations, params, trajectory, None)?
+            .finish()?
+            .weights,
+    )
+}
+
+/// A finished [`Learning`]: the weights, and the factors of the learning problem's design
+/// matrix when the learner keeps them (`saddlepath::learn::Factored`: the next learning of
+/// the same problem with other targets, after a change of the gains or the goal, reuses them).
+#[derive(Debug, Clone)]
+pub struct Learnt {
+    /// The learned weights.
+    pub weights: Weights,
+    /// The design matrix's factors, if any.
+    pub factored: Option<Factored>,
+    /// Whether the factors given to [`Learning::start`] were used (no factorisation ran).
+    pub reused: bool,
 }
 
 /// A model's learning in progress, for a rebuild that spreads its work over frames: the
@@ -95,14 +113,16 @@ pub fn learn_weights(
 /// one piece when it starts.
 #[derive(Debug, Clone)]
 pub enum Learning {
-    /// The batch learning, piece by piece.
-    Batch(Box<learn::BatchLearning>),
+    /// The batch learning, piece by piece, with the factors it was given.
+    Batch(Box<learn::BatchLearning>, Option<Factored>),
     /// Learned already.
     Done(Weights),
 }
 
 impl Learning {
-    /// Starts learning `model` with the document's learner (see [`learn_weights`]).
+    /// Starts learning `model` with the document's learner (see [`learn_weights`]), on
+    /// `earlier`'s factors when they are of this learning problem (the batch learners: see
+    /// `saddlepath::learn::BatchLearning::reusing`; the same weights either way).
     ///
     /// # Errors
     /// When the library refuses the parameters or the path, or (for a learner that runs in one
@@ -112,6 +132,7 @@ impl Learning {
         activations: &Activations,
         params: &Params,
         trajectory: &Trajectory,
+        earlier: Option<&Factored>,
     ) -> AppResult<Self> {
         let m = &params.model;
         Ok(match params.learner {
@@ -125,7 +146,7 @@ impl Learning {
                     grid = learn::step_grid(trajectory, &m.system)?;
                     &grid
                 };
-                Self::Batch(Box::new(match (params.learner, model) {
+                let learning = match (params.learner, model) {
                     (Learner::Ridge, Model::Dmp(dmp)) => learn::BatchLearning::dmp_ridge(
                         &m.system,
                         dmp,
@@ -138,7 +159,12 @@ impl Learning {
                     (_, Model::Smp(smp)) => {
                         learn::BatchLearning::smp_reference(&m.system, smp, samples, m.seed)?
                     }
-                }))
+                };
+                let learning = match earlier {
+                    Some(factored) => learning.reusing(factored),
+                    None => learning,
+                };
+                Self::Batch(Box::new(learning), earlier.cloned())
             }
             Learner::RolloutFit => Self::Done(
                 learn::rollout_fit(
@@ -155,7 +181,7 @@ impl Learning {
     /// Runs the next piece; `true` once the weights are ready.
     pub fn advance(&mut self) -> bool {
         match self {
-            Self::Batch(learning) => learning.advance(),
+            Self::Batch(learning, _) => learning.advance(),
             Self::Done(_) => true,
         }
     }
@@ -164,19 +190,31 @@ impl Learning {
     #[must_use]
     pub fn progress(&self) -> f32 {
         match self {
-            Self::Batch(learning) => learning.progress(),
+            Self::Batch(learning, _) => learning.progress(),
             Self::Done(_) => 1.0,
         }
     }
 
-    /// The learned weights (running what is left first).
+    /// The learned weights and factors (running what is left first).
     ///
     /// # Errors
     /// When the learning problem is degenerate.
-    pub fn finish(self) -> AppResult<Weights> {
+    pub fn finish(self) -> AppResult<Learnt> {
         Ok(match self {
-            Self::Batch(learning) => learning.finish()?.weights,
-            Self::Done(weights) => weights,
+            Self::Batch(learning, earlier) => {
+                let (learned, factored) = learning.finish_factored()?;
+                let reused = matches!((&factored, &earlier), (Some(f), Some(e)) if f.shares(e));
+                Learnt {
+                    weights: learned.weights,
+                    factored,
+                    reused,
+                }
+            }
+            Self::Done(weights) => Learnt {
+                weights,
+                factored: None,
+                reused: false,
+            },
         })
     }
 }

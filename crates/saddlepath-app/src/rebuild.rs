@@ -10,6 +10,7 @@
 //! `K = 1000` or with a long duration no piece holds a frame for long; a slice lasts at least
 //! one stage or piece.
 
+use saddlepath::learn::Factored;
 use saddlepath::noise::{Stream, seeded};
 use saddlepath::smp::{ActivationsBuild, Designing};
 use saddlepath::{Activations, Model, ModelKind, Models, Trajectory};
@@ -29,6 +30,12 @@ pub struct BuildCounts {
     pub models: u64,
     /// Rollout activations computed, each model counted.
     pub activations: u64,
+    /// Batch learnings that factored their design matrix (the pivoted QR, more than 64
+    /// kernels), each model counted.
+    pub factorisations: u64,
+    /// Batch learnings that reused the factors of the one before (a change of the gains, the
+    /// goal or the path on the same samples).
+    pub refits: u64,
 }
 
 /// One stage of a rebuild: one library call.
@@ -85,6 +92,9 @@ pub struct Rebuild {
     activating: Option<ActivationsBuild>,
     /// The learning stage in progress, between its pieces.
     learning: Option<Learning>,
+    /// Each model's learning problem's factors: the current ones until a learning replaces
+    /// them.
+    factored: [Option<Factored>; 2],
     /// The view stage in progress, between its pieces.
     viewing: Option<ViewBuild>,
     spent_ms: f64,
@@ -136,27 +146,42 @@ impl Rebuild {
                 Models { dmp, smp }
             }
         };
-        let same_path = same_params.filter(|c| *c.trajectory() == doc.trajectory);
+        // Only the gains α_y, β_y changed: the same models, so the same activations.
+        let same_activations = current.filter(|c| {
+            designing.is_none()
+                && *c.models() == models
+                && c.params().seed == doc.params.model.seed
+                && c.params()
+                    .system
+                    .same_apart_from_gains(&doc.params.model.system)
+        });
         let mut stages = Vec::new();
         if designing.is_some() {
             stages.push(Stage::Design);
         }
         let mut activations = [None, None];
         let mut reusable = [None, None];
+        let mut factored = [None, None];
         for kind in KINDS {
-            match (same_params, same_path) {
+            match (same_params, same_activations) {
                 // The kept view has them.
-                (Some(_), Some(_)) => {}
-                // A rollout on a changed path needs them.
-                (Some(c), None) => {
+                (Some(_), _) => {}
+                // The new rollout with other gains needs them.
+                (None, Some(c)) => {
                     activations[slot(kind)] = Some(c.model(kind).activations().clone());
                 }
-                (None, _) => stages.push(Stage::Activations(kind)),
+                (None, None) => stages.push(Stage::Activations(kind)),
+            }
+            // The factors stay with the document until a learning replaces them (a learning
+            // reuses them only when they are of its problem).
+            if edit.learn.contains(&kind) || same_params.is_some() {
+                factored[slot(kind)] = current.and_then(|c| c.factored(kind).cloned());
             }
             if edit.learn.contains(&kind) {
                 stages.push(Stage::Learn(kind));
             }
-            if let Some(c) = same_path {
+            // The same models: the view's unit responses hold for any path and weights.
+            if let Some(c) = same_params {
                 reusable[slot(kind)] = Some(c.model(kind).clone());
             }
             stages.push(Stage::View(kind));
@@ -173,6 +198,7 @@ impl Rebuild {
             views: [None, None],
             activating: None,
             learning: None,
+            factored,
             viewing: None,
             spent_ms: 0.0,
             longest_piece_ms: 0.0,
@@ -308,13 +334,21 @@ impl Rebuild {
                         self.activations_of(kind)?,
                         params,
                         &self.doc.trajectory,
+                        self.factored[slot(kind)].as_ref(),
                     )?,
                 };
                 if !learning.advance() {
                     self.learning = Some(learning);
                     return Ok(false);
                 }
-                *self.doc.weights_mut(kind) = learning.finish()?;
+                let learnt = learning.finish()?;
+                if learnt.reused {
+                    counts.refits += 1;
+                } else if learnt.factored.is_some() {
+                    counts.factorisations += 1;
+                }
+                self.factored[slot(kind)] = learnt.factored;
+                *self.doc.weights_mut(kind) = learnt.weights;
             }
             Stage::View(kind) => {
                 let weights = self.doc.weights(kind);
@@ -410,6 +444,7 @@ impl Rebuild {
             smp,
         );
         derived.generation = self.generation;
+        derived.factored = self.factored;
         Ok((self.doc, derived))
     }
 

@@ -988,6 +988,82 @@ mod tests {
         );
     }
 
+    /// Both models' weights learned from scratch for the session's document and models.
+    fn learned_from_scratch(s: &Session) -> [saddlepath::Weights; 2] {
+        let doc = s.document();
+        [ModelKind::Dmp, ModelKind::Smp].map(|kind| {
+            let model = s.derived().models().model(kind);
+            let act = s.derived().model(kind).activations();
+            crate::fit::learn_weights(&model, act, &doc.params, &doc.trajectory).expect("learns")
+        })
+    }
+
+    #[test]
+    fn the_gains_or_the_goal_changed_reuse_the_activations_and_the_learning_factors() {
+        let mut s = session();
+        let mut p = s.document().params.clone();
+        p.model.kernels = 100;
+        s.apply(Command::SetParams(p), None).expect("K = 100");
+        assert!(
+            s.derived().factored(ModelKind::Dmp).is_some()
+                && s.derived().factored(ModelKind::Smp).is_some(),
+            "K = 100 learns by the pivoted QR, which keeps its factors"
+        );
+        let params = |change: fn(&mut Params)| {
+            move |s: &Session| {
+                let mut p = s.document().params.clone();
+                change(&mut p);
+                Command::SetParams(p)
+            }
+        };
+        let goal = |s: &Session| {
+            let mut goal = s.document().goal();
+            goal[0] += 0.2;
+            Command::SetGoal(goal)
+        };
+        type Change = Box<dyn Fn(&Session) -> Command>;
+        let changes: [(&str, Change, u64); 4] = [
+            ("α_y", Box::new(params(|p| p.model.system.alpha_y = 4.5)), 0),
+            ("β_y", Box::new(params(|p| p.model.system.beta_y = 1.5)), 0),
+            ("goal", Box::new(goal), 0),
+            ("τ", Box::new(params(|p| p.model.system.tau = 1.2)), 2),
+        ];
+        for (what, change, factorised) in changes {
+            let before = s.build_counts();
+            s.apply(change(&s), None).expect("applies");
+            let after = s.build_counts();
+            assert_eq!(
+                after.factorisations - before.factorisations,
+                factorised,
+                "{what}: factorisations"
+            );
+            assert_eq!(
+                after.refits - before.refits,
+                2 - factorised,
+                "{what}: refits"
+            );
+            if what != "goal" {
+                assert_eq!(
+                    after.activations - before.activations,
+                    factorised,
+                    "{what}: activations computed only when τ changed"
+                );
+            }
+            let scratch = learned_from_scratch(&s);
+            assert_eq!(s.document().weights(ModelKind::Dmp), &scratch[0], "{what}");
+            assert_eq!(s.document().weights(ModelKind::Smp), &scratch[1], "{what}");
+            // The rollouts are the weights' own on the activations of the new parameters.
+            let fresh = Derived::build(s.document()).expect("builds");
+            for kind in [ModelKind::Dmp, ModelKind::Smp] {
+                assert_eq!(
+                    s.derived().model(kind).linear.rollout(),
+                    fresh.model(kind).linear.rollout(),
+                    "{what}: {kind:?} rollout"
+                );
+            }
+        }
+    }
+
     /// A session whose budget is so small that each call runs one stage of a change.
     fn sliced() -> Session {
         let mut s = session();

@@ -22,12 +22,19 @@ use crate::trajectory::Trajectory;
 use crate::weights::Weights;
 
 mod in_steps;
+mod refit;
 
 pub use in_steps::BatchLearning;
+pub use refit::Factored;
 
 /// A learner's least squares gave no finite solution.
 const NOT_FINITE: Error = Error::Degenerate {
     reason: "the least-squares solution is not finite",
+};
+
+/// A learning problem with a value that is not finite.
+const NOT_FINITE_PROBLEM: Error = Error::Degenerate {
+    reason: "the learning problem holds non-finite values (is the path too fast for dt?)",
 };
 
 /// Learned weights and how well they fit the learning problem.
@@ -252,9 +259,7 @@ fn ensure_usable(a: &[f64], b: &[f64]) -> Result<()> {
         },
     );
     if !finite || !all_finite(b) {
-        return Err(Error::Degenerate {
-            reason: "the learning problem holds non-finite values (is the path too fast for dt?)",
-        });
+        return Err(NOT_FINITE_PROBLEM);
     }
     if zero {
         return Err(Error::Degenerate {
@@ -285,10 +290,21 @@ pub(crate) fn dmp_problem(
     dmp: &Dmp,
     trajectory: &Trajectory,
 ) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
+    let (a, sums) = dmp_design(system, dmp, trajectory)?;
+    Ok((a, dmp_targets(system, trajectory, &sums)))
+}
+
+/// The design matrix `A = x̂ ⊙ Ψ` of [`dmp_problem`] and `Σ_i Ψ_i` at each sample: both depend on
+/// the kernels, `τ`, the duration and the number of samples only, not on the path's positions
+/// or the gains.
+pub(crate) fn dmp_design(
+    system: &TransformationSystem,
+    dmp: &Dmp,
+    trajectory: &Trajectory,
+) -> Result<(DMatrix<f64>, Vec<f64>)> {
     dmp.validate()?;
     system.validate()?;
-    let (l, k, dims) = (trajectory.len(), dmp.kernels(), trajectory.dimensions());
-    let fd = desired_forcing(system, trajectory);
+    let (l, k) = (trajectory.len(), dmp.kernels());
     // The continuous phase and the Gaussians, column by column (`A` is column-major), with the
     // batch `exp`; `Σ_i ψ_i` accumulates in kernel order.
     let phase = learning_phase(system, dmp, l);
@@ -313,13 +329,31 @@ pub(crate) fn dmp_problem(
             }
         },
     );
+    Ok((a, sums))
+}
+
+/// The targets `b = (Σ_i Ψ_i) fd` of [`dmp_problem`] (`L × D`) from the sums of [`dmp_design`].
+pub(crate) fn dmp_targets(
+    system: &TransformationSystem,
+    trajectory: &Trajectory,
+    sums: &[f64],
+) -> DMatrix<f64> {
+    let (l, dims) = (trajectory.len(), trajectory.dimensions());
+    let fd = desired_forcing(system, trajectory);
     let mut b = DMatrix::<f64>::zeros(l, dims);
-    for (j, s) in sums.iter().enumerate() {
+    for (j, s) in sums.iter().enumerate().take(l) {
         for d in 0..dims {
             b[(j, d)] = s * fd[j * dims + d];
         }
     }
-    Ok((a, b))
+    b
+}
+
+/// The targets `F_d` of the SMP's learning problem (`L × D`), as [`reference_smp`] and
+/// [`reference_smp_run`] build them.
+pub(crate) fn smp_targets(system: &TransformationSystem, trajectory: &Trajectory) -> DMatrix<f64> {
+    let fd = desired_forcing(system, trajectory);
+    DMatrix::from_row_slice(trajectory.len(), trajectory.dimensions(), &fd)
 }
 
 /// The steps whose states fill the script's SMP design matrix: `m_1 = 0` (the row is `a_0`) and
@@ -368,8 +402,7 @@ pub fn reference_smp(
         smp.kernels(),
         learning_activations.kernels(),
     )?;
-    let (l, k, dims) = (trajectory.len(), smp.kernels(), trajectory.dimensions());
-    let fd = desired_forcing(system, trajectory);
+    let (l, k) = (trajectory.len(), smp.kernels());
     let samples = smp_sample_steps(system.steps, l);
     let mut e = DMatrix::<f64>::zeros(l, k);
     // Column by column: E's column i is kernel i's series at the sampled steps.
@@ -383,8 +416,7 @@ pub fn reference_smp(
                 .map_or(*a0, |step| series.get(step).copied().unwrap_or(f64::NAN));
         }
     }
-    let b = DMatrix::from_row_slice(l, dims, &fd);
-    solve(e, b)
+    solve(e, smp_targets(system, trajectory))
 }
 
 /// [`reference_smp`] with the learning channel run here from `rng`: only the sampled states are
@@ -438,8 +470,7 @@ impl SmpProblem {
     ) -> Result<Self> {
         system.validate()?;
         smp.network()?;
-        let (l, k, dims) = (trajectory.len(), smp.kernels(), trajectory.dimensions());
-        let fd = desired_forcing(system, trajectory);
+        let (l, k) = (trajectory.len(), smp.kernels());
         let mut e = DMatrix::<f64>::zeros(l, k);
         let samples = smp_sample_steps(system.steps, l);
         let mut row = 0;
@@ -450,7 +481,7 @@ impl SmpProblem {
         let run = ChannelInPieces::start(smp, system, rng, &mut sink)?;
         Ok(Self {
             e,
-            b: DMatrix::from_row_slice(l, dims, &fd),
+            b: smp_targets(system, trajectory),
             samples,
             row,
             run,

@@ -10,18 +10,21 @@ use crate::math;
 use crate::rollout::{Rollout, Task, rollout};
 use crate::system::TransformationSystem;
 use crate::weights::Weights;
+use alloc::sync::Arc;
 use alloc::vec;
 use alloc::vec::Vec;
 
-/// A rollout kept current under single-weight edits, with the unit responses cached.
+/// A rollout kept current under single-weight edits, with the unit responses cached. The
+/// activations and the unit responses (at `K = 1000` over 1000 steps, 40 MB) are shared by the
+/// clones, which copy only the current rollout and weights.
 #[derive(Debug, Clone)]
 pub struct LinearRollout {
     system: TransformationSystem,
     task: Task,
-    activations: Activations,
+    activations: Arc<Activations>,
     weights: Weights,
     /// `G_i` for every kernel, stored as a rollout whose "dimension" `i` is kernel `i`.
-    unit: Rollout,
+    unit: Arc<Rollout>,
     /// The largest magnitude in each `G_i` (position, velocity or acceleration).
     unit_peak: Vec<f64>,
     current: Rollout,
@@ -134,6 +137,20 @@ impl LinearRollout {
     /// As [`rollout`]; nothing changes on error.
     pub fn set_weights(&mut self, weights: Weights) -> Result<()> {
         self.current = rollout(&self.system, &self.activations, &weights, &self.task)?;
+        self.weights = weights;
+        Ok(())
+    }
+
+    /// Replaces the task (start and goal) and every weight with one full rollout, keeping the
+    /// unit responses: each `G_i` starts at rest at 0 with goal 0, so none depends on the task.
+    /// The same as [`LinearRollout::new`] with `task` and `weights` on these activations, in
+    /// `O(K N)` for the rollout instead of `K` more integrations.
+    ///
+    /// # Errors
+    /// As [`rollout`]; nothing changes on error.
+    pub fn set_task_and_weights(&mut self, task: Task, weights: Weights) -> Result<()> {
+        self.current = rollout(&self.system, &self.activations, &weights, &task)?;
+        self.task = task;
         self.weights = weights;
         Ok(())
     }
@@ -271,9 +288,9 @@ impl LinearRolloutBuild {
         Ok(LinearRollout {
             system: self.system,
             task: self.task,
-            activations: self.activations,
+            activations: Arc::new(self.activations),
             weights: self.weights,
-            unit: self.unit,
+            unit: Arc::new(self.unit),
             unit_peak: self.unit_peak,
             current: self.current,
         })

@@ -78,6 +78,19 @@ impl TransformationSystem {
         self.steps as f64 * self.dt_secs
     }
 
+    /// Whether `other` is this system with at most its gains `α_y`, `β_y` changed: then the
+    /// phase (eq. 3), the SMP's channel (eqs. 6-7), so both models' activations, and the
+    /// learning problems' design matrices (`docs/reference.md` §2.7) are the same; only the
+    /// spring-damper of eq. (1) and the learning targets differ.
+    #[must_use]
+    pub fn same_apart_from_gains(&self, other: &Self) -> bool {
+        Self {
+            alpha_y: other.alpha_y,
+            beta_y: other.beta_y,
+            ..*self
+        } == *other
+    }
+
     /// The acceleration of eq. (1) for one dimension.
     ///
     /// It multiplies by `1/τ` rather than dividing by `τ`: the same bits for the paper's `τ = 1`,

@@ -124,6 +124,49 @@ fn incremental_updates_equal_a_full_rollout() {
 }
 
 #[test]
+fn a_new_task_on_the_unit_responses_is_the_linear_rollout_built_for_it() {
+    let system = TransformationSystem::default();
+    let (circle, heart) = (Preset::Circle.trajectory(), Preset::Heart.trajectory());
+    let mut rng = SeededRng::seed_from_u64(8);
+    for model in [saddlepath::ModelKind::Dmp, saddlepath::ModelKind::Smp] {
+        let m = saddlepath::Model::paper(model, 12).expect("model");
+        let act = m.activations(&system, 2).expect("activations");
+        let first = Weights::random_uniform(2, 12, (-5.0, 5.0), &mut rng).expect("weights");
+        let second = Weights::random_uniform(2, 12, (-5.0, 5.0), &mut rng).expect("weights");
+        let mut moved = LinearRollout::new(system, act.clone(), first, Task::reference(&circle))
+            .expect("linear");
+        let task = Task::reference(&heart);
+        moved
+            .set_task_and_weights(task.clone(), second.clone())
+            .expect("new task");
+        let built = LinearRollout::new(system, act.clone(), second, task.clone()).expect("linear");
+        assert_eq!(moved.rollout(), built.rollout(), "{model}: the rollout");
+        assert_eq!(moved.task(), &task, "{model}: the task");
+        for i in 0..12 {
+            assert_eq!(moved.unit_position(i), built.unit_position(i), "{model}");
+        }
+        // A single-weight edit after it moves both alike.
+        let mut built = built;
+        moved.set_weight(1, 4, 7.5).expect("edit");
+        built.set_weight(1, 4, 7.5).expect("edit");
+        assert_eq!(moved.rollout(), built.rollout(), "{model}: after an edit");
+        // A task of another dimension is refused and changes nothing.
+        let before = moved.rollout().clone();
+        let line = Task {
+            start: vec![0.0],
+            start_velocity: vec![0.0],
+            goal: vec![1.0],
+        };
+        assert!(
+            moved
+                .set_task_and_weights(line, moved.weights().clone())
+                .is_err()
+        );
+        assert_eq!(moved.rollout(), &before, "{model}: unchanged");
+    }
+}
+
+#[test]
 fn an_update_that_would_diverge_changes_nothing() {
     let system = TransformationSystem::default();
     let path = Preset::Circle.trajectory();

@@ -31,6 +31,8 @@ pub(crate) mod banded;
 pub(crate) mod block_reflector;
 pub(crate) mod rank_revealing;
 mod repeated;
+
+pub(crate) use rank_revealing::Factors;
 mod semi_normal;
 
 /// The most columns for which [`solve`] tries `solve_full_rank` before [`rank_revealing`]:
@@ -133,7 +135,8 @@ enum SolvingState {
         ridge: Option<f64>,
     },
     Pivoted(Box<rank_revealing::InSteps>),
-    Done(Option<Solved>),
+    /// The solution, with the factors when the pivoted QR found it.
+    Done(Option<Solved>, Option<Box<Factors>>),
 }
 
 impl Solving {
@@ -159,7 +162,7 @@ impl Solving {
 
     /// Runs the next piece; `true` once the solve is done.
     pub(crate) fn advance(&mut self) -> bool {
-        let state = core::mem::replace(&mut self.0, SolvingState::Done(None));
+        let state = core::mem::replace(&mut self.0, SolvingState::Done(None, None));
         self.0 = match state {
             SolvingState::Start {
                 mut a,
@@ -169,7 +172,7 @@ impl Solving {
                 tolerance,
                 ridge: None,
             } if cols <= HOUSEHOLDER_FIRST_COLUMNS => {
-                SolvingState::Done(solve(&mut a, &mut b, rows, cols, tolerance))
+                SolvingState::Done(solve(&mut a, &mut b, rows, cols, tolerance), None)
             }
             SolvingState::Start {
                 a,
@@ -180,18 +183,19 @@ impl Solving {
                 ridge,
             } => match rank_revealing::InSteps::new(a, b, rows, cols, tolerance, ridge) {
                 Some(pivoted) => SolvingState::Pivoted(Box::new(pivoted)),
-                None => SolvingState::Done(None),
+                None => SolvingState::Done(None, None),
             },
             SolvingState::Pivoted(mut pivoted) => {
                 if pivoted.advance() {
-                    SolvingState::Done(pivoted.finish().map(Solved::from))
+                    let (solved, factors) = pivoted.finish_factored();
+                    SolvingState::Done(solved.map(Solved::from), factors.map(Box::new))
                 } else {
                     SolvingState::Pivoted(pivoted)
                 }
             }
-            done @ SolvingState::Done(_) => done,
+            done @ SolvingState::Done(..) => done,
         };
-        matches!(self.0, SolvingState::Done(_))
+        matches!(self.0, SolvingState::Done(..))
     }
 
     /// The fraction done, in `[0, 1]`.
@@ -199,17 +203,19 @@ impl Solving {
         match &self.0 {
             SolvingState::Start { .. } => 0.0,
             SolvingState::Pivoted(pivoted) => pivoted.progress(),
-            SolvingState::Done(_) => 1.0,
+            SolvingState::Done(..) => 1.0,
         }
     }
 
     /// The solution (running what is left first): as [`solve`] or
-    /// `rank_revealing::solve_ridge` gives it.
-    pub(crate) fn finish(mut self) -> Option<Solved> {
+    /// `rank_revealing::solve_ridge` gives it, with `A`'s factors when the pivoted QR solved it (more than
+    /// [`HOUSEHOLDER_FIRST_COLUMNS`] columns, or the ridge): [`Factors::solve`] then solves `A`
+    /// with another `B` as this would, bit for bit, without factoring `A` again.
+    pub(crate) fn finish_factored(mut self) -> (Option<Solved>, Option<Box<Factors>>) {
         while !self.advance() {}
         match self.0 {
-            SolvingState::Done(solved) => solved,
-            _ => None,
+            SolvingState::Done(solved, factors) => (solved, factors),
+            _ => (None, None),
         }
     }
 }

@@ -6,9 +6,10 @@
 
 use alloc::boxed::Box;
 
+use super::refit::{Design, Factored};
 use super::{
-    BANDED_FROM_KERNELS, Learned, NOT_FINITE, SmpProblem, column_norms, dmp_band, dmp_problem,
-    ensure_usable, learned, rank_tolerance,
+    BANDED_FROM_KERNELS, Learned, NOT_FINITE, SmpProblem, column_norms, dmp_band, dmp_design,
+    dmp_targets, ensure_usable, learned, rank_tolerance,
 };
 use crate::dmp::Dmp;
 use crate::error::{Error, Result};
@@ -43,6 +44,8 @@ use crate::trajectory::Trajectory;
 pub struct BatchLearning {
     kernels: usize,
     dimensions: usize,
+    /// What the problem's design matrix is a function of.
+    design: Design,
     state: State,
 }
 
@@ -53,10 +56,23 @@ enum State {
         trajectory: Trajectory,
         model: Learner,
     },
+    /// The design matrix factored before ([`BatchLearning::reusing`]): one piece.
+    Refit {
+        system: TransformationSystem,
+        trajectory: Trajectory,
+        factored: Factored,
+    },
     /// The SMP's problem, filled as its learning channel runs.
     SmpProblem(Box<SmpProblem>),
-    Solving(Box<least_squares::Solving>),
-    Done(Result<Learned>),
+    Solving {
+        solving: Box<least_squares::Solving>,
+        /// Whether a factored solve is kept ([`BatchLearning::finish_factored`]): not after a
+        /// banded try, whose outcome may depend on the targets.
+        keep: bool,
+        /// The DMP's `Σ_i ψ_i` at each sample, for its targets.
+        sums: Option<alloc::vec::Vec<f64>>,
+    },
+    Done(Result<Learned>, Option<Factored>),
 }
 
 /// Which learning problem, with what it needs.
@@ -70,9 +86,10 @@ impl core::fmt::Debug for State {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.write_str(match self {
             Self::Start { .. } => "Start",
+            Self::Refit { .. } => "Refit",
             Self::SmpProblem(_) => "SmpProblem",
-            Self::Solving(_) => "Solving",
-            Self::Done(_) => "Done",
+            Self::Solving { .. } => "Solving",
+            Self::Done(..) => "Done",
         })
     }
 }
@@ -122,6 +139,12 @@ impl BatchLearning {
         seed: u64,
     ) -> Result<Self> {
         smp.validate()?;
+        let design = Design::Smp {
+            smp: smp.clone(),
+            system: *system,
+            samples: trajectory.len(),
+            seed,
+        };
         Self::new(
             system,
             smp.kernels(),
@@ -130,6 +153,7 @@ impl BatchLearning {
                 smp: smp.clone(),
                 seed,
             },
+            design,
         )
     }
 
@@ -140,6 +164,12 @@ impl BatchLearning {
         ridge: Option<f64>,
     ) -> Result<Self> {
         dmp.validate()?;
+        let design = Design::Dmp {
+            dmp: dmp.clone(),
+            system: *system,
+            samples: trajectory.len(),
+            ridge,
+        };
         Self::new(
             system,
             dmp.kernels(),
@@ -148,6 +178,7 @@ impl BatchLearning {
                 dmp: dmp.clone(),
                 ridge,
             },
+            design,
         )
     }
 
@@ -156,11 +187,13 @@ impl BatchLearning {
         kernels: usize,
         trajectory: &Trajectory,
         model: Learner,
+        design: Design,
     ) -> Result<Self> {
         system.validate()?;
         Ok(Self {
             kernels,
             dimensions: trajectory.dimensions(),
+            design,
             state: State::Start {
                 system: *system,
                 trajectory: trajectory.clone(),
@@ -169,10 +202,30 @@ impl BatchLearning {
         })
     }
 
+    /// This learning, solved on `earlier`'s factors when they are of this problem's design
+    /// matrix (the same model, samples, `τ`, `dt`, steps and, for the SMP, seed: see
+    /// [`Factored`]), in one piece of `O(L r D + L K D)`; otherwise, or once started, as it was.
+    /// Either way the same result, bit for bit.
+    #[must_use]
+    pub fn reusing(mut self, earlier: &Factored) -> Self {
+        if let State::Start {
+            system, trajectory, ..
+        } = &self.state
+            && earlier.fits(&self.design)
+        {
+            self.state = State::Refit {
+                system: *system,
+                trajectory: trajectory.clone(),
+                factored: earlier.clone(),
+            };
+        }
+        self
+    }
+
     /// Runs the next piece; `true` once the learning is done (then [`BatchLearning::finish`]
     /// returns at once).
     pub fn advance(&mut self) -> bool {
-        let state = core::mem::replace(&mut self.state, State::Done(Err(NOT_FINITE)));
+        let state = core::mem::replace(&mut self.state, State::Done(Err(NOT_FINITE), None));
         self.state = match state {
             State::Start {
                 system,
@@ -184,28 +237,55 @@ impl BatchLearning {
                 trajectory,
                 model: Learner::Smp { smp, seed },
             } => self.start_smp(&system, &smp, &trajectory, seed),
+            State::Refit {
+                system,
+                trajectory,
+                factored,
+            } => match factored.learn(&system, &trajectory) {
+                Ok(learned) => State::Done(Ok(learned), Some(factored)),
+                Err(error) => State::Done(Err(error), None),
+            },
             State::SmpProblem(problem) => self.continue_smp(problem),
-            State::Solving(mut solving) => {
+            State::Solving {
+                mut solving,
+                keep,
+                sums,
+            } => {
                 if solving.advance() {
-                    let solved = solving.finish().ok_or(NOT_FINITE);
-                    State::Done(solved.and_then(|s| learned(s, self.kernels, self.dimensions)))
+                    let (solved, factors) = solving.finish_factored();
+                    match solved
+                        .ok_or(NOT_FINITE)
+                        .and_then(|s| learned(s, self.kernels, self.dimensions))
+                    {
+                        Ok(learned) => {
+                            let factored = factors.filter(|_| keep).map(|factors| {
+                                Factored::new(self.design.clone(), factors, sums, self.kernels)
+                            });
+                            State::Done(Ok(learned), factored)
+                        }
+                        Err(error) => State::Done(Err(error), None),
+                    }
                 } else {
-                    State::Solving(solving)
+                    State::Solving {
+                        solving,
+                        keep,
+                        sums,
+                    }
                 }
             }
-            done @ State::Done(_) => done,
+            done @ State::Done(..) => done,
         };
-        matches!(self.state, State::Done(_))
+        matches!(self.state, State::Done(..))
     }
 
     /// The fraction done, in `[0, 1]` (the problem's build counts as a tenth).
     #[must_use]
     pub fn progress(&self) -> f32 {
         match &self.state {
-            State::Start { .. } => 0.0,
+            State::Start { .. } | State::Refit { .. } => 0.0,
             State::SmpProblem(problem) => 0.1 * problem.progress(),
-            State::Solving(solving) => 0.1 + 0.9 * solving.progress(),
-            State::Done(_) => 1.0,
+            State::Solving { solving, .. } => 0.1 + 0.9 * solving.progress(),
+            State::Done(..) => 1.0,
         }
     }
 
@@ -213,10 +293,20 @@ impl BatchLearning {
     ///
     /// # Errors
     /// As [`super::reference_dmp`], [`super::ridge_dmp`] or [`super::reference_smp_run`].
-    pub fn finish(mut self) -> Result<Learned> {
+    pub fn finish(self) -> Result<Learned> {
+        self.finish_factored().map(|(learned, _)| learned)
+    }
+
+    /// [`BatchLearning::finish`] with the factors of the design matrix, for a later learning
+    /// of the same problem with other targets ([`BatchLearning::reusing`]); `None` where the
+    /// solver keeps none (see [`Factored`]).
+    ///
+    /// # Errors
+    /// As [`BatchLearning::finish`].
+    pub fn finish_factored(mut self) -> Result<(Learned, Option<Factored>)> {
         while !self.advance() {}
         match self.state {
-            State::Done(result) => result,
+            State::Done(result, factored) => result.map(|learned| (learned, factored)),
             _ => Err(NOT_FINITE),
         }
     }
@@ -232,7 +322,7 @@ impl BatchLearning {
         let rng = &mut seeded(seed, Stream::LearningNoise);
         match SmpProblem::start(system, smp, trajectory, rng) {
             Ok(problem) => State::SmpProblem(Box::new(problem)),
-            Err(error) => State::Done(Err(error)),
+            Err(error) => State::Done(Err(error), None),
         }
     }
 
@@ -241,13 +331,17 @@ impl BatchLearning {
         match problem.advance() {
             Ok(false) => return State::SmpProblem(problem),
             Ok(true) => {}
-            Err(error) => return State::Done(Err(error)),
+            Err(error) => return State::Done(Err(error), None),
         }
         let (e, b) = problem.finish();
         if let Err(error) = ensure_usable(e.as_slice(), b.as_slice()) {
-            return State::Done(Err(error));
+            return State::Done(Err(error), None);
         }
-        State::Solving(staged_solve(e, b, None))
+        State::Solving {
+            solving: staged_solve(e, b, None),
+            keep: true,
+            sums: None,
+        }
     }
 
     /// The DMP's first piece: the problem, banded where that pays (then solved at once: the
@@ -264,13 +358,14 @@ impl BatchLearning {
             None if dmp.kernels() <= BANDED_FROM_KERNELS => None,
             _ => dmp_band(system, dmp, trajectory),
         };
+        let tried_band = band.is_some();
         if let Some(band) = band {
             match ridge {
                 None => {
                     let tolerance = rank_tolerance(band.rows(), band.cols);
                     // Not clearly of full rank: the dense minimum-norm solver decides.
                     if let Some(solved) = least_squares::banded::solve(&band, 0.0, tolerance) {
-                        return State::Done(learned(solved, k, dims));
+                        return State::Done(learned(solved, k, dims), None);
                     }
                 }
                 Some(ridge) => {
@@ -282,11 +377,12 @@ impl BatchLearning {
                             .ok_or(NOT_FINITE)?;
                         learned(solved, k, dims)
                     });
-                    return State::Done(result);
+                    return State::Done(result, None);
                 }
             }
         }
-        let dense = dmp_problem(system, dmp, trajectory).and_then(|(a, b)| {
+        let dense = dmp_design(system, dmp, trajectory).and_then(|(a, sums)| {
+            let b = dmp_targets(system, trajectory, &sums);
             ensure_usable(a.as_slice(), b.as_slice())?;
             // The ridge is relative to the largest column (the paper's DMP at large K has rank
             // about 87, and the ridge applies to the pivoted QR's leading part: `docs/reference.md`
@@ -295,12 +391,13 @@ impl BatchLearning {
                 let largest = (0..k).map(|i| a.column(i).norm()).fold(0.0, f64::max);
                 (ridge * largest) * (ridge * largest)
             });
-            Ok(staged_solve(a, b, lambda))
+            Ok(State::Solving {
+                solving: staged_solve(a, b, lambda),
+                keep: !tried_band,
+                sums: Some(sums),
+            })
         });
-        match dense {
-            Ok(solving) => State::Solving(solving),
-            Err(error) => State::Done(Err(error)),
-        }
+        dense.unwrap_or_else(|error| State::Done(Err(error), None))
     }
 }
 

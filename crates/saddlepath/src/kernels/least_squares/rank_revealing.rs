@@ -232,13 +232,99 @@ impl InSteps {
     }
 
     /// The solution once [`InSteps::advance`] said it is done (running what is left first
-    /// otherwise): as [`solve`] or `solve_ridge` would give it.
-    pub(crate) fn finish(mut self) -> Option<MinimumNorm> {
+    /// otherwise), as [`solve`] or `solve_ridge` would give it, with the factors of `A` to solve
+    /// for other right-hand sides ([`Factors::solve`]); no factors when there is no solution.
+    pub(crate) fn finish_factored(mut self) -> (Option<MinimumNorm>, Option<Factors>) {
         while !self.advance() {}
-        match self.phase {
-            Phase::Done(solved) => solved,
-            _ => None,
+        let Phase::Done(Some(solved)) = self.phase else {
+            return (None, None);
+        };
+        let Work {
+            repeated,
+            cols,
+            factor,
+            reduced: Some(reduced),
+            ..
+        } = self.work
+        else {
+            return (Some(solved), None);
+        };
+        let rows = factor.rows;
+        let reflectors = (0..factor.steps)
+            .flat_map(|j| &factor.a[j * rows + j..(j + 1) * rows])
+            .copied()
+            .collect();
+        let factors = Factors {
+            a: self.a,
+            rows,
+            cols,
+            rank: factor.steps,
+            reflectors,
+            vv: factor.vv,
+            repeated,
+            order: factor.order,
+            reduced,
+        };
+        (Some(solved), Some(factors))
+    }
+}
+
+/// The factors of a finished solve ([`InSteps::finish_factored`]): the reflections of the
+/// pivoted QR, the pivot order, the repeated columns and step 3's factors, all of which depend
+/// on `A` alone, with `A` itself for the residual. [`Factors::solve`] is the solve of `A` with
+/// another `B`, bit for bit, in `O(L r D + K r D + L K D)` instead of `O(L K r)`.
+#[derive(Clone)]
+pub(crate) struct Factors {
+    a: Vec<f64>,
+    rows: usize,
+    cols: usize,
+    rank: usize,
+    /// The rows `j..` of reflection `j`'s vector, for each reflection in turn.
+    reflectors: Vec<f64>,
+    vv: Vec<f64>,
+    repeated: Repeated,
+    order: Vec<usize>,
+    reduced: Reduced,
+}
+
+impl Factors {
+    /// The solve of `A` and `B` (`rows × D`, column-major) as [`InSteps`] would give it (the
+    /// same bits), or `None` when the shape does not fit or the solution is not finite.
+    pub(crate) fn solve(&self, b: &[f64]) -> Option<MinimumNorm> {
+        let rows = self.rows;
+        if b.is_empty() || !b.len().is_multiple_of(rows) {
+            return None;
         }
+        let solution = crate::kernels::vector_width::widest(
+            #[inline(always)]
+            || {
+                // Qᵀ B, the reflections in their order, as the pivoting applied them.
+                let mut qtb = b.to_vec();
+                let mut from = 0;
+                for (j, vv) in self.vv.iter().enumerate() {
+                    let v = &self.reflectors[from..from + rows - j];
+                    from += rows - j;
+                    for column in qtb.chunks_exact_mut(rows) {
+                        let target = &mut column[j..];
+                        let d = dot(v, target);
+                        subtract_scaled(target, 2.0 * d / vv, v);
+                    }
+                }
+                let merged = self.reduced.solve(&qtb, rows, &self.order)?;
+                spread(&merged, self.cols, &self.repeated)
+            },
+        )?;
+        finish(&self.a, b, rows, self.cols, solution, self.rank)
+    }
+
+    /// The bytes the factors hold (`A` and the reflections mostly).
+    pub(crate) fn bytes(&self) -> usize {
+        let reduced = match &self.reduced {
+            Reduced::Zero { .. } => 0,
+            Reduced::MinimumNorm { trapezoid, .. } => trapezoid.len(),
+            Reduced::Ridge { m, cholesky, .. } => m.len() + cholesky.as_ref().map_or(0, Vec::len),
+        };
+        8 * (self.a.len() + self.reflectors.len() + reduced)
     }
 }
 
@@ -251,6 +337,8 @@ struct Work {
     cols: usize,
     ridge: Option<f64>,
     factor: Pivoted,
+    /// Step 3's factors, once the solution's piece has run.
+    reduced: Option<Reduced>,
 }
 
 impl Work {
@@ -281,6 +369,7 @@ impl Work {
             cols,
             ridge,
             factor,
+            reduced: None,
         })
     }
 
@@ -338,25 +427,32 @@ impl Work {
         }
     }
 
-    /// Step 3, and the weights back on every column (each repeat gets its share, `u / √m`);
+    /// Step 3 (its factors kept for [`Factors`]), and the weights back on every column;
     /// `None` if not finite.
     #[inline(always)]
-    fn solution(&self) -> Option<Vec<f64>> {
-        let merged = match self.ridge {
-            None => self.factor.minimum_norm(),
-            Some(lambda) => self.factor.ridge(lambda),
-        }?;
-        let (cols, kept, repeated) = (self.cols, self.kept(), &self.repeated);
-        let rhs = self.factor.qtb.len() / self.factor.rows;
-        let mut solution = vec![0.0; cols * rhs];
-        for d in 0..rhs {
-            for (c, g) in repeated.group.iter().enumerate() {
-                let scale = math::sqrt(repeated.count[*g] as f64);
-                solution[d * cols + c] = merged[d * kept + *g] / scale;
-            }
-        }
-        solution.iter().all(|x| x.is_finite()).then_some(solution)
+    fn solution(&mut self) -> Option<Vec<f64>> {
+        let reduced = self.factor.reduce(self.ridge);
+        let factor = &self.factor;
+        let merged = reduced.solve(&factor.qtb, factor.rows, &factor.order);
+        self.reduced = Some(reduced);
+        spread(&merged?, self.cols, &self.repeated)
     }
+}
+
+/// The weights of the distinct columns (column-major `kept × D`) back on every column: each
+/// repeat gets its share, `u / √m`; `None` if not finite.
+#[inline(always)]
+fn spread(merged: &[f64], cols: usize, repeated: &Repeated) -> Option<Vec<f64>> {
+    let kept = repeated.len();
+    let rhs = merged.len() / kept.max(1);
+    let mut solution = vec![0.0; cols * rhs];
+    for d in 0..rhs {
+        for (c, g) in repeated.group.iter().enumerate() {
+            let scale = math::sqrt(repeated.count[*g] as f64);
+            solution[d * cols + c] = merged[d * kept + *g] / scale;
+        }
+    }
+    solution.iter().all(|x| x.is_finite()).then_some(solution)
 }
 
 /// The solution with its residual, from `A` itself.
@@ -574,113 +670,185 @@ impl Pivoted {
         trapezoid
     }
 
-    /// `solve_ridge`'s solution from the factors (as [`Pivoted::minimum_norm`]'s), or `None`
-    /// if it is not finite or `M Mᵀ + λ I` is not positive definite (`λ = 0` at a rank the
-    /// rounding made singular).
+    /// Step 3's factors from the pivoted QR: for the minimum-norm solution `[R₁₁ R₁₂]` reduced
+    /// to `[T 0]`; for `solve_ridge`'s, `M = [R₁₁ R₁₂]` and the Cholesky factor of
+    /// `M Mᵀ + λ I`. They depend on `A` alone, not on `B`.
     #[inline(always)]
-    fn ridge(&self, lambda: f64) -> Option<Vec<f64>> {
-        let (rows, cols, r) = (self.rows, self.cols, self.steps);
-        let rhs = self.qtb.len() / rows;
-        let mut solution = vec![0.0; cols * rhs];
+    fn reduce(&self, ridge: Option<f64>) -> Reduced {
+        let (cols, r) = (self.cols, self.steps);
         if r == 0 {
-            return Some(solution);
+            return Reduced::Zero { cols };
         }
-        let m = self.trapezoid();
-        // G = M Mᵀ + λ I (its lower triangle), then its Cholesky factor in place.
-        let mut g = vec![0.0; r * r];
-        for i in 0..r {
-            for j in 0..=i {
-                g[i * r + j] = dot(&m[i * cols..(i + 1) * cols], &m[j * cols..(j + 1) * cols]);
-            }
-            g[i * r + i] += lambda;
-        }
-        for j in 0..r {
-            let mut d = g[j * r + j];
-            for k in 0..j {
-                d -= g[j * r + k] * g[j * r + k];
-            }
-            if d.is_nan() || d <= 0.0 {
-                return None;
-            }
-            let d = math::sqrt(d);
-            g[j * r + j] = d;
-            for i in j + 1..r {
-                let mut v = g[i * r + j];
-                for k in 0..j {
-                    v -= g[i * r + k] * g[j * r + k];
+        match ridge {
+            None => {
+                // [R₁₁ R₁₂], reduced to [T 0] from the bottom row up.
+                let mut trapezoid = self.trapezoid();
+                let reflections = reduce_trapezoid(&mut trapezoid, r, cols);
+                Reduced::MinimumNorm {
+                    trapezoid,
+                    reflections,
+                    cols,
                 }
-                g[i * r + j] = v / d;
+            }
+            Some(lambda) => {
+                let m = self.trapezoid();
+                let cholesky = ridge_cholesky(&m, r, cols, lambda);
+                Reduced::Ridge { m, cholesky, cols }
             }
         }
-        for d in 0..rhs {
-            // z = G⁻¹ (Qᵀb)₁ by the two triangular solves, then y = Mᵀ z.
-            let mut z = self.qtb[d * rows..d * rows + r].to_vec();
-            for i in 0..r {
-                let mut v = z[i];
-                for k in 0..i {
-                    v -= g[i * r + k] * z[k];
-                }
-                z[i] = v / g[i * r + i];
-            }
-            for i in (0..r).rev() {
-                let mut v = z[i];
-                for k in i + 1..r {
-                    v -= g[k * r + i] * z[k];
-                }
-                z[i] = v / g[i * r + i];
-            }
-            let mut y = vec![0.0; cols];
-            for (row, zi) in m.chunks_exact(cols).zip(&z) {
-                subtract_scaled(&mut y, -zi, row);
-            }
-            for (position, x) in y.iter().enumerate() {
-                solution[d * cols + self.order[position]] = *x;
-            }
-        }
-        solution.iter().all(|x| x.is_finite()).then_some(solution)
     }
+}
 
-    /// The minimum-norm solution from the factors (column-major `cols × rhs`, in the distinct
-    /// columns' own order), or `None` if it is not finite.
+/// The Cholesky factor (lower triangle, row-major `r × r`) of `G = M Mᵀ + λ I` for `M`
+/// (row-major `r × cols`), or `None` if `G` is not positive definite (`λ = 0` at a rank the
+/// rounding made singular).
+#[inline(always)]
+fn ridge_cholesky(m: &[f64], r: usize, cols: usize, lambda: f64) -> Option<Vec<f64>> {
+    // G's lower triangle, then its Cholesky factor in place.
+    let mut g = vec![0.0; r * r];
+    for i in 0..r {
+        for j in 0..=i {
+            g[i * r + j] = dot(&m[i * cols..(i + 1) * cols], &m[j * cols..(j + 1) * cols]);
+        }
+        g[i * r + i] += lambda;
+    }
+    for j in 0..r {
+        let mut d = g[j * r + j];
+        for k in 0..j {
+            d -= g[j * r + k] * g[j * r + k];
+        }
+        if d.is_nan() || d <= 0.0 {
+            return None;
+        }
+        let d = math::sqrt(d);
+        g[j * r + j] = d;
+        for i in j + 1..r {
+            let mut v = g[i * r + j];
+            for k in 0..j {
+                v -= g[i * r + k] * g[j * r + k];
+            }
+            g[i * r + j] = v / d;
+        }
+    }
+    Some(g)
+}
+
+/// Step 3 of the module doc apart from `Qᵀ B`: what the solution needs of the factorisation,
+/// computed once for `A` ([`Pivoted::reduce`]) and applied to `Qᵀ B` for each right-hand side.
+#[derive(Clone)]
+enum Reduced {
+    /// Rank 0: the solution is zero.
+    Zero { cols: usize },
+    /// `[R₁₁ R₁₂]` reduced to `[T 0]` (row-major `r × cols`, [`reduce_trapezoid`]) with its
+    /// reflections.
+    MinimumNorm {
+        trapezoid: Vec<f64>,
+        reflections: Vec<Option<(f64, f64)>>,
+        cols: usize,
+    },
+    /// `M = [R₁₁ R₁₂]` (row-major `r × cols`) and the Cholesky factor of `M Mᵀ + λ I`
+    /// ([`ridge_cholesky`]; `None`: not positive definite).
+    Ridge {
+        m: Vec<f64>,
+        cholesky: Option<Vec<f64>>,
+        cols: usize,
+    },
+}
+
+impl Reduced {
+    /// The solution (column-major `cols × D`, in the distinct columns' own order) for `Qᵀ B`
+    /// (`rows × D`, column-major) and the pivot order `order`, or `None` if it is not finite.
     #[inline(always)]
-    fn minimum_norm(&self) -> Option<Vec<f64>> {
-        let (rows, cols, r) = (self.rows, self.cols, self.steps);
-        let rhs = self.qtb.len() / rows;
-        let mut solution = vec![0.0; cols * rhs];
-        if r == 0 {
-            return Some(solution);
-        }
-        // [R₁₁ R₁₂], reduced to [T 0] from the bottom row up.
-        let mut trapezoid = self.trapezoid();
-        let reflections = reduce_trapezoid(&mut trapezoid, r, cols);
-        for d in 0..rhs {
-            let c = &self.qtb[d * rows..d * rows + r];
-            let mut u = vec![0.0; cols];
-            // T y = (Qᵀb)₁ by back substitution.
-            for i in (0..r).rev() {
-                let row = &trapezoid[i * cols..i * cols + r];
-                let mut sum = c[i];
-                for k in i + 1..r {
-                    sum -= row[k] * u[k];
-                }
-                u[i] = sum / row[i];
+    fn solve(&self, qtb: &[f64], rows: usize, order: &[usize]) -> Option<Vec<f64>> {
+        let rhs = qtb.len() / rows;
+        let solution = match self {
+            Self::Zero { cols } => vec![0.0; cols * rhs],
+            Self::MinimumNorm {
+                trapezoid,
+                reflections,
+                cols,
+            } => minimum_norm(trapezoid, reflections, *cols, qtb, rows, order),
+            Self::Ridge { m, cholesky, cols } => {
+                ridge(m, cholesky.as_ref()?, *cols, qtb, rows, order)
             }
-            // x = H_{r−1} ⋯ H_0 [y; 0].
-            for (i, reflection) in reflections.iter().enumerate() {
-                if let Some((head, vv)) = reflection {
-                    let tail = &trapezoid[i * cols + r..(i + 1) * cols];
-                    let (front, back) = u.split_at_mut(r);
-                    let s = 2.0 * (head * front[i] + dot(tail, back)) / vv;
-                    front[i] -= s * head;
-                    subtract_scaled(back, s, tail);
-                }
-            }
-            for (position, x) in u.iter().enumerate() {
-                solution[d * cols + self.order[position]] = *x;
-            }
-        }
+        };
         solution.iter().all(|x| x.is_finite()).then_some(solution)
     }
+}
+
+/// The minimum-norm solution from `[T 0]` and its reflections ([`reduce_trapezoid`]).
+#[inline(always)]
+fn minimum_norm(
+    trapezoid: &[f64],
+    reflections: &[Option<(f64, f64)>],
+    cols: usize,
+    qtb: &[f64],
+    rows: usize,
+    order: &[usize],
+) -> Vec<f64> {
+    let (r, rhs) = (reflections.len(), qtb.len() / rows);
+    let mut solution = vec![0.0; cols * rhs];
+    for d in 0..rhs {
+        let c = &qtb[d * rows..d * rows + r];
+        let mut u = vec![0.0; cols];
+        // T y = (Qᵀb)₁ by back substitution.
+        for i in (0..r).rev() {
+            let row = &trapezoid[i * cols..i * cols + r];
+            let mut sum = c[i];
+            for k in i + 1..r {
+                sum -= row[k] * u[k];
+            }
+            u[i] = sum / row[i];
+        }
+        // x = H_{r−1} ⋯ H_0 [y; 0].
+        for (i, reflection) in reflections.iter().enumerate() {
+            if let Some((head, vv)) = reflection {
+                let tail = &trapezoid[i * cols + r..(i + 1) * cols];
+                let (front, back) = u.split_at_mut(r);
+                let s = 2.0 * (head * front[i] + dot(tail, back)) / vv;
+                front[i] -= s * head;
+                subtract_scaled(back, s, tail);
+            }
+        }
+        for (position, x) in u.iter().enumerate() {
+            solution[d * cols + order[position]] = *x;
+        }
+    }
+    solution
+}
+
+/// `solve_ridge`'s solution `P Mᵀ (M Mᵀ + λ I)⁻¹ (Qᵀb)₁` from `M` and the Cholesky factor `g`.
+#[inline(always)]
+fn ridge(m: &[f64], g: &[f64], cols: usize, qtb: &[f64], rows: usize, order: &[usize]) -> Vec<f64> {
+    let r = m.len() / cols;
+    let rhs = qtb.len() / rows;
+    let mut solution = vec![0.0; cols * rhs];
+    for d in 0..rhs {
+        // z = G⁻¹ (Qᵀb)₁ by the two triangular solves, then y = Mᵀ z.
+        let mut z = qtb[d * rows..d * rows + r].to_vec();
+        for i in 0..r {
+            let mut v = z[i];
+            for k in 0..i {
+                v -= g[i * r + k] * z[k];
+            }
+            z[i] = v / g[i * r + i];
+        }
+        for i in (0..r).rev() {
+            let mut v = z[i];
+            for k in i + 1..r {
+                v -= g[k * r + i] * z[k];
+            }
+            z[i] = v / g[i * r + i];
+        }
+        let mut y = vec![0.0; cols];
+        for (row, zi) in m.chunks_exact(cols).zip(&z) {
+            subtract_scaled(&mut y, -zi, row);
+        }
+        for (position, x) in y.iter().enumerate() {
+            solution[d * cols + order[position]] = *x;
+        }
+    }
+    solution
 }
 
 /// Reduces the upper trapezoid `[R₁₁ R₁₂]` (row-major `r × cols`) to `[T 0]` by a reflection
@@ -1041,8 +1209,15 @@ pub(crate) mod tests {
             assert_eq!(staged.progress(), 1.0, "{what}");
             let catch_up_pieces = (cols - CANDIDATES.min(cols)).div_ceil(CATCH_UP_PIECE);
             assert!(pieces >= 3 + catch_up_pieces, "{what}: {pieces} pieces");
-            let staged = staged.finish().expect("solves");
-            assert_eq!(bits(&staged), bits(&one_go), "{what}");
+            let (staged, factors) = staged.finish_factored();
+            assert_eq!(bits(&staged.expect("solves")), bits(&one_go), "{what}");
+            // Another right-hand side on the factors: the solve from scratch, bit for bit.
+            let factors = factors.expect("factors");
+            let other = sample(rows, 3, 74);
+            let again = factors.solve(&other).expect("solves");
+            let scratch = solve_with(a, &other, rows, cols, 1e-12, ridge).expect("solves");
+            assert_eq!(bits(&again), bits(&scratch), "{what}, another B");
+            assert!(factors.solve(&other[1..]).is_none(), "{what}: B's shape");
         }
         assert!(InSteps::new(low.clone(), b.clone(), rows, 5, 1e-12, None).is_none());
         assert!(InSteps::new(low, b, rows, 5 * CATCH_UP_PIECE, 1e-12, Some(-1.0)).is_none());

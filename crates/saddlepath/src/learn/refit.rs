@@ -1,0 +1,164 @@
+//! Learning again on a design matrix factored before: the batch learners' design matrix
+//! (`docs/reference.md` §2.7: the DMP's `A = x̂ ⊙ Ψ`, the SMP's `E` from its learning channel)
+//! depends on the kernels, `τ`, `dt`, the steps, the number of samples and (for the SMP) the
+//! learning channel's seed, never on the path's positions or the gains `α_y`, `β_y`, which
+//! shape only the targets `b`. A change of the gains, of the goal, or a new path on the same
+//! samples (the step grid of designed timing has `N + 1` whatever the path) needs only
+//! `Qᵀ b` and the back substitution from the factors of the pivoted QR: `O(L r D + L K D)`
+//! against the factorisation's `O(L K r)`.
+
+use alloc::sync::Arc;
+
+use super::{Learned, NOT_FINITE, NOT_FINITE_PROBLEM, dmp_targets, learned, smp_targets};
+use crate::dmp::Dmp;
+use crate::error::{Result, all_finite};
+use crate::kernels::least_squares;
+use crate::smp::Smp;
+use crate::system::TransformationSystem;
+use crate::trajectory::Trajectory;
+
+/// The factors of a batch learning's design matrix, kept by
+/// [`super::BatchLearning::finish_factored`] so that a later learning of the same problem
+/// with other targets ([`super::BatchLearning::reusing`]) skips the factorisation. Such a
+/// learning gives the same bits as learning from scratch. Only the pivoted QR's solves have
+/// factors (more than 64 kernels, or the ridge learner; not the banded solver of local
+/// widths): below that a learning is cheap anyway. Cloning shares the factors (at `K = 1000`
+/// on 1000 samples they hold about 9 MB, mostly `A` itself, kept for the residual).
+#[derive(Clone)]
+pub struct Factored(Arc<Inner>);
+
+struct Inner {
+    design: Design,
+    factors: alloc::boxed::Box<least_squares::Factors>,
+    /// The DMP's `Σ_i ψ_i` at each sample (its targets are `Σψ ⊙ f_d`); none for the SMP.
+    sums: Option<alloc::vec::Vec<f64>>,
+    kernels: usize,
+}
+
+impl core::fmt::Debug for Factored {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Factored")
+            .field("kernels", &self.0.kernels)
+            .field("bytes", &self.bytes())
+            .finish_non_exhaustive()
+    }
+}
+
+impl Factored {
+    pub(super) fn new(
+        design: Design,
+        factors: alloc::boxed::Box<least_squares::Factors>,
+        sums: Option<alloc::vec::Vec<f64>>,
+        kernels: usize,
+    ) -> Self {
+        Self(Arc::new(Inner {
+            design,
+            factors,
+            sums,
+            kernels,
+        }))
+    }
+
+    /// Whether `other` is these very factors (a learning that reused them keeps them).
+    #[must_use]
+    pub fn shares(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+
+    /// About how many bytes the factors hold.
+    #[must_use]
+    pub fn bytes(&self) -> usize {
+        self.0.factors.bytes() + 8 * self.0.sums.as_ref().map_or(0, alloc::vec::Vec::len)
+    }
+
+    /// Whether these are the factors of `design`'s matrix.
+    pub(super) fn fits(&self, design: &Design) -> bool {
+        self.0.design.same_matrix(design)
+    }
+
+    /// The learning of `trajectory` with `system`'s gains on these factors: the targets built
+    /// as the learner builds them, then solved ([`least_squares::Factors::solve`]).
+    ///
+    /// # Errors
+    /// As the learner's: non-finite targets, or no finite solution.
+    pub(super) fn learn(
+        &self,
+        system: &TransformationSystem,
+        trajectory: &Trajectory,
+    ) -> Result<Learned> {
+        let b = match &self.0.sums {
+            Some(sums) => dmp_targets(system, trajectory, sums),
+            None => smp_targets(system, trajectory),
+        };
+        // `A` was checked when it was factored; the targets are new.
+        if !all_finite(b.as_slice()) {
+            return Err(NOT_FINITE_PROBLEM);
+        }
+        let solved = self.0.factors.solve(b.as_slice()).ok_or(NOT_FINITE)?;
+        learned(solved.into(), self.0.kernels, trajectory.dimensions())
+    }
+}
+
+/// What a learning problem's design matrix is a function of.
+#[derive(Debug, Clone)]
+pub(super) enum Design {
+    Dmp {
+        dmp: Dmp,
+        system: TransformationSystem,
+        samples: usize,
+        ridge: Option<f64>,
+    },
+    Smp {
+        smp: Smp,
+        system: TransformationSystem,
+        samples: usize,
+        seed: u64,
+    },
+}
+
+impl Design {
+    /// Whether the two give the same design matrix, bit for bit (and the same solver).
+    fn same_matrix(&self, other: &Self) -> bool {
+        match (self, other) {
+            (
+                Self::Dmp {
+                    dmp,
+                    system,
+                    samples,
+                    ridge,
+                },
+                Self::Dmp {
+                    dmp: dmp2,
+                    system: system2,
+                    samples: samples2,
+                    ridge: ridge2,
+                },
+            ) => {
+                dmp == dmp2
+                    && system.same_apart_from_gains(system2)
+                    && samples == samples2
+                    && ridge.map(f64::to_bits) == ridge2.map(f64::to_bits)
+            }
+            (
+                Self::Smp {
+                    smp,
+                    system,
+                    samples,
+                    seed,
+                },
+                Self::Smp {
+                    smp: smp2,
+                    system: system2,
+                    samples: samples2,
+                    seed: seed2,
+                },
+            ) => {
+                smp == smp2
+                    && system.same_apart_from_gains(system2)
+                    && samples == samples2
+                    && seed == seed2
+            }
+            _ => false,
+        }
+    }
+}
