@@ -55,6 +55,13 @@ pub enum CaseKind {
     /// problem.
     #[value(name = "pipeline_local")]
     PipelineLocal,
+    /// The learning of `pipeline` again with the goal moved (alternately two goals), on the
+    /// last learning's factors (`saddlepath::learn::BatchLearning::reusing`: the design matrix
+    /// has not changed), then a rollout on the kept activations: what a goal drag or a change of
+    /// the gains redoes in the app. Where the learner keeps no factors (`K ≤ 64`), it learns
+    /// from scratch.
+    #[value(name = "relearn_goal")]
+    RelearnGoal,
     /// The SMP's channel with the `O(K)` product.
     #[value(name = "canonical_fast")]
     CanonicalFast,
@@ -68,12 +75,13 @@ pub enum CaseKind {
 
 impl CaseKind {
     /// Every case, in report order.
-    pub const ALL: [Self; 8] = [
+    pub const ALL: [Self; 9] = [
         Self::Rollout,
         Self::RolloutCost,
         Self::Learn,
         Self::Pipeline,
         Self::PipelineLocal,
+        Self::RelearnGoal,
         Self::CanonicalFast,
         Self::CanonicalDense,
         Self::DragUpdate,
@@ -88,6 +96,7 @@ impl CaseKind {
             Self::Learn => "learn",
             Self::Pipeline => "pipeline",
             Self::PipelineLocal => "pipeline_local",
+            Self::RelearnGoal => "relearn_goal",
             Self::CanonicalFast => "canonical_fast",
             Self::CanonicalDense => "canonical_dense",
             Self::DragUpdate => "drag_update",
@@ -211,6 +220,63 @@ pub fn demonstration() -> saddlepath::Result<Trajectory> {
     Trajectory::new(2, points, goal)
 }
 
+/// The `relearn_goal` case's inputs: the demonstration with two goals, the first learning's
+/// factors and the model's activations.
+#[derive(Debug)]
+struct Relearn {
+    system: TransformationSystem,
+    model: Model,
+    paths: [Trajectory; 2],
+    tasks: [Task; 2],
+    activations: saddlepath::Activations,
+    factored: Option<learn::Factored>,
+    next: usize,
+}
+
+impl Relearn {
+    fn new(system: TransformationSystem, model: Model) -> saddlepath::Result<Self> {
+        let path = demonstration()?;
+        let mut goal = path.goal().to_vec();
+        goal[0] += 0.1;
+        let moved = path.with_goal(goal)?;
+        let (_, factored) = Self::learning(&system, &model, &path)?.finish_factored()?;
+        Ok(Self {
+            activations: model.activations(&system, SEED)?,
+            tasks: [Task::reference(&path), Task::reference(&moved)],
+            paths: [path, moved],
+            system,
+            model,
+            factored,
+            next: 0,
+        })
+    }
+
+    /// The script's learning of `model` on `path` (the SMP's channel seeded from [`SEED`]).
+    fn learning(
+        system: &TransformationSystem,
+        model: &Model,
+        path: &Trajectory,
+    ) -> saddlepath::Result<learn::BatchLearning> {
+        match model {
+            Model::Dmp(dmp) => learn::BatchLearning::dmp_reference(system, dmp, path),
+            Model::Smp(smp) => learn::BatchLearning::smp_reference(system, smp, path, SEED),
+        }
+    }
+
+    fn run(&mut self) -> saddlepath::Result<f64> {
+        let (path, task) = (&self.paths[self.next], &self.tasks[self.next]);
+        self.next = 1 - self.next;
+        let learning = Self::learning(black_box(&self.system), black_box(&self.model), path)?;
+        let learning = match &self.factored {
+            Some(factored) => learning.reusing(factored),
+            None => learning,
+        };
+        let learned = learning.finish()?;
+        let r = rollout(&self.system, &self.activations, &learned.weights, task)?;
+        Ok(r.position(0)[r.steps()] + r.position(1)[r.steps()])
+    }
+}
+
 /// A case with its inputs built, ready to run again and again.
 #[derive(Debug)]
 pub struct Prepared {
@@ -242,6 +308,7 @@ enum Work {
         path: Trajectory,
         task: Task,
     },
+    Relearn(Box<Relearn>),
     Canonical {
         system: TransformationSystem,
         smp: Smp,
@@ -302,6 +369,7 @@ impl Prepared {
                     path,
                 }
             }
+            CaseKind::RelearnGoal => Work::Relearn(Box::new(Relearn::new(system, model)?)),
             CaseKind::CanonicalFast | CaseKind::CanonicalDense => Work::Canonical {
                 system,
                 smp: Smp::paper(k)?,
@@ -393,6 +461,7 @@ impl Prepared {
                 let r = rollout(system, &activations, &learned.weights, black_box(&*task))?;
                 Ok(r.position(0)[r.steps()] + r.position(1)[r.steps()])
             }
+            Work::Relearn(relearn) => relearn.run(),
             Work::Canonical {
                 system,
                 smp,
@@ -545,11 +614,27 @@ mod tests {
         assert_eq!(count(CaseKind::CanonicalFast), 5, "SMP x 5 K");
         assert_eq!(count(CaseKind::DragUpdate), 2, "2 models at K = 50");
         assert_eq!(count(CaseKind::PipelineLocal), 5, "DMP x 5 K");
-        assert_eq!(all.len(), 10 * 4 + 5 + 5 * 2 + 2, "total");
+        assert_eq!(count(CaseKind::RelearnGoal), 10, "2 models x 5 K");
+        assert_eq!(all.len(), 10 * 5 + 5 + 5 * 2 + 2, "total");
         assert!(
             quick_specs(&CaseKind::ALL).len() < all.len(),
             "quick is a subset"
         );
+    }
+
+    #[test]
+    fn the_relearn_case_learns_on_factors_from_k_100_on() {
+        for (kernels, factored) in [(10, false), (100, true)] {
+            for model in [ModelKind::Dmp, ModelKind::Smp] {
+                let relearn = Relearn::new(system(), Model::paper(model, kernels).expect("model"))
+                    .expect("prepare");
+                assert_eq!(
+                    relearn.factored.is_some(),
+                    factored,
+                    "{model} K = {kernels}"
+                );
+            }
+        }
     }
 
     #[test]
@@ -566,11 +651,12 @@ mod tests {
             let a = case.run().expect("first run");
             let b = case.run().expect("second run");
             assert!(a.is_finite() && b.is_finite(), "{spec}: finite result");
-            if spec.kind == CaseKind::DragUpdate {
+            if matches!(spec.kind, CaseKind::DragUpdate | CaseKind::RelearnGoal) {
                 assert_ne!(
                     a, b,
-                    "{spec}: the two weight values give different rollouts"
+                    "{spec}: the two weight values or goals give different rollouts"
                 );
+                assert_eq!(case.run().expect("third run"), a, "{spec}: deterministic");
             } else {
                 assert_eq!(a, b, "{spec}: deterministic");
             }

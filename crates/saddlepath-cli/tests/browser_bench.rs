@@ -52,6 +52,10 @@ fn browser_benchmarks() {
         (CaseKind::Pipeline, ModelKind::Smp, 1000, 1),
         (CaseKind::PipelineLocal, ModelKind::Dmp, 100, 2),
         (CaseKind::PipelineLocal, ModelKind::Dmp, 1000, 1),
+        (CaseKind::RelearnGoal, ModelKind::Dmp, 100, 20),
+        (CaseKind::RelearnGoal, ModelKind::Smp, 100, 20),
+        (CaseKind::RelearnGoal, ModelKind::Dmp, 1000, 2),
+        (CaseKind::RelearnGoal, ModelKind::Smp, 1000, 2),
         (CaseKind::Rollout, ModelKind::Smp, 10, 20),
         (CaseKind::DragUpdate, ModelKind::Smp, 50, 2000),
         (CaseKind::DragUpdate, ModelKind::Dmp, 50, 2000),
@@ -72,6 +76,26 @@ fn browser_benchmarks() {
     }
     parameter_change(CaseKind::Pipeline, PARAMETER_CHANGE_KERNELS);
     parameter_change(CaseKind::PipelineLocal, PARAMETER_CHANGE_KERNELS);
+    goal_move(PARAMETER_CHANGE_KERNELS);
+}
+
+/// A goal drag's move in the app re-learns both models on the last learnings' factors and rolls
+/// both out: the two `relearn_goal` cases back to back.
+fn goal_move(kernels: usize) {
+    let case = |model| {
+        Prepared::new(CaseSpec {
+            kind: CaseKind::RelearnGoal,
+            model,
+            kernels,
+        })
+        .expect("case builds")
+    };
+    let (mut dmp, mut smp) = (case(ModelKind::Dmp), case(ModelKind::Smp));
+    let ns = median_ns(|| dmp.run().expect("DMP") + smp.run().expect("SMP"), 10, 15);
+    console_log!(
+        "browser-bench goal_move K={kernels}: median {:.1} µs per run",
+        ns / 1e3
+    );
 }
 
 /// `K` of the parameter-change case: what a slider drag must redo within a frame (16 ms).
