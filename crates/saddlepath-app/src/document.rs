@@ -132,14 +132,24 @@ impl Params {
     }
 
     /// Checks every value: the app's limits, then the library builds both models (the models are
-    /// dropped: callers that keep them call [`ModelParams::models`] themselves).
+    /// dropped: callers that keep them call [`ModelParams::models`] themselves). A timing whose
+    /// design is not remembered is checked as a request (its dwells' number and values), not
+    /// designed: the design is a rebuild's first stage, over frames, and a rebuild whose
+    /// design fails refuses the document.
     ///
     /// # Errors
     /// [`AppError::Invalid`] or [`AppError::Model`] naming the first bad value.
     pub fn validate(&self) -> AppResult<()> {
         self.check_limits()?;
         self.model.dmp()?;
-        self.smp_model()?;
+        match crate::timing::plan(&self.model, &self.timing)? {
+            crate::timing::Plan::Ready(smp) => {
+                smp?;
+            }
+            crate::timing::Plan::Design(base, request) => {
+                saddlepath::smp::Designing::start(&base, &request, &self.model.system)?;
+            }
+        }
         Ok(())
     }
 

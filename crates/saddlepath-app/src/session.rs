@@ -744,6 +744,50 @@ mod tests {
     }
 
     #[test]
+    fn an_imported_timing_is_designed_by_the_rebuild_and_refused_if_it_cannot_be() {
+        let mut doc = session().document().clone();
+        doc.params.model.kernels = 200;
+        doc.params.timing = crate::timing::TimingChoice::FitDuration;
+        doc.dmp_weights = saddlepath::Weights::zeros(2, 200).expect("weights");
+        doc.smp_weights = doc.dmp_weights.clone();
+        let text = doc.to_json().expect("writes");
+        // Reading the file checks the request, not its design (0.05 s a saddle is too short
+        // for the paper's channel at dt = 0.01 s).
+        assert!(Document::from_json(&text).is_ok(), "the file parses");
+        for budget in [None, Some(0.001)] {
+            let mut s = session();
+            s.set_frame_budget(budget);
+            let before = s.document().clone();
+            let imported = s.import_json(&text);
+            stages_until_done(&mut s);
+            assert!(
+                imported.is_err() || budget.is_some(),
+                "without a budget the import itself fails"
+            );
+            assert!(matches!(s.status(), Status::Error(_)), "{:?}", s.status());
+            assert_eq!(s.document(), &before, "nothing changed ({budget:?})");
+        }
+        // A designable one is designed over frames and taken.
+        let mut good = doc.clone();
+        good.params.model.kernels = 20;
+        good.dmp_weights = saddlepath::Weights::zeros(2, 20).expect("weights");
+        good.smp_weights = good.dmp_weights.clone();
+        let mut s = sliced();
+        s.import_json(&good.to_json().expect("writes"))
+            .expect("starts");
+        let stages = stages_until_done(&mut s);
+        assert!(
+            stages.iter().any(|stage| stage == "SMP timing design"),
+            "{stages:?}"
+        );
+        assert_eq!(s.document().params.model.kernels, 20);
+        assert_eq!(
+            s.document().params.timing,
+            crate::timing::TimingChoice::FitDuration
+        );
+    }
+
+    #[test]
     fn k_200_goes_through_with_the_papers_timing_where_fitting_cannot() {
         let mut s = session();
         let mut p = s.document().params.clone();
