@@ -298,89 +298,99 @@ impl Rebuild {
 
     /// Runs `stage`, or its next piece; whether the stage is done.
     fn step(&mut self, stage: Stage, counts: &mut BuildCounts) -> AppResult<bool> {
-        if stage == Stage::Design {
-            return self.design();
-        }
-        let params = &self.doc.params;
         match stage {
-            Stage::Design => {}
-            Stage::Activations(kind) => {
-                let mut activating = match (self.activating.take(), self.model(kind)) {
-                    (Some(activating), _) => activating,
-                    // The SMP's channel runs in pieces (`K × N` saddle-steps).
-                    (None, Model::Smp(smp)) => {
-                        counts.activations += 1;
-                        let rng = &mut seeded(params.model.seed, Stream::RolloutNoise);
-                        ActivationsBuild::start(&smp, &params.model.system, rng)?
-                    }
-                    (None, dmp @ Model::Dmp(_)) => {
-                        counts.activations += 1;
-                        let act = dmp.activations(&params.model.system, params.model.seed)?;
-                        self.activations[slot(kind)] = Some(act);
-                        return Ok(true);
-                    }
-                };
-                if !activating.advance()? {
-                    self.activating = Some(activating);
-                    return Ok(false);
-                }
-                self.activations[slot(kind)] = Some(activating.finish()?);
-            }
-            Stage::Learn(kind) => {
-                let mut learning = match self.learning.take() {
-                    Some(learning) => learning,
-                    None => Learning::start(
-                        &self.model(kind),
-                        self.activations_of(kind)?,
-                        params,
-                        &self.doc.trajectory,
-                        self.factored[slot(kind)].as_ref(),
-                    )?,
-                };
-                if !learning.advance() {
-                    self.learning = Some(learning);
-                    return Ok(false);
-                }
-                let learnt = learning.finish()?;
-                if learnt.reused {
-                    counts.refits += 1;
-                } else if learnt.factored.is_some() {
-                    counts.factorisations += 1;
-                }
-                self.factored[slot(kind)] = learnt.factored;
-                *self.doc.weights_mut(kind) = learnt.weights;
-            }
-            Stage::View(kind) => {
-                let weights = self.doc.weights(kind);
-                let mut viewing = match (self.viewing.take(), self.reusable[slot(kind)].take()) {
-                    (Some(viewing), _) => viewing,
-                    (None, Some(v)) => {
-                        let view = v.with_weights(weights, &self.doc.trajectory)?;
-                        self.views[slot(kind)] = Some(view);
-                        return Ok(true);
-                    }
-                    (None, None) => {
-                        let act = self.activations[slot(kind)]
-                            .take()
-                            .ok_or_else(|| missing(kind))?;
-                        // The rollout and colours are a piece of their own.
-                        self.viewing = Some(ViewBuild::start(
-                            kind,
-                            &params.model,
-                            act,
-                            weights,
-                            &self.doc.trajectory,
-                        )?);
-                        return Ok(false);
-                    }
-                };
-                if !viewing.advance() {
-                    self.viewing = Some(viewing);
-                    return Ok(false);
-                }
-                self.views[slot(kind)] = Some(viewing.finish(&self.doc.trajectory)?);
-            }
+            Stage::Design => self.design(),
+            Stage::Activations(kind) => self.activate(kind, counts),
+            Stage::Learn(kind) => self.learn(kind, counts),
+            Stage::View(kind) => self.view(kind),
         }
+    }
+
+    /// The activations of `kind`'s model, or their next piece; whether they are done.
+    fn activate(&mut self, kind: ModelKind, counts: &mut BuildCounts) -> AppResult<bool> {
+        let params = &self.doc.params;
+        let mut activating = match (self.activating.take(), self.model(kind)) {
+            (Some(activating), _) => activating,
+            // The SMP's channel runs in pieces (`K × N` saddle-steps).
+            (None, Model::Smp(smp)) => {
+                counts.activations += 1;
+                let rng = &mut seeded(params.model.seed, Stream::RolloutNoise);
+                ActivationsBuild::start(&smp, &params.model.system, rng)?
+            }
+            (None, dmp @ Model::Dmp(_)) => {
+                counts.activations += 1;
+                let act = dmp.activations(&params.model.system, params.model.seed)?;
+                self.activations[slot(kind)] = Some(act);
+                return Ok(true);
+            }
+        };
+        if !activating.advance()? {
+            self.activating = Some(activating);
+            return Ok(false);
+        }
+        self.activations[slot(kind)] = Some(activating.finish()?);
+        Ok(true)
+    }
+
+    /// The learning of `kind`'s model (on the last learning's factors when they fit), or its
+    /// next piece; whether it is done.
+    fn learn(&mut self, kind: ModelKind, counts: &mut BuildCounts) -> AppResult<bool> {
+        let mut learning = match self.learning.take() {
+            Some(learning) => learning,
+            None => Learning::start(
+                &self.model(kind),
+                self.activations_of(kind)?,
+                &self.doc.params,
+                &self.doc.trajectory,
+                self.factored[slot(kind)].as_ref(),
+            )?,
+        };
+        if !learning.advance() {
+            self.learning = Some(learning);
+            return Ok(false);
+        }
+        let learnt = learning.finish()?;
+        if learnt.reused {
+            counts.refits += 1;
+        } else if learnt.factored.is_some() {
+            counts.factorisations += 1;
+        }
+        self.factored[slot(kind)] = learnt.factored;
+        *self.doc.weights_mut(kind) = learnt.weights;
+        Ok(true)
+    }
+
+    /// The view of `kind`'s model (the kept one with new weights or path, or a new one in
+    /// pieces); whether it is done.
+    fn view(&mut self, kind: ModelKind) -> AppResult<bool> {
+        let weights = self.doc.weights(kind);
+        let mut viewing = match (self.viewing.take(), self.reusable[slot(kind)].take()) {
+            (Some(viewing), _) => viewing,
+            (None, Some(v)) => {
+                let view = v.with_weights(weights, &self.doc.trajectory)?;
+                self.views[slot(kind)] = Some(view);
+                return Ok(true);
+            }
+            (None, None) => {
+                let act = self.activations[slot(kind)]
+                    .take()
+                    .ok_or_else(|| missing(kind))?;
+                // The rollout and colours are a piece of their own.
+                self.viewing = Some(ViewBuild::start(
+                    kind,
+                    &self.doc.params.model,
+                    act,
+                    weights,
+                    &self.doc.trajectory,
+                )?);
+                return Ok(false);
+            }
+        };
+        if !viewing.advance() {
+            self.viewing = Some(viewing);
+            return Ok(false);
+        }
+        self.views[slot(kind)] = Some(viewing.finish(&self.doc.trajectory)?);
         Ok(true)
     }
 
