@@ -447,8 +447,33 @@ try {
     }
     await screenshot(page, "13-k1000-playing");
     await hook(page, "pause");
-    console.log(`frame_ms at K = 1000 playing: ${JSON.stringify(readings)} (median ${median(readings)}), ${idle} idle saddles; the change: ${JSON.stringify(change)}`);
-    writeFileSync(join(artifacts, "frame_ms_k1000.json"), JSON.stringify({ kernels: 1000, playing: readings, median: median(readings), idle, change }, null, 2) + "\n");
+    // A goal drag at K = 1000: both models re-learn, on their last learnings' factors (the
+    // design matrices do not depend on the goal).
+    const before = await state(page);
+    const g = before.goal_screen;
+    assert(g && isFiniteNumber(g.x) && isFiniteNumber(g.y), "the goal is not on screen");
+    await page.mouse.move(g.x, g.y);
+    await page.waitForTimeout(50);
+    await page.mouse.down();
+    for (let m = 1; m <= 5; m++) {
+      await page.mouse.move(g.x + 4 * m, g.y + 2 * m, { steps: 1 });
+      await page.waitForTimeout(16);
+    }
+    await page.mouse.up();
+    const deadline = Date.now() + STEP_TIMEOUT_MS;
+    let after = await state(page);
+    while (after.busy && Date.now() < deadline) {
+      await page.waitForTimeout(50);
+      after = await state(page);
+    }
+    assert(!after.busy, "the goal drag's re-learning did not finish");
+    const same = (a, b) => JSON.stringify(a) === JSON.stringify(b);
+    assert(!same(after.goal, before.goal), "the goal did not move");
+    assert(!same(after.dmp.weights, before.dmp.weights) && !same(after.smp.weights, before.smp.weights), "the models did not re-learn after the goal moved");
+    const goalDrag = { update_ms: after.last_update_ms, longest_piece_ms: after.longest_piece_ms };
+    console.log(`frame_ms at K = 1000 playing: ${JSON.stringify(readings)} (median ${median(readings)}), ${idle} idle saddles; the change: ${JSON.stringify(change)}; a goal drag's last re-learning: ${JSON.stringify(goalDrag)}`);
+    writeFileSync(join(artifacts, "frame_ms_k1000.json"), JSON.stringify({ kernels: 1000, playing: readings, median: median(readings), idle, change, goal_drag: goalDrag }, null, 2) + "\n");
+    assert(isFiniteNumber(goalDrag.update_ms) && goalDrag.update_ms > 0, "the goal drag's last_update_ms is not a positive number");
     assert(readings.every(isFiniteNumber), "a frame_ms reading is not a number");
     assert(pageErrors.length === 0, `page errors: ${pageErrors.join(" | ")}`);
   });
