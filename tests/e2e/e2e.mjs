@@ -97,6 +97,34 @@ async function hook(page, name, ...args) {
   return page.evaluate(([n, a]) => window.saddlepath[n](...a), [name, args]);
 }
 
+// Drags the goal by five moves of (`dx`, 2) px, waits for the re-learning to finish and
+// checks that the goal moved and both models re-learned; returns the state after.
+async function dragGoal(page, dx) {
+  const before = await state(page);
+  const g = before.goal_screen;
+  assert(g && isFiniteNumber(g.x) && isFiniteNumber(g.y), "the goal is not on screen");
+  await page.mouse.move(g.x, g.y);
+  await page.waitForTimeout(50);
+  await page.mouse.down();
+  for (let m = 1; m <= 5; m++) {
+    await page.mouse.move(g.x + dx * m, g.y + 2 * m, { steps: 1 });
+    await page.waitForTimeout(16);
+  }
+  await page.mouse.up();
+  const deadline = Date.now() + STEP_TIMEOUT_MS;
+  let after = await state(page);
+  while (after.busy && Date.now() < deadline) {
+    await page.waitForTimeout(50);
+    after = await state(page);
+  }
+  assert(!after.busy, "the goal drag's re-learning did not finish");
+  console.log(`goal drag: settled ${STEP_TIMEOUT_MS - (deadline - Date.now())} ms after the release`);
+  const same = (a, b) => JSON.stringify(a) === JSON.stringify(b);
+  assert(!same(after.goal, before.goal), "the goal did not move");
+  assert(!same(after.dmp.weights, before.dmp.weights) && !same(after.smp.weights, before.smp.weights), "the models did not re-learn after the goal moved");
+  return after;
+}
+
 function median(values) {
   const v = [...values].sort((a, b) => a - b);
   const n = v.length;
@@ -396,27 +424,7 @@ try {
       updates.parameter.push(after.last_update_ms);
     }
     for (let i = 0; i < 3; i++) {
-      const before = await state(page);
-      const g = before.goal_screen;
-      assert(g && isFiniteNumber(g.x) && isFiniteNumber(g.y), "the goal is not on screen");
-      await page.mouse.move(g.x, g.y);
-      await page.waitForTimeout(50);
-      await page.mouse.down();
-      for (let m = 1; m <= 5; m++) {
-        await page.mouse.move(g.x + (i % 2 === 0 ? 4 : -4) * m, g.y + 2 * m, { steps: 1 });
-        await page.waitForTimeout(16);
-      }
-      await page.mouse.up();
-      const deadline = Date.now() + STEP_TIMEOUT_MS;
-      let after = await state(page);
-      while (after.busy && Date.now() < deadline) {
-        await page.waitForTimeout(50);
-        after = await state(page);
-      }
-      assert(!after.busy, "the goal drag's re-learning did not finish");
-      console.log(`goal drag ${i}: settled ${STEP_TIMEOUT_MS - (deadline - Date.now())} ms after the release`);
-      assert(!same(after.goal, before.goal), "the goal did not move");
-      assert(!same(after.dmp.weights, before.dmp.weights) && !same(after.smp.weights, before.smp.weights), "the models did not re-learn after the goal moved");
+      const after = await dragGoal(page, i % 2 === 0 ? 4 : -4);
       updates.goal_drag.push(after.last_update_ms);
     }
     const parameter = median(updates.parameter);
@@ -449,27 +457,7 @@ try {
     await hook(page, "pause");
     // A goal drag at K = 1000: both models re-learn, on their last learnings' factors (the
     // design matrices do not depend on the goal).
-    const before = await state(page);
-    const g = before.goal_screen;
-    assert(g && isFiniteNumber(g.x) && isFiniteNumber(g.y), "the goal is not on screen");
-    await page.mouse.move(g.x, g.y);
-    await page.waitForTimeout(50);
-    await page.mouse.down();
-    for (let m = 1; m <= 5; m++) {
-      await page.mouse.move(g.x + 4 * m, g.y + 2 * m, { steps: 1 });
-      await page.waitForTimeout(16);
-    }
-    await page.mouse.up();
-    const deadline = Date.now() + STEP_TIMEOUT_MS;
-    let after = await state(page);
-    while (after.busy && Date.now() < deadline) {
-      await page.waitForTimeout(50);
-      after = await state(page);
-    }
-    assert(!after.busy, "the goal drag's re-learning did not finish");
-    const same = (a, b) => JSON.stringify(a) === JSON.stringify(b);
-    assert(!same(after.goal, before.goal), "the goal did not move");
-    assert(!same(after.dmp.weights, before.dmp.weights) && !same(after.smp.weights, before.smp.weights), "the models did not re-learn after the goal moved");
+    const after = await dragGoal(page, 4);
     const goalDrag = { update_ms: after.last_update_ms, longest_piece_ms: after.longest_piece_ms };
     console.log(`frame_ms at K = 1000 playing: ${JSON.stringify(readings)} (median ${median(readings)}), ${idle} idle saddles; the change: ${JSON.stringify(change)}; a goal drag's last re-learning: ${JSON.stringify(goalDrag)}`);
     writeFileSync(join(artifacts, "frame_ms_k1000.json"), JSON.stringify({ kernels: 1000, playing: readings, median: median(readings), idle, change, goal_drag: goalDrag }, null, 2) + "\n");

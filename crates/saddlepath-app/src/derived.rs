@@ -161,7 +161,7 @@ pub struct Derived {
     pub smp: ModelView,
     /// Each model's learning problem's factors, from the last learning that kept them
     /// (`[DMP, SMP]`): a learning of the same problem with other targets reuses them.
-    pub factored: [Option<Factored>; 2],
+    pub(crate) factored: [Option<Factored>; 2],
     cost_table: Option<Result<CostTable, String>>,
 }
 

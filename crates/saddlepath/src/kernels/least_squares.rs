@@ -31,9 +31,9 @@ pub(crate) mod banded;
 pub(crate) mod block_reflector;
 pub(crate) mod rank_revealing;
 mod repeated;
+mod semi_normal;
 
 pub(crate) use rank_revealing::Factors;
-mod semi_normal;
 
 /// The most columns for which [`solve`] tries `solve_full_rank` before [`rank_revealing`]:
 /// up to here a full-rank problem is the common case and Householder without pivots its fastest

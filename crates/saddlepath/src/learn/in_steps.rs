@@ -6,7 +6,7 @@
 
 use alloc::boxed::Box;
 
-use super::refit::{Design, Factored};
+use super::refit::{Design, Factored, Learner};
 use super::{
     BANDED_FROM_KERNELS, Learned, NOT_FINITE, SmpProblem, column_norms, dmp_band, dmp_design,
     dmp_targets, ensure_usable, learned, rank_tolerance,
@@ -51,14 +51,12 @@ pub struct BatchLearning {
 
 #[derive(Clone)]
 enum State {
+    /// Not started: the learner and the system are the [`Design`]'s.
     Start {
-        system: TransformationSystem,
         trajectory: Trajectory,
-        model: Learner,
     },
     /// The design matrix factored before ([`BatchLearning::reusing`]): one piece.
     Refit {
-        system: TransformationSystem,
         trajectory: Trajectory,
         factored: Factored,
     },
@@ -73,13 +71,6 @@ enum State {
         sums: Option<alloc::vec::Vec<f64>>,
     },
     Done(Result<Learned>, Option<Factored>),
-}
-
-/// Which learning problem, with what it needs.
-#[derive(Clone)]
-enum Learner {
-    Dmp { dmp: Dmp, ridge: Option<f64> },
-    Smp { smp: Smp, seed: u64 },
 }
 
 impl core::fmt::Debug for State {
@@ -139,12 +130,6 @@ impl BatchLearning {
         seed: u64,
     ) -> Result<Self> {
         smp.validate()?;
-        let design = Design::Smp {
-            smp: smp.clone(),
-            system: *system,
-            samples: trajectory.len(),
-            seed,
-        };
         Self::new(
             system,
             smp.kernels(),
@@ -153,7 +138,6 @@ impl BatchLearning {
                 smp: smp.clone(),
                 seed,
             },
-            design,
         )
     }
 
@@ -164,12 +148,6 @@ impl BatchLearning {
         ridge: Option<f64>,
     ) -> Result<Self> {
         dmp.validate()?;
-        let design = Design::Dmp {
-            dmp: dmp.clone(),
-            system: *system,
-            samples: trajectory.len(),
-            ridge,
-        };
         Self::new(
             system,
             dmp.kernels(),
@@ -178,7 +156,6 @@ impl BatchLearning {
                 dmp: dmp.clone(),
                 ridge,
             },
-            design,
         )
     }
 
@@ -186,18 +163,19 @@ impl BatchLearning {
         system: &TransformationSystem,
         kernels: usize,
         trajectory: &Trajectory,
-        model: Learner,
-        design: Design,
+        learner: Learner,
     ) -> Result<Self> {
         system.validate()?;
         Ok(Self {
             kernels,
             dimensions: trajectory.dimensions(),
-            design,
-            state: State::Start {
+            design: Design {
+                learner,
                 system: *system,
+                samples: trajectory.len(),
+            },
+            state: State::Start {
                 trajectory: trajectory.clone(),
-                model,
             },
         })
     }
@@ -208,13 +186,10 @@ impl BatchLearning {
     /// Either way the same result, bit for bit.
     #[must_use]
     pub fn reusing(mut self, earlier: &Factored) -> Self {
-        if let State::Start {
-            system, trajectory, ..
-        } = &self.state
+        if let State::Start { trajectory } = &self.state
             && earlier.fits(&self.design)
         {
             self.state = State::Refit {
-                system: *system,
                 trajectory: trajectory.clone(),
                 factored: earlier.clone(),
             };
@@ -227,21 +202,17 @@ impl BatchLearning {
     pub fn advance(&mut self) -> bool {
         let state = core::mem::replace(&mut self.state, State::Done(Err(NOT_FINITE), None));
         self.state = match state {
-            State::Start {
-                system,
-                trajectory,
-                model: Learner::Dmp { dmp, ridge },
-            } => self.start_dmp(&system, &dmp, &trajectory, ridge),
-            State::Start {
-                system,
-                trajectory,
-                model: Learner::Smp { smp, seed },
-            } => self.start_smp(&system, &smp, &trajectory, seed),
+            State::Start { trajectory } => {
+                let system = &self.design.system;
+                match &self.design.learner {
+                    Learner::Dmp { dmp, ridge } => self.start_dmp(system, dmp, &trajectory, *ridge),
+                    Learner::Smp { smp, seed } => self.start_smp(system, smp, &trajectory, *seed),
+                }
+            }
             State::Refit {
-                system,
                 trajectory,
                 factored,
-            } => match factored.learn(&system, &trajectory) {
+            } => match factored.learn(&self.design.system, &trajectory) {
                 Ok(learned) => State::Done(Ok(learned), Some(factored)),
                 Err(error) => State::Done(Err(error), None),
             },

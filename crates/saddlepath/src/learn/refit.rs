@@ -99,66 +99,28 @@ impl Factored {
     }
 }
 
-/// What a learning problem's design matrix is a function of.
+/// Which learning problem, with what it needs besides the system and the samples.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) enum Learner {
+    Dmp { dmp: Dmp, ridge: Option<f64> },
+    Smp { smp: Smp, seed: u64 },
+}
+
+/// What a learning problem's design matrix is a function of: the learner (its model, ridge or
+/// seed), the system and the number of samples.
 #[derive(Debug, Clone)]
-pub(super) enum Design {
-    Dmp {
-        dmp: Dmp,
-        system: TransformationSystem,
-        samples: usize,
-        ridge: Option<f64>,
-    },
-    Smp {
-        smp: Smp,
-        system: TransformationSystem,
-        samples: usize,
-        seed: u64,
-    },
+pub(super) struct Design {
+    pub(super) learner: Learner,
+    pub(super) system: TransformationSystem,
+    pub(super) samples: usize,
 }
 
 impl Design {
-    /// Whether the two give the same design matrix, bit for bit (and the same solver).
+    /// Whether the two give the same design matrix, bit for bit (and the same solver): the
+    /// same learner and samples, and systems that differ at most in the gains.
     fn same_matrix(&self, other: &Self) -> bool {
-        match (self, other) {
-            (
-                Self::Dmp {
-                    dmp,
-                    system,
-                    samples,
-                    ridge,
-                },
-                Self::Dmp {
-                    dmp: dmp2,
-                    system: system2,
-                    samples: samples2,
-                    ridge: ridge2,
-                },
-            ) => {
-                dmp == dmp2
-                    && system.same_apart_from_gains(system2)
-                    && samples == samples2
-                    && ridge.map(f64::to_bits) == ridge2.map(f64::to_bits)
-            }
-            (
-                Self::Smp {
-                    smp,
-                    system,
-                    samples,
-                    seed,
-                },
-                Self::Smp {
-                    smp: smp2,
-                    system: system2,
-                    samples: samples2,
-                    seed: seed2,
-                },
-            ) => {
-                smp == smp2
-                    && system.same_apart_from_gains(system2)
-                    && samples == samples2
-                    && seed == seed2
-            }
-            _ => false,
-        }
+        self.learner == other.learner
+            && self.samples == other.samples
+            && self.system.same_apart_from_gains(&other.system)
     }
 }

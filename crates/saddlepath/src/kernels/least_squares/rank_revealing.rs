@@ -304,11 +304,7 @@ impl Factors {
                 for (j, vv) in self.vv.iter().enumerate() {
                     let v = &self.reflectors[from..from + rows - j];
                     from += rows - j;
-                    for column in qtb.chunks_exact_mut(rows) {
-                        let target = &mut column[j..];
-                        let d = dot(v, target);
-                        subtract_scaled(target, 2.0 * d / vv, v);
-                    }
+                    super::reflect(v, *vv, j, &mut [], &mut qtb, rows);
                 }
                 let merged = self.reduced.solve(&qtb, rows, &self.order)?;
                 spread(&merged, self.cols, &self.repeated)
@@ -320,9 +316,9 @@ impl Factors {
     /// The bytes the factors hold (`A` and the reflections mostly).
     pub(crate) fn bytes(&self) -> usize {
         let reduced = match &self.reduced {
-            Reduced::Zero { .. } => 0,
+            Reduced::Zero => 0,
             Reduced::MinimumNorm { trapezoid, .. } => trapezoid.len(),
-            Reduced::Ridge { m, cholesky, .. } => m.len() + cholesky.as_ref().map_or(0, Vec::len),
+            Reduced::Ridge { m, cholesky } => m.len() + cholesky.as_ref().map_or(0, Vec::len),
         };
         8 * (self.a.len() + self.reflectors.len() + reduced)
     }
@@ -677,7 +673,7 @@ impl Pivoted {
     fn reduce(&self, ridge: Option<f64>) -> Reduced {
         let (cols, r) = (self.cols, self.steps);
         if r == 0 {
-            return Reduced::Zero { cols };
+            return Reduced::Zero;
         }
         match ridge {
             None => {
@@ -687,13 +683,12 @@ impl Pivoted {
                 Reduced::MinimumNorm {
                     trapezoid,
                     reflections,
-                    cols,
                 }
             }
             Some(lambda) => {
                 let m = self.trapezoid();
                 let cholesky = ridge_cholesky(&m, r, cols, lambda);
-                Reduced::Ridge { m, cholesky, cols }
+                Reduced::Ridge { m, cholesky }
             }
         }
     }
@@ -735,42 +730,39 @@ fn ridge_cholesky(m: &[f64], r: usize, cols: usize, lambda: f64) -> Option<Vec<f
 
 /// Step 3 of the module doc apart from `Qᵀ B`: what the solution needs of the factorisation,
 /// computed once for `A` ([`Pivoted::reduce`]) and applied to `Qᵀ B` for each right-hand side.
+/// Its rows are `cols` long, one entry per distinct column.
 #[derive(Clone)]
 enum Reduced {
     /// Rank 0: the solution is zero.
-    Zero { cols: usize },
+    Zero,
     /// `[R₁₁ R₁₂]` reduced to `[T 0]` (row-major `r × cols`, [`reduce_trapezoid`]) with its
     /// reflections.
     MinimumNorm {
         trapezoid: Vec<f64>,
         reflections: Vec<Option<(f64, f64)>>,
-        cols: usize,
     },
     /// `M = [R₁₁ R₁₂]` (row-major `r × cols`) and the Cholesky factor of `M Mᵀ + λ I`
     /// ([`ridge_cholesky`]; `None`: not positive definite).
     Ridge {
         m: Vec<f64>,
         cholesky: Option<Vec<f64>>,
-        cols: usize,
     },
 }
 
 impl Reduced {
     /// The solution (column-major `cols × D`, in the distinct columns' own order) for `Qᵀ B`
-    /// (`rows × D`, column-major) and the pivot order `order`, or `None` if it is not finite.
+    /// (`rows × D`, column-major) and the pivot order `order` (one position per distinct
+    /// column), or `None` if it is not finite.
     #[inline(always)]
     fn solve(&self, qtb: &[f64], rows: usize, order: &[usize]) -> Option<Vec<f64>> {
-        let rhs = qtb.len() / rows;
+        let (cols, rhs) = (order.len(), qtb.len() / rows);
         let solution = match self {
-            Self::Zero { cols } => vec![0.0; cols * rhs],
+            Self::Zero => vec![0.0; cols * rhs],
             Self::MinimumNorm {
                 trapezoid,
                 reflections,
-                cols,
-            } => minimum_norm(trapezoid, reflections, *cols, qtb, rows, order),
-            Self::Ridge { m, cholesky, cols } => {
-                ridge(m, cholesky.as_ref()?, *cols, qtb, rows, order)
-            }
+            } => minimum_norm(trapezoid, reflections, cols, qtb, rows, order),
+            Self::Ridge { m, cholesky } => ridge(m, cholesky.as_ref()?, cols, qtb, rows, order),
         };
         solution.iter().all(|x| x.is_finite()).then_some(solution)
     }
