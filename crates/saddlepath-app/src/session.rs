@@ -1044,14 +1044,24 @@ mod tests {
 
     #[test]
     fn the_gains_or_the_goal_changed_reuse_the_activations_and_the_learning_factors() {
+        // The pivoted QR at the paper's widths, and the DMP's banded problem of local widths.
+        the_gains_or_the_goal_changed_reuse_the_factors_of(|p| p.model.kernels = 100);
+        the_gains_or_the_goal_changed_reuse_the_factors_of(|p| {
+            p.model.kernels = 300;
+            p.model.dmp.widths = saddlepath::KernelWidths::Local;
+            p.learner = crate::document::Learner::Ridge;
+        });
+    }
+
+    fn the_gains_or_the_goal_changed_reuse_the_factors_of(setting: fn(&mut Params)) {
         let mut s = session();
         let mut p = s.document().params.clone();
-        p.model.kernels = 100;
-        s.apply(Command::SetParams(p), None).expect("K = 100");
+        setting(&mut p);
+        s.apply(Command::SetParams(p), None).expect("the setting");
         assert!(
             s.derived().factored(ModelKind::Dmp).is_some()
                 && s.derived().factored(ModelKind::Smp).is_some(),
-            "K = 100 learns by the pivoted QR, which keeps its factors"
+            "the pivoted QR and the banded QR keep their factors"
         );
         let params = |change: fn(&mut Params)| {
             move |s: &Session| {

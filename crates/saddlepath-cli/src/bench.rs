@@ -62,6 +62,10 @@ pub enum CaseKind {
     /// from scratch.
     #[value(name = "relearn_goal")]
     RelearnGoal,
+    /// As `relearn_goal`, for the DMP of `pipeline_local` (local widths, the ridge learner):
+    /// the banded problem's rotations replayed on the new targets.
+    #[value(name = "relearn_goal_local")]
+    RelearnGoalLocal,
     /// The SMP's channel with the `O(K)` product.
     #[value(name = "canonical_fast")]
     CanonicalFast,
@@ -75,13 +79,14 @@ pub enum CaseKind {
 
 impl CaseKind {
     /// Every case, in report order.
-    pub const ALL: [Self; 9] = [
+    pub const ALL: [Self; 10] = [
         Self::Rollout,
         Self::RolloutCost,
         Self::Learn,
         Self::Pipeline,
         Self::PipelineLocal,
         Self::RelearnGoal,
+        Self::RelearnGoalLocal,
         Self::CanonicalFast,
         Self::CanonicalDense,
         Self::DragUpdate,
@@ -97,6 +102,7 @@ impl CaseKind {
             Self::Pipeline => "pipeline",
             Self::PipelineLocal => "pipeline_local",
             Self::RelearnGoal => "relearn_goal",
+            Self::RelearnGoalLocal => "relearn_goal_local",
             Self::CanonicalFast => "canonical_fast",
             Self::CanonicalDense => "canonical_dense",
             Self::DragUpdate => "drag_update",
@@ -109,7 +115,7 @@ impl CaseKind {
     pub fn models(self) -> &'static [ModelKind] {
         match self {
             Self::CanonicalFast | Self::CanonicalDense => &[ModelKind::Smp],
-            Self::PipelineLocal => &[ModelKind::Dmp],
+            Self::PipelineLocal | Self::RelearnGoalLocal => &[ModelKind::Dmp],
             _ => &[ModelKind::Dmp, ModelKind::Smp],
         }
     }
@@ -220,12 +226,26 @@ pub fn demonstration() -> saddlepath::Result<Trajectory> {
     Trajectory::new(2, points, goal)
 }
 
+/// The DMP of `pipeline_local`: `K` Gaussians on the logarithmic spacing, local to it.
+fn local_dmp(k: usize, system: &TransformationSystem) -> saddlepath::Result<Model> {
+    Dmp::with_widths(
+        k,
+        0.5,
+        KernelSpacing::Logarithmic,
+        KernelWidths::Local,
+        system,
+    )
+    .map(Model::Dmp)
+}
+
 /// The `relearn_goal` case's inputs: the demonstration with two goals, the first learning's
 /// factors and the model's activations.
 #[derive(Debug)]
 struct Relearn {
     system: TransformationSystem,
     model: Model,
+    /// Whether the DMP learns with the ridge learner (`relearn_goal_local`).
+    ridge: bool,
     paths: [Trajectory; 2],
     tasks: [Task; 2],
     activations: saddlepath::Activations,
@@ -234,30 +254,36 @@ struct Relearn {
 }
 
 impl Relearn {
-    fn new(system: TransformationSystem, model: Model) -> saddlepath::Result<Self> {
+    fn new(system: TransformationSystem, model: Model, ridge: bool) -> saddlepath::Result<Self> {
         let path = demonstration()?;
         let mut goal = path.goal().to_vec();
         goal[0] += 0.1;
         let moved = path.with_goal(goal)?;
-        let (_, factored) = Self::learning(&system, &model, &path)?.finish_factored()?;
+        let (_, factored) = Self::learning(&system, &model, ridge, &path)?.finish_factored()?;
         Ok(Self {
             activations: model.activations(&system, SEED)?,
             tasks: [Task::reference(&path), Task::reference(&moved)],
             paths: [path, moved],
             system,
             model,
+            ridge,
             factored,
             next: 0,
         })
     }
 
-    /// The script's learning of `model` on `path` (the SMP's channel seeded from [`SEED`]).
+    /// The script's learning of `model` on `path` (the SMP's channel seeded from [`SEED`]), or
+    /// with `ridge` the DMP's ridge learner.
     fn learning(
         system: &TransformationSystem,
         model: &Model,
+        ridge: bool,
         path: &Trajectory,
     ) -> saddlepath::Result<learn::BatchLearning> {
         match model {
+            Model::Dmp(dmp) if ridge => {
+                learn::BatchLearning::dmp_ridge(system, dmp, path, learn::DEFAULT_RIDGE)
+            }
             Model::Dmp(dmp) => learn::BatchLearning::dmp_reference(system, dmp, path),
             Model::Smp(smp) => learn::BatchLearning::smp_reference(system, smp, path, SEED),
         }
@@ -266,7 +292,8 @@ impl Relearn {
     fn run(&mut self) -> saddlepath::Result<f64> {
         let (path, task) = (&self.paths[self.next], &self.tasks[self.next]);
         self.next = 1 - self.next;
-        let learning = Self::learning(black_box(&self.system), black_box(&self.model), path)?;
+        let (system, model) = (black_box(&self.system), black_box(&self.model));
+        let learning = Self::learning(system, model, self.ridge, path)?;
         let learning = match &self.factored {
             Some(factored) => learning.reusing(factored),
             None => learning,
@@ -350,17 +377,7 @@ impl Prepared {
             CaseKind::Pipeline | CaseKind::PipelineLocal => {
                 let path = demonstration()?;
                 let ridge = spec.kind == CaseKind::PipelineLocal;
-                let model = if ridge {
-                    Model::Dmp(Dmp::with_widths(
-                        k,
-                        0.5,
-                        KernelSpacing::Logarithmic,
-                        KernelWidths::Local,
-                        &system,
-                    )?)
-                } else {
-                    model
-                };
+                let model = if ridge { local_dmp(k, &system)? } else { model };
                 Work::Pipeline {
                     system,
                     model,
@@ -369,7 +386,11 @@ impl Prepared {
                     path,
                 }
             }
-            CaseKind::RelearnGoal => Work::Relearn(Box::new(Relearn::new(system, model)?)),
+            CaseKind::RelearnGoal => Work::Relearn(Box::new(Relearn::new(system, model, false)?)),
+            CaseKind::RelearnGoalLocal => {
+                let model = local_dmp(k, &system)?;
+                Work::Relearn(Box::new(Relearn::new(system, model, true)?))
+            }
             CaseKind::CanonicalFast | CaseKind::CanonicalDense => Work::Canonical {
                 system,
                 smp: Smp::paper(k)?,
@@ -615,7 +636,8 @@ mod tests {
         assert_eq!(count(CaseKind::DragUpdate), 2, "2 models at K = 50");
         assert_eq!(count(CaseKind::PipelineLocal), 5, "DMP x 5 K");
         assert_eq!(count(CaseKind::RelearnGoal), 10, "2 models x 5 K");
-        assert_eq!(all.len(), 10 * 5 + 5 + 5 * 2 + 2, "total");
+        assert_eq!(count(CaseKind::RelearnGoalLocal), 5, "DMP x 5 K");
+        assert_eq!(all.len(), 10 * 5 + 5 + 5 + 5 * 2 + 2, "total");
         assert!(
             quick_specs(&CaseKind::ALL).len() < all.len(),
             "quick is a subset"
@@ -623,17 +645,23 @@ mod tests {
     }
 
     #[test]
-    fn the_relearn_case_learns_on_factors_from_k_100_on() {
+    fn the_relearn_cases_learn_on_factors_from_k_100_on_and_banded_at_any_k() {
         for (kernels, factored) in [(10, false), (100, true)] {
             for model in [ModelKind::Dmp, ModelKind::Smp] {
-                let relearn = Relearn::new(system(), Model::paper(model, kernels).expect("model"))
-                    .expect("prepare");
+                let model_k = Model::paper(model, kernels).expect("model");
+                let relearn = Relearn::new(system(), model_k, false).expect("prepare");
                 assert_eq!(
                     relearn.factored.is_some(),
                     factored,
                     "{model} K = {kernels}"
                 );
             }
+        }
+        // The banded problem of local widths keeps its rotations at any K.
+        for kernels in [10, 1000] {
+            let local = local_dmp(kernels, &system()).expect("model");
+            let relearn = Relearn::new(system(), local, true).expect("prepare");
+            assert!(relearn.factored.is_some(), "local K = {kernels}");
         }
     }
 
@@ -651,7 +679,10 @@ mod tests {
             let a = case.run().expect("first run");
             let b = case.run().expect("second run");
             assert!(a.is_finite() && b.is_finite(), "{spec}: finite result");
-            if matches!(spec.kind, CaseKind::DragUpdate | CaseKind::RelearnGoal) {
+            if matches!(
+                spec.kind,
+                CaseKind::DragUpdate | CaseKind::RelearnGoal | CaseKind::RelearnGoalLocal
+            ) {
                 assert_ne!(
                     a, b,
                     "{spec}: the two weight values or goals give different rollouts"

@@ -56,6 +56,7 @@ fn browser_benchmarks() {
         (CaseKind::RelearnGoal, ModelKind::Smp, 100, 20),
         (CaseKind::RelearnGoal, ModelKind::Dmp, 1000, 2),
         (CaseKind::RelearnGoal, ModelKind::Smp, 1000, 2),
+        (CaseKind::RelearnGoalLocal, ModelKind::Dmp, 1000, 2),
         (CaseKind::Rollout, ModelKind::Smp, 10, 20),
         (CaseKind::DragUpdate, ModelKind::Smp, 50, 2000),
         (CaseKind::DragUpdate, ModelKind::Dmp, 50, 2000),

@@ -177,12 +177,13 @@ fn rank_tolerance(rows: usize, kernels: usize) -> f64 {
 /// only the kernels whose exponent there is above `−`[`NEGLIGIBLE_EXPONENT`], computed with the
 /// same operations as the dense problem. `None` when the Gaussians are too wide for that to save
 /// work (a sample sees more than `K /`[`BANDED_MIN_SPARSITY`] of them on average, as with the
-/// paper's widths at large `K`).
+/// paper's widths at large `K`). With the rows, each row's sum of the Gaussians it keeps (for
+/// [`band_targets`]).
 fn dmp_band(
     system: &TransformationSystem,
     dmp: &Dmp,
     trajectory: &Trajectory,
-) -> Option<least_squares::banded::BandedRows> {
+) -> Option<(least_squares::banded::BandedRows, Vec<f64>)> {
     let (l, k, dims) = (trajectory.len(), dmp.kernels(), trajectory.dimensions());
     let phase = learning_phase(system, dmp, l);
     // The samples each kernel reaches: the phase falls with time, so they are a run of rows.
@@ -218,9 +219,7 @@ fn dmp_band(
         offsets.push(exponents.len());
     }
     exp::exp_in_place(&mut exponents);
-    let fd = desired_forcing(system, trajectory);
-    let mut band = least_squares::banded::BandedRows::new(k, dims);
-    let mut right = vec![0.0; dims];
+    let mut sums = Vec::with_capacity(l);
     for (j, x) in phase.iter().enumerate() {
         let row = &mut exponents[offsets[j]..offsets[j + 1]];
         let mut sum = 0.0;
@@ -228,12 +227,32 @@ fn dmp_band(
             sum += *v;
             *v *= x;
         }
-        for (r, f) in right.iter_mut().zip(&fd[j * dims..(j + 1) * dims]) {
-            *r = sum * f;
-        }
-        band.push(first[j].min(k), row, &right);
+        sums.push(sum);
     }
-    Some(band)
+    let b = band_targets(system, trajectory, &sums);
+    let mut band = least_squares::banded::BandedRows::new(k, dims);
+    for (j, right) in b.chunks_exact(dims).enumerate() {
+        let row = &exponents[offsets[j]..offsets[j + 1]];
+        band.push(first[j].min(k), row, right);
+    }
+    Some((band, sums))
+}
+
+/// The targets `b = (Σ_i Ψ_i) fd` of [`dmp_band`]'s rows (row-major `L × D`) from the sums of
+/// the Gaussians each row keeps.
+pub(crate) fn band_targets(
+    system: &TransformationSystem,
+    trajectory: &Trajectory,
+    sums: &[f64],
+) -> Vec<f64> {
+    let dims = trajectory.dimensions();
+    let mut b = desired_forcing(system, trajectory);
+    for (right, sum) in b.chunks_exact_mut(dims.max(1)).zip(sums) {
+        for r in right {
+            *r *= sum;
+        }
+    }
+    b
 }
 
 /// The Euclidean norm of each column of a banded problem.
@@ -677,7 +696,7 @@ mod tests {
         ] {
             for k in [65, 100, 200, 400] {
                 let dmp = local_dmp(k, spacing);
-                let band = dmp_band(&system, &dmp, &path).expect("local kernels are banded");
+                let (band, _) = dmp_band(&system, &dmp, &path).expect("local kernels are banded");
                 let banded = least_squares::banded::solve(
                     &band,
                     0.0,

@@ -81,6 +81,16 @@ fn new_targets_on_the_same_samples_learn_in_one_piece_with_the_same_bits() {
         .expect("0.4 s a saddle can be designed");
     let grid = learn::step_grid(&path, &long).expect("grid");
     let grid_moved = learn::step_grid(&moved, &long).expect("grid");
+    let local = |k| {
+        Dmp::with_widths(
+            k,
+            Dmp::paper(10).expect("dmp").alpha_x,
+            KernelSpacing::Logarithmic,
+            KernelWidths::Local,
+            &system,
+        )
+        .expect("dmp")
+    };
     let cases = [
         (
             Learner::Dmp(Dmp::paper(100).expect("dmp"), None),
@@ -104,6 +114,21 @@ fn new_targets_on_the_same_samples_learn_in_one_piece_with_the_same_bits() {
             "DMP K = 200, ridge",
         ),
         (
+            // Banded rows, solved by Givens QR.
+            Learner::Dmp(local(400), None),
+            system,
+            &path,
+            &moved,
+            "DMP K = 400, local widths",
+        ),
+        (
+            Learner::Dmp(local(1000), Some(learn::DEFAULT_RIDGE)),
+            gains,
+            &path,
+            &bent,
+            "DMP K = 1000, local widths, ridge",
+        ),
+        (
             // Its inactive saddles repeat one column.
             Learner::Smp(Smp::paper(100).expect("smp"), 3),
             system,
@@ -120,8 +145,7 @@ fn new_targets_on_the_same_samples_learn_in_one_piece_with_the_same_bits() {
         ),
     ];
     for (learner, base, first, second, what) in cases {
-        let (pieces, _, factored) = run(learner.start(&base, first));
-        assert!(pieces > 1, "{what}: the first learning factors in pieces");
+        let (_, _, factored) = run(learner.start(&base, first));
         let factored = factored.unwrap_or_else(|| panic!("{what}: factors kept"));
         assert!(factored.bytes() > 0);
         for (system, path, change) in [(gains, second, "gains and path"), (base, second, "path")] {
@@ -132,7 +156,8 @@ fn new_targets_on_the_same_samples_learn_in_one_piece_with_the_same_bits() {
             let (again, learned, kept) = run(learner.start(&system, path).reusing(&factored));
             let (_, scratch, _) = run(learner.start(&system, path));
             assert_eq!(again, 1, "{what}, {change}: one piece");
-            assert!(kept.is_some(), "{what}, {change}: the factors stay");
+            let kept = kept.unwrap_or_else(|| panic!("{what}, {change}: the factors stay"));
+            assert!(kept.shares(&factored), "{what}, {change}: learned on them");
             assert_eq!(bits(&learned), bits(&scratch), "{what}, {change}");
         }
         // The same problem again: the same result as the first time.
@@ -203,34 +228,14 @@ fn another_design_matrix_learns_from_scratch() {
 }
 
 #[test]
-fn small_and_banded_problems_keep_no_factors() {
+fn small_dense_problems_keep_no_factors() {
     let system = TransformationSystem::default();
     let path = demonstration(1000, 0.3, [1.0, 0.5]);
-    let small = Dmp::paper(50).expect("dmp");
-    let local = Dmp::with_widths(
-        400,
-        small.alpha_x,
-        KernelSpacing::Logarithmic,
-        KernelWidths::Local,
-        &system,
-    )
-    .expect("dmp");
-    for (what, learning) in [
-        (
-            "K = 50",
-            BatchLearning::dmp_reference(&system, &small, &path),
-        ),
-        (
-            "local widths",
-            BatchLearning::dmp_reference(&system, &local, &path),
-        ),
-        (
-            "local widths, ridge",
-            BatchLearning::dmp_ridge(&system, &local, &path, learn::DEFAULT_RIDGE),
-        ),
-    ] {
-        let (_, factored) = learning.expect("starts").finish_factored().expect("learns");
-        assert!(factored.is_none(), "{what}");
+    for k in [10, 50] {
+        let dmp = Dmp::paper(k).expect("dmp");
+        let learning = BatchLearning::dmp_reference(&system, &dmp, &path).expect("starts");
+        let (_, factored) = learning.finish_factored().expect("learns");
+        assert!(factored.is_none(), "K = {k}");
     }
 }
 
@@ -238,19 +243,34 @@ fn small_and_banded_problems_keep_no_factors() {
 fn targets_that_are_not_finite_are_the_same_error_as_from_scratch() {
     let system = TransformationSystem::default();
     let path = demonstration(1000, 0.3, [1.0, 0.5]);
-    let dmp = Dmp::paper(100).expect("dmp");
-    let (_, _, factored) = run(BatchLearning::dmp_reference(&system, &dmp, &path).expect("starts"));
-    let factored = factored.expect("factors");
     let huge = TransformationSystem {
         alpha_y: f64::MAX,
         beta_y: f64::MAX,
         ..system
     };
-    let again = BatchLearning::dmp_reference(&huge, &dmp, &path)
-        .expect("starts")
-        .reusing(&factored)
-        .finish();
-    let scratch = learn::reference_dmp(&huge, &dmp, &path);
-    assert!(again.is_err(), "{again:?}");
-    assert_eq!(format!("{again:?}"), format!("{scratch:?}"));
+    let local = Dmp::with_widths(
+        400,
+        Dmp::paper(10).expect("dmp").alpha_x,
+        KernelSpacing::Logarithmic,
+        KernelWidths::Local,
+        &system,
+    )
+    .expect("dmp");
+    let paper = Dmp::paper(100).expect("dmp");
+    for (what, dmp, ridge) in [
+        ("paper's widths", &paper, None),
+        ("local widths", &local, None),
+        ("local widths, ridge", &local, Some(learn::DEFAULT_RIDGE)),
+    ] {
+        let start = |system: &TransformationSystem| match ridge {
+            None => BatchLearning::dmp_reference(system, dmp, &path),
+            Some(ridge) => BatchLearning::dmp_ridge(system, dmp, &path, ridge),
+        };
+        let (_, _, factored) = run(start(&system).expect("starts"));
+        let factored = factored.expect("factors");
+        let again = start(&huge).expect("starts").reusing(&factored).finish();
+        let scratch = start(&huge).expect("starts").finish();
+        assert!(again.is_err(), "{what}: {again:?}");
+        assert_eq!(format!("{again:?}"), format!("{scratch:?}"), "{what}");
+    }
 }

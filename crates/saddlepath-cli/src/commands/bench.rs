@@ -133,12 +133,12 @@ fn find(
 /// The table, then the targets where the results allow checking them.
 fn text(results: &[Measurement]) -> String {
     let mut s = format!(
-        "{:<16}{:<6}{:>6}{:>14}{:>14}{:>9}\n",
+        "{:<20}{:<6}{:>6}{:>14}{:>14}{:>9}\n",
         "case", "model", "K", "median", "min", "runs"
     );
     for m in results {
         s.push_str(&format!(
-            "{:<16}{:<6}{:>6}{:>14}{:>14}{:>9}\n",
+            "{:<20}{:<6}{:>6}{:>14}{:>14}{:>9}\n",
             m.spec.kind.name(),
             m.spec.model.name(),
             m.spec.kernels,

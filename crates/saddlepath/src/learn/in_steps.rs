@@ -6,7 +6,7 @@
 
 use alloc::boxed::Box;
 
-use super::refit::{Design, Factored, Learner};
+use super::refit::{Design, Factored, Factors, Learner};
 use super::{
     BANDED_FROM_KERNELS, Learned, NOT_FINITE, SmpProblem, column_norms, dmp_band, dmp_design,
     dmp_targets, ensure_usable, learned, rank_tolerance,
@@ -213,8 +213,10 @@ impl BatchLearning {
                 trajectory,
                 factored,
             } => match factored.learn(&self.design.system, &trajectory) {
-                Ok(learned) => State::Done(Ok(learned), Some(factored)),
-                Err(error) => State::Done(Err(error), None),
+                Some(Ok(learned)) => State::Done(Ok(learned), Some(factored)),
+                Some(Err(error)) => State::Done(Err(error), None),
+                // Not on these factors after all: from scratch, in pieces.
+                None => State::Start { trajectory },
             },
             State::SmpProblem(problem) => self.continue_smp(problem),
             State::Solving {
@@ -230,7 +232,8 @@ impl BatchLearning {
                     {
                         Ok(learned) => {
                             let factored = factors.filter(|_| keep).map(|factors| {
-                                Factored::new(self.design.clone(), factors, sums, self.kernels)
+                                let factors = Factors::Dense { factors, sums };
+                                Factored::new(self.design.clone(), factors, self.kernels)
                             });
                             State::Done(Ok(learned), factored)
                         }
@@ -330,25 +333,40 @@ impl BatchLearning {
             _ => dmp_band(system, dmp, trajectory),
         };
         let tried_band = band.is_some();
-        if let Some(band) = band {
+        if let Some((band, sums)) = band {
+            let tolerance = rank_tolerance(band.rows(), band.cols);
+            let factored = |factors| {
+                let factors = Factors::Banded {
+                    factors: Box::new(factors),
+                    sums,
+                };
+                Factored::new(self.design.clone(), factors, k)
+            };
             match ridge {
                 None => {
-                    let tolerance = rank_tolerance(band.rows(), band.cols);
                     // Not clearly of full rank: the dense minimum-norm solver decides.
-                    if let Some(solved) = least_squares::banded::solve(&band, 0.0, tolerance) {
-                        return State::Done(learned(solved, k, dims), None);
+                    if let Some(factors) = least_squares::banded::factor(&band, 0.0, tolerance)
+                        && let Some(solved) = factors.solve(&band.b)
+                    {
+                        return match learned(solved, k, dims) {
+                            Ok(learned) => State::Done(Ok(learned), Some(factored(factors))),
+                            Err(error) => State::Done(Err(error), None),
+                        };
                     }
                 }
                 Some(ridge) => {
                     let result = ensure_usable(&band.values, &band.b).and_then(|()| {
                         let largest = column_norms(&band).into_iter().fold(0.0, f64::max);
                         let lambda = (ridge * largest) * (ridge * largest);
-                        let tolerance = rank_tolerance(band.rows(), band.cols);
-                        let solved = least_squares::banded::solve(&band, lambda, tolerance)
+                        let factors = least_squares::banded::factor(&band, lambda, tolerance)
                             .ok_or(NOT_FINITE)?;
-                        learned(solved, k, dims)
+                        let solved = factors.solve(&band.b).ok_or(NOT_FINITE)?;
+                        Ok((learned(solved, k, dims)?, factors))
                     });
-                    return State::Done(result, None);
+                    return match result {
+                        Ok((learned, factors)) => State::Done(Ok(learned), Some(factored(factors))),
+                        Err(error) => State::Done(Err(error), None),
+                    };
                 }
             }
         }

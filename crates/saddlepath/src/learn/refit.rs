@@ -4,12 +4,16 @@
 //! learning channel's seed, never on the path's positions or the gains `α_y`, `β_y`, which
 //! shape only the targets `b`. A change of the gains, of the goal, or a new path on the same
 //! samples (the step grid of designed timing has `N + 1` whatever the path) needs only
-//! `Qᵀ b` and the back substitution from the factors of the pivoted QR: `O(L r D + L K D)`
-//! against the factorisation's `O(L K r)`.
+//! `Qᵀ b` and the back substitution from the factors: `O(L r D + L K D)` against the pivoted
+//! QR's `O(L K r)`, `O(L W D)` against the banded QR's `O(L W²)` (local widths).
 
+use alloc::boxed::Box;
 use alloc::sync::Arc;
+use alloc::vec::Vec;
 
-use super::{Learned, NOT_FINITE, NOT_FINITE_PROBLEM, dmp_targets, learned, smp_targets};
+use super::{
+    Learned, NOT_FINITE, NOT_FINITE_PROBLEM, band_targets, dmp_targets, learned, smp_targets,
+};
 use crate::dmp::Dmp;
 use crate::error::{Result, all_finite};
 use crate::kernels::least_squares;
@@ -20,19 +24,33 @@ use crate::trajectory::Trajectory;
 /// The factors of a batch learning's design matrix, kept by
 /// [`super::BatchLearning::finish_factored`] so that a later learning of the same problem
 /// with other targets ([`super::BatchLearning::reusing`]) skips the factorisation. Such a
-/// learning gives the same bits as learning from scratch. Only the pivoted QR's solves have
-/// factors (more than 64 kernels, or the ridge learner; not the banded solver of local
-/// widths): below that a learning is cheap anyway. Cloning shares the factors (at `K = 1000`
-/// on 1000 samples they hold about 9 MB, mostly `A` itself, kept for the residual).
+/// learning gives the same bits as learning from scratch. The pivoted QR's solves (more than 64
+/// kernels, or the ridge learner) and the banded solver's (local widths) have factors; a dense
+/// problem of at most 64 kernels has none (its learning is cheap anyway). Cloning shares the
+/// factors (at `K = 1000` on 1000 samples the pivoted QR's hold about 9 MB, mostly `A`
+/// itself, kept for the residual; the banded solver's a few hundred kB).
 #[derive(Clone)]
 pub struct Factored(Arc<Inner>);
 
 struct Inner {
     design: Design,
-    factors: alloc::boxed::Box<least_squares::Factors>,
-    /// The DMP's `Σ_i ψ_i` at each sample (its targets are `Σψ ⊙ f_d`); none for the SMP.
-    sums: Option<alloc::vec::Vec<f64>>,
+    factors: Factors,
     kernels: usize,
+}
+
+/// The solver's factors, with what the targets are built from.
+pub(super) enum Factors {
+    /// The dense problem's pivoted QR, and the DMP's `Σ_i ψ_i` at each sample (its targets are
+    /// `Σψ ⊙ f_d`; none for the SMP).
+    Dense {
+        factors: Box<least_squares::Factors>,
+        sums: Option<Vec<f64>>,
+    },
+    /// The banded problem's Givens QR, and each row's sum of the Gaussians it keeps.
+    Banded {
+        factors: Box<least_squares::banded::Factors>,
+        sums: Vec<f64>,
+    },
 }
 
 impl core::fmt::Debug for Factored {
@@ -45,16 +63,10 @@ impl core::fmt::Debug for Factored {
 }
 
 impl Factored {
-    pub(super) fn new(
-        design: Design,
-        factors: alloc::boxed::Box<least_squares::Factors>,
-        sums: Option<alloc::vec::Vec<f64>>,
-        kernels: usize,
-    ) -> Self {
+    pub(super) fn new(design: Design, factors: Factors, kernels: usize) -> Self {
         Self(Arc::new(Inner {
             design,
             factors,
-            sums,
             kernels,
         }))
     }
@@ -68,7 +80,12 @@ impl Factored {
     /// About how many bytes the factors hold.
     #[must_use]
     pub fn bytes(&self) -> usize {
-        self.0.factors.bytes() + 8 * self.0.sums.as_ref().map_or(0, alloc::vec::Vec::len)
+        match &self.0.factors {
+            Factors::Dense { factors, sums } => {
+                factors.bytes() + 8 * sums.as_ref().map_or(0, Vec::len)
+            }
+            Factors::Banded { factors, sums } => factors.bytes() + 8 * sums.len(),
+        }
     }
 
     /// Whether these are the factors of `design`'s matrix.
@@ -77,7 +94,10 @@ impl Factored {
     }
 
     /// The learning of `trajectory` with `system`'s gains on these factors: the targets built
-    /// as the learner builds them, then solved ([`least_squares::Factors::solve`]).
+    /// as the learner builds them, then solved ([`least_squares::Factors::solve`],
+    /// [`least_squares::banded::Factors::solve`]). `None` where learning from scratch would
+    /// take another path than these factors (the banded solve of the new targets not finite:
+    /// from scratch the dense solver would have had the problem).
     ///
     /// # Errors
     /// As the learner's: non-finite targets, or no finite solution.
@@ -85,17 +105,35 @@ impl Factored {
         &self,
         system: &TransformationSystem,
         trajectory: &Trajectory,
-    ) -> Result<Learned> {
-        let b = match &self.0.sums {
-            Some(sums) => dmp_targets(system, trajectory, sums),
-            None => smp_targets(system, trajectory),
+    ) -> Option<Result<Learned>> {
+        let solved = match &self.0.factors {
+            Factors::Dense { factors, sums } => {
+                let b = match sums {
+                    Some(sums) => dmp_targets(system, trajectory, sums),
+                    None => smp_targets(system, trajectory),
+                };
+                // `A` was checked when it was factored; the targets are new.
+                if !all_finite(b.as_slice()) {
+                    return Some(Err(NOT_FINITE_PROBLEM));
+                }
+                factors.solve(b.as_slice()).map(least_squares::Solved::from)
+            }
+            Factors::Banded { factors, sums } => {
+                // Where the targets are not finite or the banded solve fails, learning from
+                // scratch goes on to the dense solver (the reference learner) or reports the
+                // non-finite problem (the ridge): it decides.
+                let b = band_targets(system, trajectory, sums);
+                if !all_finite(&b) {
+                    return None;
+                }
+                Some(factors.solve(&b)?)
+            }
         };
-        // `A` was checked when it was factored; the targets are new.
-        if !all_finite(b.as_slice()) {
-            return Err(NOT_FINITE_PROBLEM);
-        }
-        let solved = self.0.factors.solve(b.as_slice()).ok_or(NOT_FINITE)?;
-        learned(solved.into(), self.0.kernels, trajectory.dimensions())
+        Some(
+            solved
+                .ok_or(NOT_FINITE)
+                .and_then(|solved| learned(solved, self.0.kernels, trajectory.dimensions())),
+        )
     }
 }
 

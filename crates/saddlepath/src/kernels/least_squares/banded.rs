@@ -80,15 +80,15 @@ impl BandedRows {
             && (0..self.rows()).all(|j| self.first[j] + self.row(j).len() <= self.cols)
     }
 
-    /// `‖A X − B‖²_F` for `X` column-major `K × D`.
-    pub fn residual(&self, x: &[f64]) -> f64 {
+    /// `‖A X − B‖²_F` for `X` column-major `K × D` and `B` row-major `L × D` (as [`Self::b`]).
+    fn residual_of(&self, x: &[f64], b: &[f64]) -> f64 {
         let mut total = 0.0;
         for j in 0..self.rows() {
             let (first, row) = (self.first[j], self.row(j));
             for d in 0..self.rhs {
                 let column = &x[d * self.cols + first..d * self.cols + first + row.len()];
                 let fitted: f64 = row.iter().zip(column).map(|(a, x)| a * x).sum();
-                let r = fitted - self.b[j * self.rhs + d];
+                let r = fitted - b[j * self.rhs + d];
                 total += r * r;
             }
         }
@@ -98,12 +98,47 @@ impl BandedRows {
 
 /// `min ‖A X − B‖²_F + λ ‖X‖²_F` for banded `A` (the rows in any order). `None` when the shapes
 /// do not fit, when `λ = 0` and `A` is not of full column rank to `tolerance` (its estimated
-/// condition number above `1 / tolerance`), or when the solution is not finite.
+/// condition number above `1 / tolerance`), or when the solution is not finite: [`factor`],
+/// then [`Factors::solve`] on `B`.
+#[cfg(test)]
 pub(crate) fn solve(problem: &BandedRows, ridge: f64, tolerance: f64) -> Option<Solved> {
+    factor(problem, ridge, tolerance)?.solve(&problem.b)
+}
+
+/// A banded `A` (with the ridge) factored into `R`, with the rotations that took each row into
+/// it: a right-hand side depends on `A` only through them, so [`Factors::solve`] replays them on
+/// it and back-substitutes, in `O(L W D)`, with the same bits as [`solve`] of that right-hand
+/// side (the factorisation's `O(L W²)` is not repeated).
+#[derive(Debug, Clone)]
+pub(crate) struct Factors {
+    /// `A`'s rows (their right-hand sides dropped), for the residual.
+    rows: BandedRows,
+    /// The rows in the order they were rotated in.
+    order: Vec<usize>,
+    /// `R`, row-major with `width` entries a row.
+    r: Vec<f64>,
+    width: usize,
+    /// What each row did, in `order`: `steps[offsets[n]..offsets[n + 1]]` for the `n`-th.
+    steps: Vec<Step>,
+    offsets: Vec<usize>,
+}
+
+/// One row's step against `R`'s row `row`.
+#[derive(Debug, Clone, Copy)]
+enum Step {
+    /// A Givens rotation of the row with `R`'s row.
+    Rotate { row: usize, cos: f64, sin: f64 },
+    /// `R`'s row was empty: the row became it.
+    Into { row: usize },
+}
+
+/// [`solve`]'s factorisation of `problem`'s `A` with the ridge `λ`: `None` when the shapes do
+/// not fit, or when `λ = 0` and `A` is not of full column rank to `tolerance`.
+pub(crate) fn factor(problem: &BandedRows, ridge: f64, tolerance: f64) -> Option<Factors> {
     if !(problem.fits() && ridge >= 0.0 && ridge.is_finite()) {
         return None;
     }
-    let (cols, rhs) = (problem.cols, problem.rhs);
+    let cols = problem.cols;
     // The rows in order of their first column, and the band `R` needs: row `i` of `R` reaches
     // from column `i` to the furthest column any row taken so far reaches.
     let mut order: Vec<usize> = (0..problem.rows()).collect();
@@ -115,16 +150,16 @@ pub(crate) fn solve(problem: &BandedRows, ridge: f64, tolerance: f64) -> Option<
         reach = reach.max(first + problem.row(j).len());
         width = width.max(reach - first);
     }
-    // `R` row-major with `width` entries a row (entry `o` of row `i` is column `i + o`), `c`
-    // row-major `K × D`.
+    // `R` row-major with `width` entries a row (entry `o` of row `i` is column `i + o`).
     let mut r = vec![0.0; cols * width];
-    let mut c = vec![0.0; cols * rhs];
     let root = math::sqrt(ridge);
     for i in 0..cols {
         r[i * width] = root;
     }
     let mut work = vec![0.0; width];
-    let mut work_b = vec![0.0; rhs];
+    let mut steps = Vec::with_capacity(problem.values.len());
+    let mut offsets = Vec::with_capacity(order.len() + 1);
+    offsets.push(0);
     let mut reach = 0;
     for &j in &order {
         let (first, row) = (problem.first[j], problem.row(j));
@@ -132,7 +167,6 @@ pub(crate) fn solve(problem: &BandedRows, ridge: f64, tolerance: f64) -> Option<
         let span = reach - first;
         work[..row.len()].copy_from_slice(row);
         work[row.len()..span].fill(0.0);
-        work_b.copy_from_slice(&problem.b[j * rhs..(j + 1) * rhs]);
         for i in first..reach {
             let lead = work[i - first];
             if lead == 0.0 {
@@ -145,7 +179,7 @@ pub(crate) fn solve(problem: &BandedRows, ridge: f64, tolerance: f64) -> Option<
             if diagonal == 0.0 {
                 // `R`'s row `i` is empty: the row becomes it, and nothing is left to rotate.
                 r_row.copy_from_slice(tail);
-                c[i * rhs..(i + 1) * rhs].copy_from_slice(&work_b);
+                steps.push(Step::Into { row: i });
                 break;
             }
             let norm = hypot(diagonal, lead);
@@ -153,29 +187,79 @@ pub(crate) fn solve(problem: &BandedRows, ridge: f64, tolerance: f64) -> Option<
             rotate(r_row, tail, cos, sin);
             r_row[0] = norm;
             tail[0] = 0.0;
-            rotate(&mut c[i * rhs..(i + 1) * rhs], &mut work_b, cos, sin);
+            steps.push(Step::Rotate { row: i, cos, sin });
         }
+        offsets.push(steps.len());
     }
     let band = Band { r: &r, cols, width };
     if ridge == 0.0 && !band.well_conditioned(tolerance) {
         return None;
     }
-    let mut x = vec![0.0; cols * rhs];
-    for d in 0..rhs {
-        let column = &mut x[d * cols..(d + 1) * cols];
-        for (i, v) in column.iter_mut().enumerate() {
-            *v = c[i * rhs + d];
-        }
-        band.back_substitute(column);
-    }
-    if x.iter().any(|v| !v.is_finite()) {
-        return None;
-    }
-    Some(Solved {
-        residual: problem.residual(&x),
-        solution: x,
-        rank: cols,
+    Some(Factors {
+        rows: BandedRows {
+            b: Vec::new(),
+            ..problem.clone()
+        },
+        order,
+        r,
+        width,
+        steps,
+        offsets,
     })
+}
+
+impl Factors {
+    /// The solution for `b` (row-major `L × D`, as [`BandedRows::b`]), as [`solve`] gives it
+    /// for the problem with these rows and `b`; `None` when `b` does not fit or the solution is
+    /// not finite.
+    pub(crate) fn solve(&self, b: &[f64]) -> Option<Solved> {
+        let (cols, rhs) = (self.rows.cols, self.rows.rhs);
+        if b.len() != self.rows.rows() * rhs {
+            return None;
+        }
+        // `c = Qᵀ B`, row-major `K × D`: each row's right-hand sides rotated as the row was.
+        let mut c = vec![0.0; cols * rhs];
+        let mut work_b = vec![0.0; rhs];
+        for (n, &j) in self.order.iter().enumerate() {
+            work_b.copy_from_slice(&b[j * rhs..(j + 1) * rhs]);
+            for step in &self.steps[self.offsets[n]..self.offsets[n + 1]] {
+                match *step {
+                    Step::Rotate { row, cos, sin } => {
+                        rotate(&mut c[row * rhs..(row + 1) * rhs], &mut work_b, cos, sin);
+                    }
+                    Step::Into { row } => c[row * rhs..(row + 1) * rhs].copy_from_slice(&work_b),
+                }
+            }
+        }
+        let band = Band {
+            r: &self.r,
+            cols,
+            width: self.width,
+        };
+        let mut x = vec![0.0; cols * rhs];
+        for d in 0..rhs {
+            let column = &mut x[d * cols..(d + 1) * cols];
+            for (i, v) in column.iter_mut().enumerate() {
+                *v = c[i * rhs + d];
+            }
+            band.back_substitute(column);
+        }
+        if x.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        Some(Solved {
+            residual: self.rows.residual_of(&x, b),
+            solution: x,
+            rank: cols,
+        })
+    }
+
+    /// The bytes the factors hold (`R`, the rotations and `A`'s rows).
+    pub(crate) fn bytes(&self) -> usize {
+        8 * (self.r.len() + self.rows.values.len() + 2 * self.rows.first.len())
+            + core::mem::size_of::<Step>() * self.steps.len()
+            + 8 * (self.order.len() + self.offsets.len())
+    }
 }
 
 /// The upper-triangular `R`, row-major with `width` entries a row (entry `o` of row `i` is
@@ -361,6 +445,35 @@ mod tests {
                 let banded = solve(&problem, ridge, 1e-12).expect("the ridge makes it well posed");
                 assert_solves(&banded, &a, &b, ridge, &dense_solution(&a, &b, ridge));
             }
+        }
+    }
+
+    #[test]
+    fn the_factors_solve_other_right_hand_sides_as_solving_afresh_does_bit_for_bit() {
+        for (seed, ridge) in [(3, 0.0), (4, 1e-6), (5, 1.0)] {
+            let (problem, _, _) = random_problem(200 + seed, 80, 25, 5, 2);
+            let (other, _, _) = random_problem(300 + seed, 80, 25, 5, 2);
+            let mut again = problem.clone();
+            again.b.clone_from(&other.b);
+            let factors = factor(&problem, ridge, 1e-12).expect("full rank or the ridge");
+            for p in [&problem, &again] {
+                assert_eq!(
+                    factors.solve(&p.b),
+                    solve(p, ridge, 1e-12),
+                    "seed {seed}, ridge {ridge}"
+                );
+            }
+            assert!(factors.solve(&problem.b[1..]).is_none(), "a short b");
+            let mut huge = problem.b.clone();
+            huge[0] = f64::MAX;
+            huge[2] = -f64::MAX;
+            let fresh = {
+                let mut p = problem.clone();
+                p.b.clone_from(&huge);
+                solve(&p, ridge, 1e-12)
+            };
+            assert_eq!(factors.solve(&huge), fresh, "an overflowing b as afresh");
+            assert!(factors.bytes() > 8 * factors.r.len());
         }
     }
 
