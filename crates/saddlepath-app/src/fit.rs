@@ -113,8 +113,8 @@ pub struct Learnt {
 /// one piece when it starts.
 #[derive(Debug, Clone)]
 pub enum Learning {
-    /// The batch learning, piece by piece, with the factors it was given.
-    Batch(Box<learn::BatchLearning>, Option<Factored>),
+    /// The batch learning, piece by piece.
+    Batch(Box<learn::BatchLearning>),
     /// Learned already.
     Done(Weights),
 }
@@ -164,7 +164,7 @@ impl Learning {
                     Some(factored) => learning.reusing(factored),
                     None => learning,
                 };
-                Self::Batch(Box::new(learning), earlier.cloned())
+                Self::Batch(Box::new(learning))
             }
             Learner::RolloutFit => Self::Done(
                 learn::rollout_fit(
@@ -181,7 +181,7 @@ impl Learning {
     /// Runs the next piece; `true` once the weights are ready.
     pub fn advance(&mut self) -> bool {
         match self {
-            Self::Batch(learning, _) => learning.advance(),
+            Self::Batch(learning) => learning.advance(),
             Self::Done(_) => true,
         }
     }
@@ -190,7 +190,7 @@ impl Learning {
     #[must_use]
     pub fn progress(&self) -> f32 {
         match self {
-            Self::Batch(learning, _) => learning.progress(),
+            Self::Batch(learning) => learning.progress(),
             Self::Done(_) => 1.0,
         }
     }
@@ -201,9 +201,10 @@ impl Learning {
     /// When the learning problem is degenerate.
     pub fn finish(self) -> AppResult<Learnt> {
         Ok(match self {
-            Self::Batch(learning, earlier) => {
+            Self::Batch(mut learning) => {
+                while !learning.advance() {}
+                let reused = learning.reused();
                 let (learned, factored) = learning.finish_factored()?;
-                let reused = matches!((&factored, &earlier), (Some(f), Some(e)) if f.shares(e));
                 Learnt {
                     weights: learned.weights,
                     factored,

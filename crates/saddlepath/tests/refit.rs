@@ -41,6 +41,13 @@ fn run(mut learning: BatchLearning) -> (usize, learn::Learned, Option<Factored>)
     (pieces, learned, factored)
 }
 
+/// Runs to the end: whether it learned on the factors it was given.
+fn reused(mut learning: BatchLearning) -> bool {
+    assert!(!learning.reused(), "not before it has run");
+    while !learning.advance() {}
+    learning.reused()
+}
+
 /// A learner of one problem: the DMP's (with its ridge) or the SMP's (with its seed).
 #[derive(Clone)]
 enum Learner {
@@ -158,6 +165,7 @@ fn new_targets_on_the_same_samples_learn_in_one_piece_with_the_same_bits() {
             assert_eq!(again, 1, "{what}, {change}: one piece");
             let kept = kept.unwrap_or_else(|| panic!("{what}, {change}: the factors stay"));
             assert!(kept.shares(&factored), "{what}, {change}: learned on them");
+            assert!(reused(learner.start(&system, path).reusing(&factored)));
             assert_eq!(bits(&learned), bits(&scratch), "{what}, {change}");
         }
         // The same problem again: the same result as the first time.
@@ -213,6 +221,7 @@ fn another_design_matrix_learns_from_scratch() {
     ];
     for (what, learning) in changes {
         let scratch = learning.clone().finish().expect("learns");
+        assert!(!reused(learning.clone().reusing(&factored)), "{what}");
         let (pieces, learned, _) = run(learning.reusing(&factored));
         assert!(pieces > 1, "{what}: learned from scratch");
         assert_eq!(bits(&learned), bits(&scratch), "{what}");
@@ -268,6 +277,7 @@ fn targets_that_are_not_finite_are_the_same_error_as_from_scratch() {
         };
         let (_, _, factored) = run(start(&system).expect("starts"));
         let factored = factored.expect("factors");
+        assert!(!reused(start(&huge).expect("starts").reusing(&factored)));
         let again = start(&huge).expect("starts").reusing(&factored).finish();
         let scratch = start(&huge).expect("starts").finish();
         assert!(again.is_err(), "{what}: {again:?}");

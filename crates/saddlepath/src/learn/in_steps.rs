@@ -47,6 +47,8 @@ pub struct BatchLearning {
     /// What the problem's design matrix is a function of.
     design: Design,
     state: State,
+    /// Whether the learning ran on earlier factors ([`BatchLearning::reused`]).
+    reused: bool,
 }
 
 #[derive(Clone)]
@@ -177,6 +179,7 @@ impl BatchLearning {
             state: State::Start {
                 trajectory: trajectory.clone(),
             },
+            reused: false,
         })
     }
 
@@ -213,7 +216,10 @@ impl BatchLearning {
                 trajectory,
                 factored,
             } => match factored.learn(&self.design.system, &trajectory) {
-                Some(Ok(learned)) => State::Done(Ok(learned), Some(factored)),
+                Some(Ok(learned)) => {
+                    self.reused = true;
+                    State::Done(Ok(learned), Some(factored))
+                }
                 Some(Err(error)) => State::Done(Err(error), None),
                 // Not on these factors after all: from scratch, in pieces.
                 None => State::Start { trajectory },
@@ -250,6 +256,14 @@ impl BatchLearning {
             done @ State::Done(..) => done,
         };
         matches!(self.state, State::Done(..))
+    }
+
+    /// Whether the learning was done on the factors given to [`BatchLearning::reusing`]
+    /// (without a factorisation): `false` while it runs, and where those factors were not of
+    /// this problem or learning from scratch had to decide.
+    #[must_use]
+    pub fn reused(&self) -> bool {
+        self.reused
     }
 
     /// The fraction done, in `[0, 1]` (the problem's build counts as a tenth).
@@ -345,8 +359,8 @@ impl BatchLearning {
             match ridge {
                 None => {
                     // Not clearly of full rank: the dense minimum-norm solver decides.
-                    if let Some(factors) = least_squares::banded::factor(&band, 0.0, tolerance)
-                        && let Some(solved) = factors.solve(&band.b)
+                    if let Some(factors) = least_squares::banded::factor(band, 0.0, tolerance)
+                        && let Some(solved) = factors.solve_own()
                     {
                         return match learned(solved, k, dims) {
                             Ok(learned) => State::Done(Ok(learned), Some(factored(factors))),
@@ -358,9 +372,9 @@ impl BatchLearning {
                     let result = ensure_usable(&band.values, &band.b).and_then(|()| {
                         let largest = column_norms(&band).into_iter().fold(0.0, f64::max);
                         let lambda = (ridge * largest) * (ridge * largest);
-                        let factors = least_squares::banded::factor(&band, lambda, tolerance)
+                        let factors = least_squares::banded::factor(band, lambda, tolerance)
                             .ok_or(NOT_FINITE)?;
-                        let solved = factors.solve(&band.b).ok_or(NOT_FINITE)?;
+                        let solved = factors.solve_own().ok_or(NOT_FINITE)?;
                         Ok((learned(solved, k, dims)?, factors))
                     });
                     return match result {

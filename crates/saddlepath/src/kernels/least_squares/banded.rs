@@ -102,7 +102,7 @@ impl BandedRows {
 /// then [`Factors::solve`] on `B`.
 #[cfg(test)]
 pub(crate) fn solve(problem: &BandedRows, ridge: f64, tolerance: f64) -> Option<Solved> {
-    factor(problem, ridge, tolerance)?.solve(&problem.b)
+    factor(problem.clone(), ridge, tolerance)?.solve_own()
 }
 
 /// A banded `A` (with the ridge) factored into `R`, with the rotations that took each row into
@@ -111,30 +111,30 @@ pub(crate) fn solve(problem: &BandedRows, ridge: f64, tolerance: f64) -> Option<
 /// side (the factorisation's `O(L W²)` is not repeated).
 #[derive(Debug, Clone)]
 pub(crate) struct Factors {
-    /// `A`'s rows (their right-hand sides dropped), for the residual.
+    /// `A`'s rows (with the right-hand sides they came with), for the residual.
     rows: BandedRows,
     /// The rows in the order they were rotated in.
     order: Vec<usize>,
     /// `R`, row-major with `width` entries a row.
     r: Vec<f64>,
     width: usize,
-    /// What each row did, in `order`: `steps[offsets[n]..offsets[n + 1]]` for the `n`-th.
-    steps: Vec<Step>,
+    /// What each row did, in `order`: the `n`-th row met `R`'s rows from its first column on,
+    /// one step each, `steps[offsets[n]..offsets[n + 1]]` (a rotation's `(cos, sin)`,
+    /// [`SKIPPED`] or [`BECAME`]; 16 bytes a step, as the factorisation's memory is what a
+    /// fresh solve pays for keeping them).
+    steps: Vec<[f64; 2]>,
     offsets: Vec<usize>,
 }
 
-/// One row's step against `R`'s row `row`.
-#[derive(Debug, Clone, Copy)]
-enum Step {
-    /// A Givens rotation of the row with `R`'s row.
-    Rotate { row: usize, cos: f64, sin: f64 },
-    /// `R`'s row was empty: the row became it.
-    Into { row: usize },
-}
+/// The step of a row whose entry at `R`'s row was zero already (no rotation has `cos = sin = 0`).
+const SKIPPED: [f64; 2] = [0.0, 0.0];
+
+/// The step of a row that met an empty row of `R` and became it (its last step).
+const BECAME: [f64; 2] = [f64::INFINITY, f64::INFINITY];
 
 /// [`solve`]'s factorisation of `problem`'s `A` with the ridge `λ`: `None` when the shapes do
 /// not fit, or when `λ = 0` and `A` is not of full column rank to `tolerance`.
-pub(crate) fn factor(problem: &BandedRows, ridge: f64, tolerance: f64) -> Option<Factors> {
+pub(crate) fn factor(problem: BandedRows, ridge: f64, tolerance: f64) -> Option<Factors> {
     if !(problem.fits() && ridge >= 0.0 && ridge.is_finite()) {
         return None;
     }
@@ -157,7 +157,17 @@ pub(crate) fn factor(problem: &BandedRows, ridge: f64, tolerance: f64) -> Option
         r[i * width] = root;
     }
     let mut work = vec![0.0; width];
-    let mut steps = Vec::with_capacity(problem.values.len());
+    // At most one step a column from each row's first to its reach.
+    let mut reach = 0;
+    let most: usize = order
+        .iter()
+        .map(|&j| {
+            let first = problem.first[j];
+            reach = usize::max(reach, first + problem.row(j).len());
+            reach - first
+        })
+        .sum();
+    let mut steps = Vec::with_capacity(most);
     let mut offsets = Vec::with_capacity(order.len() + 1);
     offsets.push(0);
     let mut reach = 0;
@@ -170,6 +180,7 @@ pub(crate) fn factor(problem: &BandedRows, ridge: f64, tolerance: f64) -> Option
         for i in first..reach {
             let lead = work[i - first];
             if lead == 0.0 {
+                steps.push(SKIPPED);
                 continue;
             }
             // The row's entries from column `i` on, against `R`'s row `i` from its diagonal.
@@ -179,7 +190,7 @@ pub(crate) fn factor(problem: &BandedRows, ridge: f64, tolerance: f64) -> Option
             if diagonal == 0.0 {
                 // `R`'s row `i` is empty: the row becomes it, and nothing is left to rotate.
                 r_row.copy_from_slice(tail);
-                steps.push(Step::Into { row: i });
+                steps.push(BECAME);
                 break;
             }
             let norm = hypot(diagonal, lead);
@@ -187,7 +198,7 @@ pub(crate) fn factor(problem: &BandedRows, ridge: f64, tolerance: f64) -> Option
             rotate(r_row, tail, cos, sin);
             r_row[0] = norm;
             tail[0] = 0.0;
-            steps.push(Step::Rotate { row: i, cos, sin });
+            steps.push([cos, sin]);
         }
         offsets.push(steps.len());
     }
@@ -196,10 +207,7 @@ pub(crate) fn factor(problem: &BandedRows, ridge: f64, tolerance: f64) -> Option
         return None;
     }
     Some(Factors {
-        rows: BandedRows {
-            b: Vec::new(),
-            ..problem.clone()
-        },
+        rows: problem,
         order,
         r,
         width,
@@ -222,12 +230,13 @@ impl Factors {
         let mut work_b = vec![0.0; rhs];
         for (n, &j) in self.order.iter().enumerate() {
             work_b.copy_from_slice(&b[j * rhs..(j + 1) * rhs]);
-            for step in &self.steps[self.offsets[n]..self.offsets[n + 1]] {
-                match *step {
-                    Step::Rotate { row, cos, sin } => {
-                        rotate(&mut c[row * rhs..(row + 1) * rhs], &mut work_b, cos, sin);
-                    }
-                    Step::Into { row } => c[row * rhs..(row + 1) * rhs].copy_from_slice(&work_b),
+            let steps = &self.steps[self.offsets[n]..self.offsets[n + 1]];
+            for (row, &step) in (self.rows.first[j]..).zip(steps) {
+                let c_row = &mut c[row * rhs..(row + 1) * rhs];
+                if step == BECAME {
+                    c_row.copy_from_slice(&work_b);
+                } else if step != SKIPPED {
+                    rotate(c_row, &mut work_b, step[0], step[1]);
                 }
             }
         }
@@ -254,10 +263,15 @@ impl Factors {
         })
     }
 
+    /// The solution for the right-hand sides the rows came with: [`solve`] of them.
+    pub(crate) fn solve_own(&self) -> Option<Solved> {
+        self.solve(&self.rows.b)
+    }
+
     /// The bytes the factors hold (`R`, the rotations and `A`'s rows).
     pub(crate) fn bytes(&self) -> usize {
-        8 * (self.r.len() + self.rows.values.len() + 2 * self.rows.first.len())
-            + core::mem::size_of::<Step>() * self.steps.len()
+        8 * (self.r.len() + self.rows.values.len() + self.rows.b.len() + 2 * self.rows.first.len())
+            + 16 * self.steps.len()
             + 8 * (self.order.len() + self.offsets.len())
     }
 }
@@ -455,7 +469,7 @@ mod tests {
             let (other, _, _) = random_problem(300 + seed, 80, 25, 5, 2);
             let mut again = problem.clone();
             again.b.clone_from(&other.b);
-            let factors = factor(&problem, ridge, 1e-12).expect("full rank or the ridge");
+            let factors = factor(problem.clone(), ridge, 1e-12).expect("full rank or the ridge");
             for p in [&problem, &again] {
                 assert_eq!(
                     factors.solve(&p.b),
