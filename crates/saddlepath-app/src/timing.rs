@@ -97,19 +97,6 @@ impl TimingChoice {
         k_changed || ((duration_changed || topology_changed) && self.is_default_kind())
     }
 
-    /// The choice to keep when the parameters go from `old` to `new`: the new default where
-    /// the change [resets](TimingChoice::resets) it, this one otherwise. This designs at once
-    /// where the default needs it; a command takes the [tentative
-    /// default](TimingChoice::tentative_default) instead and leaves the design to its rebuild.
-    #[must_use]
-    pub fn after_change(&self, old: &ModelParams, new: &ModelParams) -> Self {
-        if self.resets(old, new) {
-            Self::default_for(new)
-        } else {
-            self.clone()
-        }
-    }
-
     /// A short description for the UI.
     #[must_use]
     pub fn label(&self) -> &'static str {
@@ -280,26 +267,26 @@ mod tests {
         let mut new = old.clone();
         new.kernels = 20;
         let dwells = TimingChoice::Dwells(vec![1.0; 10]);
-        assert_eq!(dwells.after_change(&old, &new), TimingChoice::FitDuration);
+        assert!(dwells.resets(&old, &new), "per-saddle values are K long");
         let mut longer = old.clone();
         longer.system.steps = 1500;
-        assert_eq!(
-            dwells.after_change(&old, &longer),
-            dwells,
+        assert!(
+            !dwells.resets(&old, &longer),
             "a longer movement keeps typed dwells"
         );
-        assert_eq!(
-            TimingChoice::Parameters.after_change(&old, &longer),
-            TimingChoice::FitDuration,
+        assert!(
+            TimingChoice::Parameters.resets(&old, &longer),
             "the default follows the duration"
+        );
+        assert_eq!(
+            TimingChoice::tentative_default(&longer),
+            TimingChoice::FitDuration,
+            "and becomes the fitted one off the paper's duration"
         );
         let mut nu = old.clone();
         nu.smp.nu = 1.5;
-        assert_eq!(
-            dwells.after_change(&old, &nu),
-            dwells,
-            "other changes keep it"
-        );
+        assert!(!dwells.resets(&old, &nu), "other changes keep it");
+        assert!(!TimingChoice::Parameters.resets(&old, &nu));
     }
 
     #[test]

@@ -4,7 +4,7 @@
 use rand::Rng;
 
 use crate::error::Result;
-use crate::smp::{Channel as ChannelState, SaddleNetwork, Smp, StepRule};
+use crate::smp::{Channel as ChannelState, SaddleNetwork, Smp, StepRule, Topology};
 
 pub use crate::kernels::exp::{exp, exp_in_place};
 
@@ -37,6 +37,39 @@ impl Channel {
     ) -> Result<()> {
         self.0.step(network, dt, rule, step)
     }
+}
+
+/// A random saddle network of `kernels` saddles for the channel kernels' bit-for-bit tests
+/// (natively and in the browser): rates, dwell shapes and start drawn from `rng`, and by `case`
+/// without noise (every third), on a cycle (every other, from three saddles) and without the
+/// clamp (every fifth).
+///
+/// # Panics
+/// For `kernels` of zero or beyond the library's range.
+pub fn random_network<R: Rng + ?Sized>(rng: &mut R, kernels: usize, case: usize) -> Smp {
+    let k = kernels;
+    let mut smp = Smp::uniform(k, 1.0, 1.0, 1.2, 0.0).expect("valid");
+    for i in 0..k {
+        smp.alpha[i] = rng.random_range(1.0..20.0);
+        smp.beta[i] = rng.random_range(0.5..2.0);
+        smp.nu[i] = rng.random_range(1.05..3.0);
+        smp.epsilon[i] = if case.is_multiple_of(3) {
+            0.0
+        } else {
+            rng.random_range(0.0..1e-3)
+        };
+        smp.a0[i] = rng.random_range(0.0..1.0);
+    }
+    smp.topology = if case.is_multiple_of(2) || k < 3 {
+        Topology::Chain
+    } else {
+        Topology::Cycle
+    };
+    smp.raise_saddle_values();
+    if case.is_multiple_of(5) {
+        smp.clamp = None;
+    }
+    smp
 }
 
 /// The script's DMP learning problem as `reference_dmp` builds it: `A` (`L × K`) and `B`

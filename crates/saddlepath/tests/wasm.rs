@@ -2,10 +2,10 @@
 //! Chromium (`wasm-bindgen-test-runner`) must give the same numbers as natively.
 #![cfg(target_arch = "wasm32")]
 
+use saddlepath::StepRule;
 use saddlepath::internals::Channel;
 use saddlepath::noise::{Stream, seeded};
 use saddlepath::{Dmp, Preset, Smp, Task, TransformationSystem, Weights, cost, learn, rollout};
-use saddlepath::{StepRule, Topology};
 use wasm_bindgen_test::{wasm_bindgen_test, wasm_bindgen_test_configure};
 
 wasm_bindgen_test_configure!(run_in_browser);
@@ -183,27 +183,7 @@ fn the_simd128_channel_gives_the_portable_bits() {
     };
     for case in 0..96 {
         let k = case % 17 + 1;
-        let mut smp = Smp::uniform(k, 1.0, 1.0, 1.2, 0.0).expect("valid");
-        for i in 0..k {
-            smp.alpha[i] = rng.random_range(1.0..20.0);
-            smp.beta[i] = rng.random_range(0.5..2.0);
-            smp.nu[i] = rng.random_range(1.05..3.0);
-            smp.epsilon[i] = if case % 3 == 0 {
-                0.0
-            } else {
-                rng.random_range(0.0..1e-3)
-            };
-            smp.a0[i] = rng.random_range(0.0..1.0);
-        }
-        smp.topology = if case % 2 == 0 || k < 3 {
-            Topology::Chain
-        } else {
-            Topology::Cycle
-        };
-        smp.raise_saddle_values();
-        if case % 5 == 0 {
-            smp.clamp = None;
-        }
+        let smp = saddlepath::internals::random_network(&mut rng, k, case);
         let seed = rng.random();
         let (portable, diverged) = portable_run(&smp, &system, seed);
         let (dispatched, dispatched_diverged) = dispatched_run(&smp, &system, seed);

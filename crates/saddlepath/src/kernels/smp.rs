@@ -266,27 +266,7 @@ mod tests {
         let system = TransformationSystem::default();
         for case in 0..200 {
             let k = rng.random_range(1..=16);
-            let mut smp = Smp::uniform(k, 1.0, 1.0, 1.2, 0.0).expect("valid");
-            for i in 0..k {
-                smp.alpha[i] = rng.random_range(1.0..20.0);
-                smp.beta[i] = rng.random_range(0.5..2.0);
-                smp.nu[i] = rng.random_range(1.05..3.0);
-                smp.epsilon[i] = if case % 3 == 0 {
-                    0.0
-                } else {
-                    rng.random_range(0.0..1e-3)
-                };
-                smp.a0[i] = rng.random_range(0.0..1.0);
-            }
-            smp.topology = if case % 2 == 0 || k < 3 {
-                Topology::Chain
-            } else {
-                Topology::Cycle
-            };
-            smp.raise_saddle_values();
-            if case % 5 == 0 {
-                smp.clamp = None;
-            }
+            let smp = crate::internals::random_network(&mut rng, k, case);
             let seed = rng.random();
             assert_eq!(
                 dispatched_bits(&smp, &system, seed),
