@@ -15,8 +15,9 @@ use alloc::vec;
 use alloc::vec::Vec;
 
 /// A rollout kept current under single-weight edits, with the unit responses cached. The
-/// activations and the unit responses (at `K = 1000` over 1000 steps, 40 MB) are shared by the
-/// clones, which copy only the current rollout and weights.
+/// activations and the unit responses (at `K = 1000` over 1000 steps, 8 MB and 24 MB: each
+/// response keeps its positions, velocities and accelerations, its forcing is the activations)
+/// are shared by the clones, which copy only the current rollout and weights.
 #[derive(Debug, Clone)]
 pub struct LinearRollout {
     system: TransformationSystem,
@@ -214,7 +215,7 @@ impl LinearRolloutBuild {
         let k = activations.kernels();
         Ok(Self {
             // Filled a group of kernels a piece, its memory touched as it goes.
-            unit: Rollout::reserved(k, system.steps, system.dt_secs),
+            unit: Rollout::reserved_responses(k, system.steps, system.dt_secs),
             unit_peak: Vec::with_capacity(k),
             system,
             task,
@@ -235,19 +236,19 @@ impl LinearRolloutBuild {
 
     /// Integrates the next group of unit responses; `true` once every one is done.
     pub fn advance(&mut self) -> bool {
-        let (k, n) = (self.activations.kernels(), self.system.steps);
+        let k = self.activations.kernels();
         if self.next >= k {
             return true;
         }
         let (from, to) = (self.next, (self.next + self.kernels_per_piece()).min(k));
         self.unit.zero_up_to(to);
-        for i in from..to {
-            self.unit.forcing[i * n..(i + 1) * n].copy_from_slice(self.activations.kernel(i));
-        }
         let (start, goal) = (vec![(0.0, 0.0); to], vec![0.0; to]);
+        let activations = &self.activations;
         let bad = self
             .unit
-            .integrate_dimensions(&self.system, from, to, &start, &goal);
+            .integrate_dimensions(&self.system, from, to, &start, &goal, |i| {
+                activations.kernel(i)
+            });
         self.diverged = match (self.diverged, bad) {
             (Some(a), Some(b)) => Some(a.min(b)),
             (a, b) => a.or(b),

@@ -145,10 +145,12 @@ impl Rollout {
         }
     }
 
-    /// A rollout of `dimensions` whose storage is reserved but holds none yet: the first
-    /// `d` dimensions become usable (zero) with [`Rollout::zero_up_to`]`(d)`, so a rollout
-    /// filled a few dimensions at a time touches its memory as it goes.
-    pub(crate) fn reserved(dimensions: usize, steps: usize, dt_secs: f64) -> Self {
+    /// The responses of `dimensions` to forcing kept elsewhere (the unit responses, whose
+    /// forcing is the activations': [`Rollout::forcing`] is not for them), their storage
+    /// reserved but holding none yet: the first `d` dimensions become usable (zero) with
+    /// [`Rollout::zero_up_to`]`(d)`, so responses filled a few at a time touch their memory as
+    /// they go.
+    pub(crate) fn reserved_responses(dimensions: usize, steps: usize, dt_secs: f64) -> Self {
         let (m, n) = (dimensions * (steps + 1), dimensions * steps);
         Self {
             dimensions,
@@ -157,20 +159,20 @@ impl Rollout {
             position: Vec::with_capacity(m),
             velocity: Vec::with_capacity(m),
             acceleration: Vec::with_capacity(n),
-            forcing: Vec::with_capacity(n),
+            forcing: Vec::new(),
         }
     }
 
-    /// Makes the first `dimensions` dimensions usable, zero where they were not yet.
+    /// Makes the first `dimensions` responses of [`Rollout::reserved_responses`] usable, zero
+    /// where they were not yet.
     pub(crate) fn zero_up_to(&mut self, dimensions: usize) {
         let d = dimensions.min(self.dimensions);
         let (m, n) = (self.steps + 1, self.steps);
-        for (values, per) in [(&mut self.position, m), (&mut self.velocity, m)] {
-            if values.len() < d * per {
-                values.resize(d * per, 0.0);
-            }
-        }
-        for (values, per) in [(&mut self.acceleration, n), (&mut self.forcing, n)] {
+        for (values, per) in [
+            (&mut self.position, m),
+            (&mut self.velocity, m),
+            (&mut self.acceleration, n),
+        ] {
             if values.len() < d * per {
                 values.resize(d * per, 0.0);
             }
@@ -187,29 +189,46 @@ impl Rollout {
         start: &[(f64, f64)],
         goal: &[f64],
     ) -> Option<usize> {
-        self.integrate_dimensions(system, 0, self.dimensions, start, goal)
+        let forcing = core::mem::take(&mut self.forcing);
+        let n = self.steps;
+        let dimensions = self.dimensions;
+        let bad = self.integrate_dimensions(system, 0, dimensions, start, goal, |d| {
+            &forcing[d * n..(d + 1) * n]
+        });
+        self.forcing = forcing;
+        bad
     }
 
     /// [`Rollout::integrate_all`] for the dimensions `from..to` only (`start` and `goal` are
-    /// still indexed by dimension). With `from` a multiple of four, and `to` too unless it is
-    /// the last dimension, the dimensions go in the same groups of four as in one call for
-    /// all, so they get the same bits.
-    pub(crate) fn integrate_dimensions(
+    /// still indexed by dimension), dimension `d` driven by `forcing(d)` (`N` values). With
+    /// `from` a multiple of four, and `to` too unless it is the last dimension, the dimensions go
+    /// in the same groups of four as in one call for all, so they get the same bits.
+    pub(crate) fn integrate_dimensions<'f>(
         &mut self,
         system: &TransformationSystem,
         from: usize,
         to: usize,
         start: &[(f64, f64)],
         goal: &[f64],
+        forcing: impl Fn(usize) -> &'f [f64],
     ) -> Option<usize> {
         let to = to.min(self.dimensions).min(start.len()).min(goal.len());
         let mut first_bad: Option<usize> = None;
         let mut d = from;
         while d < to {
             let (lanes, bad) = match to - d {
-                1 => (1, self.integrate_block::<1>(system, d, start, goal)),
-                2 | 3 => (2, self.integrate_block::<2>(system, d, start, goal)),
-                _ => (4, self.integrate_block::<4>(system, d, start, goal)),
+                1 => (
+                    1,
+                    self.integrate_block::<1>(system, d, start, goal, &forcing),
+                ),
+                2 | 3 => (
+                    2,
+                    self.integrate_block::<2>(system, d, start, goal, &forcing),
+                ),
+                _ => (
+                    4,
+                    self.integrate_block::<4>(system, d, start, goal, &forcing),
+                ),
             };
             d += lanes;
             first_bad = match (first_bad, bad) {
@@ -221,18 +240,18 @@ impl Rollout {
     }
 
     /// Integrates dimensions `first .. first + L` together.
-    fn integrate_block<const L: usize>(
+    fn integrate_block<'f, const L: usize>(
         &mut self,
         system: &TransformationSystem,
         first: usize,
         start: &[(f64, f64)],
         goal: &[f64],
+        forcing: &impl Fn(usize) -> &'f [f64],
     ) -> Option<usize> {
         let (n, m) = (self.steps, self.steps + 1);
         let mut positions = self.position[first * m..(first + L) * m].chunks_exact_mut(m);
         let mut velocities = self.velocity[first * m..(first + L) * m].chunks_exact_mut(m);
         let mut accelerations = self.acceleration[first * n..(first + L) * n].chunks_exact_mut(n);
-        let mut forcing = self.forcing[first * n..(first + L) * n].chunks_exact(n);
         let traces: [Trace<'_>; L] = core::array::from_fn(|_| Trace {
             position: positions.next().unwrap_or_default(),
             velocity: velocities.next().unwrap_or_default(),
@@ -241,7 +260,7 @@ impl Rollout {
         system.integrate_lanes(
             core::array::from_fn(|l| start[first + l]),
             core::array::from_fn(|l| goal[first + l]),
-            core::array::from_fn(|_| forcing.next().unwrap_or_default()),
+            core::array::from_fn(|l| forcing(first + l)),
             traces,
         )
     }
