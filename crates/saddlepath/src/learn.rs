@@ -238,8 +238,8 @@ fn dmp_band(
     Some((band, sums))
 }
 
-/// The targets `b = (Σ_i Ψ_i) fd` of [`dmp_band`]'s rows (row-major `L × D`) from the sums of
-/// the Gaussians each row keeps.
+/// The targets `b = (Σ_i Ψ_i) fd` (row-major `L × D`) from the sums of the Gaussians at each
+/// sample: those each row of [`dmp_band`] keeps, or all of them ([`dmp_targets`]).
 pub(crate) fn band_targets(
     system: &TransformationSystem,
     trajectory: &Trajectory,
@@ -351,21 +351,15 @@ pub(crate) fn dmp_design(
     Ok((a, sums))
 }
 
-/// The targets `b = (Σ_i Ψ_i) fd` of [`dmp_problem`] (`L × D`) from the sums of [`dmp_design`].
+/// The targets `b = (Σ_i Ψ_i) fd` of [`dmp_problem`] (`L × D`) from the sums of [`dmp_design`]:
+/// [`band_targets`]'s, as a matrix.
 pub(crate) fn dmp_targets(
     system: &TransformationSystem,
     trajectory: &Trajectory,
     sums: &[f64],
 ) -> DMatrix<f64> {
     let (l, dims) = (trajectory.len(), trajectory.dimensions());
-    let fd = desired_forcing(system, trajectory);
-    let mut b = DMatrix::<f64>::zeros(l, dims);
-    for (j, s) in sums.iter().enumerate().take(l) {
-        for d in 0..dims {
-            b[(j, d)] = s * fd[j * dims + d];
-        }
-    }
-    b
+    DMatrix::from_row_slice(l, dims, &band_targets(system, trajectory, sums))
 }
 
 /// The targets `F_d` of the SMP's learning problem (`L × D`), as [`reference_smp`] and

@@ -143,12 +143,15 @@ pub(crate) fn factor(problem: BandedRows, ridge: f64, tolerance: f64) -> Option<
     // from column `i` to the furthest column any row taken so far reaches.
     let mut order: Vec<usize> = (0..problem.rows()).collect();
     order.sort_by_key(|&j| problem.first[j]);
+    // With it, how many steps the rows take at most: one a column from a row's first to its reach.
     let mut reach = 0;
     let mut width = 1;
+    let mut most = 0;
     for &j in &order {
         let first = problem.first[j];
         reach = reach.max(first + problem.row(j).len());
         width = width.max(reach - first);
+        most += reach - first;
     }
     // `R` row-major with `width` entries a row (entry `o` of row `i` is column `i + o`).
     let mut r = vec![0.0; cols * width];
@@ -157,16 +160,6 @@ pub(crate) fn factor(problem: BandedRows, ridge: f64, tolerance: f64) -> Option<
         r[i * width] = root;
     }
     let mut work = vec![0.0; width];
-    // At most one step a column from each row's first to its reach.
-    let mut reach = 0;
-    let most: usize = order
-        .iter()
-        .map(|&j| {
-            let first = problem.first[j];
-            reach = usize::max(reach, first + problem.row(j).len());
-            reach - first
-        })
-        .sum();
     let mut steps = Vec::with_capacity(most);
     let mut offsets = Vec::with_capacity(order.len() + 1);
     offsets.push(0);
