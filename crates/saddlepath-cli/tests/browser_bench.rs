@@ -46,11 +46,15 @@ fn browser_benchmarks() {
     let cases = [
         (CaseKind::Pipeline, ModelKind::Dmp, 10, 20),
         (CaseKind::Pipeline, ModelKind::Smp, 10, 20),
+        (CaseKind::PipelineLocal, ModelKind::Dmp, 10, 20),
         (CaseKind::Pipeline, ModelKind::Dmp, 100, 2),
         (CaseKind::Pipeline, ModelKind::Smp, 100, 2),
+        (CaseKind::PipelineLocal, ModelKind::Dmp, 100, 2),
+        (CaseKind::Pipeline, ModelKind::Dmp, 200, 1),
+        (CaseKind::Pipeline, ModelKind::Smp, 200, 1),
+        (CaseKind::PipelineLocal, ModelKind::Dmp, 200, 1),
         (CaseKind::Pipeline, ModelKind::Dmp, 1000, 1),
         (CaseKind::Pipeline, ModelKind::Smp, 1000, 1),
-        (CaseKind::PipelineLocal, ModelKind::Dmp, 100, 2),
         (CaseKind::PipelineLocal, ModelKind::Dmp, 1000, 1),
         (CaseKind::RelearnGoal, ModelKind::Dmp, 100, 20),
         (CaseKind::RelearnGoal, ModelKind::Smp, 100, 20),
@@ -62,6 +66,7 @@ fn browser_benchmarks() {
         (CaseKind::DragUpdate, ModelKind::Dmp, 50, 2000),
         (CaseKind::CanonicalFast, ModelKind::Smp, 100, 10),
     ];
+    let mut medians = Vec::new();
     for (kind, model, kernels, batch) in cases {
         let mut case = Prepared::new(CaseSpec {
             kind,
@@ -74,10 +79,30 @@ fn browser_benchmarks() {
             "browser-bench {kind} {model} K={kernels}: median {:.1} µs per run",
             ns / 1e3
         );
+        medians.push(((kind, model, kernels), ns));
+    }
+    // The scaling targets, as ratios within this run (as `saddlepath bench` checks them).
+    let median = |key| medians.iter().find(|(k, _)| *k == key).map(|(_, ns)| *ns);
+    for (kind, model) in [
+        (CaseKind::Pipeline, ModelKind::Dmp),
+        (CaseKind::Pipeline, ModelKind::Smp),
+        (CaseKind::PipelineLocal, ModelKind::Dmp),
+    ] {
+        if let (Some(lo), Some(hi)) = (median((kind, model, 10)), median((kind, model, 1000))) {
+            let ratio = hi / lo;
+            console_log!(
+                "browser-bench target {kind} {model} K=1000 / K=10 <= 150: {ratio:.0}× ({})",
+                verdict(ratio <= 150.0)
+            );
+        }
     }
     parameter_change(CaseKind::Pipeline, PARAMETER_CHANGE_KERNELS);
     parameter_change(CaseKind::PipelineLocal, PARAMETER_CHANGE_KERNELS);
     goal_move(PARAMETER_CHANGE_KERNELS);
+}
+
+fn verdict(met: bool) -> &'static str {
+    if met { "met" } else { "MISSED" }
 }
 
 /// A goal drag's move in the app re-learns both models on the last learnings' factors and rolls
@@ -94,8 +119,9 @@ fn goal_move(kernels: usize) {
     let (mut dmp, mut smp) = (case(ModelKind::Dmp), case(ModelKind::Smp));
     let ns = median_ns(|| dmp.run().expect("DMP") + smp.run().expect("SMP"), 10, 15);
     console_log!(
-        "browser-bench goal_move K={kernels}: median {:.1} µs per run",
-        ns / 1e3
+        "browser-bench goal_move K={kernels}: median {:.1} µs per run ({} within 16 ms)",
+        ns / 1e3,
+        verdict(ns < 16e6)
     );
 }
 
@@ -123,7 +149,8 @@ fn parameter_change(dmp_case: CaseKind, kernels: usize) {
         15,
     );
     console_log!(
-        "browser-bench parameter_change {dmp_case} K={kernels}: median {:.1} µs per run",
-        ns / 1e3
+        "browser-bench parameter_change {dmp_case} K={kernels}: median {:.1} µs per run ({} within 16 ms)",
+        ns / 1e3,
+        verdict(ns < 16e6)
     );
 }

@@ -1,6 +1,6 @@
 //! The table `cargo xtask bench` writes into `docs/performance.md`: the medians of
 //! `saddlepath bench --format json`, one row per case and model, one column per `K`, under a line
-//! naming the machine and the date. Only the region between the two marker comments is
+//! naming the machine and the date, then the targets the report checked. Only the region between the two marker comments is
 //! replaced; the prose around it is kept.
 
 use std::time::{SystemTime, UNIX_EPOCH};
@@ -24,7 +24,8 @@ struct Row {
 }
 
 /// The table for a `saddlepath bench --format json` report: the machine line, then one row per
-/// case and model (in the report's order) with a column for every `K` the report has.
+/// case and model (in the report's order) with a column for every `K` the report has, then the
+/// report's `targets` (what each asks, the value and whether it was met), if it has any.
 pub fn render(report: &str, date: &str, quick: bool) -> Result<String> {
     let report = json::parse(report).map_err(|e| format!("saddlepath bench printed {e}"))?;
     let machine = report
@@ -116,6 +117,31 @@ pub fn render(report: &str, date: &str, quick: bool) -> Result<String> {
         }
         out.push('\n');
     }
+    let targets = report
+        .get("targets")
+        .and_then(Value::as_array)
+        .unwrap_or(&[]);
+    if !targets.is_empty() {
+        out.push_str("\nTargets, from the same run:\n\n");
+    }
+    for target in targets {
+        let field = |key: &str| {
+            target
+                .get(key)
+                .and_then(Value::as_str)
+                .ok_or_else(|| format!("a bench target has no `{key}`"))
+        };
+        let met = target
+            .get("met")
+            .and_then(Value::as_bool)
+            .ok_or("a bench target has no `met`")?;
+        out.push_str(&format!(
+            "- `{}`: {} ({})\n",
+            field("what")?,
+            field("value")?,
+            if met { "met" } else { "**missed**" }
+        ));
+    }
     Ok(out)
 }
 
@@ -189,6 +215,10 @@ mod tests {
           "median_ns": 7430000000, "min_ns": 7000000000, "runs": 3 },
         { "case": "canonical_fast", "model": "smp", "kernels": 100, "steps": 1000,
           "median_ns": 812, "min_ns": 800, "runs": 9 }
+      ],
+      "targets": [
+        { "what": "pipeline dmp K=1000 / K=10 <= 150", "value": "22791×", "met": false },
+        { "what": "pipeline dmp K=10 < 100 µs", "value": "326.00 µs", "met": true }
       ]
     }"#;
 
@@ -208,7 +238,14 @@ mod tests {
         assert_eq!(lines[3], "|---|---|---:|---:|---:|");
         assert_eq!(lines[4], "| pipeline | DMP | 326.00 µs |  | 7.43 s |");
         assert_eq!(lines[5], "| canonical_fast | SMP |  | 812 ns |  |");
-        assert_eq!(lines.len(), 6);
+        assert_eq!(lines[6], "");
+        assert_eq!(lines[7], "Targets, from the same run:");
+        assert_eq!(
+            lines[9],
+            "- `pipeline dmp K=1000 / K=10 <= 150`: 22791× (**missed**)"
+        );
+        assert_eq!(lines[10], "- `pipeline dmp K=10 < 100 µs`: 326.00 µs (met)");
+        assert_eq!(lines.len(), 11);
         let quick = render(REPORT, "2026-01-02", true).expect("renders");
         assert!(
             quick.contains("`cargo xtask bench --quick` (a smoke run"),
@@ -223,6 +260,7 @@ mod tests {
             "{\"results\": []}",
             "{\"machine\": {\"cpu\": \"x\", \"cores\": 1, \"vector_unit\": \"AVX2\"}, \"results\": []}",
             "{\"machine\": {\"cpu\": \"x\", \"cores\": 1, \"vector_unit\": \"AVX2\"}, \"results\": [{\"case\": \"learn\"}]}",
+            "{\"machine\": {\"cpu\": \"x\", \"cores\": 1, \"vector_unit\": \"AVX2\"}, \"results\": [{\"case\": \"learn\", \"model\": \"dmp\", \"kernels\": 10, \"median_ns\": 5}], \"targets\": [{\"what\": \"x\", \"value\": \"1\"}]}",
             "not json",
         ] {
             assert!(render(bad, "2026-01-02", false).is_err(), "{bad}");

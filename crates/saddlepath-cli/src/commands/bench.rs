@@ -16,6 +16,20 @@ pub struct BenchReport {
     pub machine: Machine,
     /// One entry per case, model and `K`, in report order.
     pub results: Vec<BenchJson>,
+    /// The targets these results allow checking ([`targets`]).
+    pub targets: Vec<Target>,
+}
+
+/// A performance target checked on one run's results: what it asks, the value measured and
+/// whether it holds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Target {
+    /// The target, for example `"pipeline dmp K=1000 / K=10 <= 150"`.
+    pub what: String,
+    /// The measured value, as printed (a duration or a ratio).
+    pub value: String,
+    /// Whether the value meets the target.
+    pub met: bool,
 }
 
 /// One measurement in JSON.
@@ -99,6 +113,7 @@ pub fn run(args: &BenchArgs, format: Format) -> CliResult<String> {
         Format::Json => output::json_pretty(&BenchReport {
             machine,
             results: results.iter().map(BenchJson::from).collect(),
+            targets: targets(&results),
         }),
         _ => Ok(format!("machine: {machine}\n\n{}", text(&results))),
     }
@@ -130,7 +145,7 @@ fn find(
         .find(|m| m.spec.kind == kind && m.spec.model == model && m.spec.kernels == k)
 }
 
-/// The table, then the targets where the results allow checking them.
+/// The table, then the targets the results allow checking.
 fn text(results: &[Measurement]) -> String {
     let mut s = format!(
         "{:<20}{:<6}{:>6}{:>14}{:>14}{:>9}\n",
@@ -147,48 +162,169 @@ fn text(results: &[Measurement]) -> String {
             m.runs
         ));
     }
-    let mut targets = Vec::new();
-    for model in [ModelKind::Dmp, ModelKind::Smp] {
-        if let Some(m) = find(results, CaseKind::Pipeline, model, 10) {
-            targets.push(check(
-                &format!("pipeline {model} K=10 < 100 µs"),
-                duration(m.median_ns),
-                m.median_ns < 100_000,
-            ));
-        }
-    }
-    if let (Some(hi), Some(lo)) = (
-        find(results, CaseKind::CanonicalFast, ModelKind::Smp, 1000),
-        find(results, CaseKind::CanonicalFast, ModelKind::Smp, 100),
-    ) {
-        let ratio = hi.median_ns as f64 / lo.median_ns.max(1) as f64;
-        targets.push(check(
-            "canonical_fast K=1000 / K=100 <= 12",
-            format!("{ratio:.2}"),
-            ratio <= 12.0,
-        ));
-    }
-    for model in [ModelKind::Dmp, ModelKind::Smp] {
-        if let Some(m) = find(results, CaseKind::DragUpdate, model, bench::DRAG_KERNELS) {
-            targets.push(check(
-                &format!("drag_update {model} K=50 < 50 µs"),
-                duration(m.median_ns),
-                m.median_ns < 50_000,
-            ));
-        }
-    }
+    let targets = targets(results);
     if !targets.is_empty() {
         s.push_str("\ntargets\n");
         for t in targets {
-            s.push_str(&t);
+            s.push_str(&format!(
+                "  {:<44}{:>12}  {}\n",
+                t.what,
+                t.value,
+                if t.met { "met" } else { "MISSED" }
+            ));
         }
     }
     s
 }
 
-fn check(what: &str, value: String, met: bool) -> String {
-    format!(
-        "  {what:<40}{value:>12}  {}\n",
-        if met { "met" } else { "MISSED" }
-    )
+/// The pipelines whose growth in `K` is held to [`LARGEST_GROWTH`] and whose `K = 200` run to
+/// [`K_200_BUDGET_NS`]: the paper's DMP and SMP with the script's learners, and the DMP with
+/// local widths and the ridge learner (`pipeline_local`).
+const SCALING_PIPELINES: [(CaseKind, ModelKind); 3] = [
+    (CaseKind::Pipeline, ModelKind::Dmp),
+    (CaseKind::Pipeline, ModelKind::Smp),
+    (CaseKind::PipelineLocal, ModelKind::Dmp),
+];
+
+/// The most a pipeline at `K = 1000` may take, as a multiple of the same pipeline at `K = 10`
+/// (linear growth would be 100).
+const LARGEST_GROWTH: f64 = 150.0;
+
+/// The most a pipeline at `K = 200` may take, in nanoseconds.
+const K_200_BUDGET_NS: u64 = 10_000_000;
+
+/// The targets `results` allow checking: the `K = 10` pipelines, the channel's growth from
+/// `K = 100` to `1000` and the drag update (the speed work's), and for many kernels each
+/// pipeline (`pipeline` for both models, `pipeline_local` for the DMP) at `K = 1000` against
+/// `K = 10`, at most 150 times (a ratio within this one run, so that it compares on any
+/// machine), and at `K = 200`, under 10 ms.
+#[must_use]
+pub fn targets(results: &[Measurement]) -> Vec<Target> {
+    let mut targets = Vec::new();
+    let mut push = |what: String, value: String, met: bool| {
+        targets.push(Target { what, value, met });
+    };
+    for model in [ModelKind::Dmp, ModelKind::Smp] {
+        if let Some(m) = find(results, CaseKind::Pipeline, model, 10) {
+            push(
+                format!("pipeline {model} K=10 < 100 µs"),
+                duration(m.median_ns),
+                m.median_ns < 100_000,
+            );
+        }
+    }
+    if let Some(ratio) = growth(results, CaseKind::CanonicalFast, ModelKind::Smp, 100, 1000) {
+        push(
+            "canonical_fast K=1000 / K=100 <= 12".to_owned(),
+            format!("{ratio:.2}"),
+            ratio <= 12.0,
+        );
+    }
+    for model in [ModelKind::Dmp, ModelKind::Smp] {
+        if let Some(m) = find(results, CaseKind::DragUpdate, model, bench::DRAG_KERNELS) {
+            push(
+                format!("drag_update {model} K=50 < 50 µs"),
+                duration(m.median_ns),
+                m.median_ns < 50_000,
+            );
+        }
+    }
+    for (kind, model) in SCALING_PIPELINES {
+        let name = kind.name();
+        if let Some(ratio) = growth(results, kind, model, 10, 1000) {
+            push(
+                format!("{name} {model} K=1000 / K=10 <= {LARGEST_GROWTH}"),
+                format!("{ratio:.0}×"),
+                ratio <= LARGEST_GROWTH,
+            );
+        }
+        if let Some(m) = find(results, kind, model, 200) {
+            push(
+                format!("{name} {model} K=200 < 10 ms"),
+                duration(m.median_ns),
+                m.median_ns < K_200_BUDGET_NS,
+            );
+        }
+    }
+    targets
+}
+
+/// The median of `kind` for `model` at `K = to` over its median at `K = from`.
+fn growth(
+    results: &[Measurement],
+    kind: CaseKind,
+    model: ModelKind,
+    from: usize,
+    to: usize,
+) -> Option<f64> {
+    let (lo, hi) = (
+        find(results, kind, model, from)?,
+        find(results, kind, model, to)?,
+    );
+    Some(hi.median_ns as f64 / lo.median_ns.max(1) as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bench::CaseSpec;
+
+    fn measured(kind: CaseKind, model: ModelKind, kernels: usize, median_ns: u64) -> Measurement {
+        Measurement {
+            spec: CaseSpec {
+                kind,
+                model,
+                kernels,
+            },
+            median_ns,
+            min_ns: median_ns,
+            runs: 1,
+        }
+    }
+
+    fn verdict<'a>(targets: &'a [Target], what: &str) -> Option<&'a Target> {
+        targets.iter().find(|t| t.what == what)
+    }
+
+    #[test]
+    fn the_scaling_targets_are_ratios_within_the_run_and_the_k_200_budget() {
+        use CaseKind::{Pipeline, PipelineLocal};
+        use ModelKind::{Dmp, Smp};
+        let results = [
+            measured(Pipeline, Dmp, 10, 100_000),
+            measured(Pipeline, Dmp, 200, 10_000_000),
+            measured(Pipeline, Dmp, 1000, 15_100_000),
+            measured(Pipeline, Smp, 10, 200_000),
+            measured(Pipeline, Smp, 200, 9_999_999),
+            measured(Pipeline, Smp, 1000, 30_000_000),
+            measured(PipelineLocal, Dmp, 10, 100_000),
+            measured(PipelineLocal, Dmp, 1000, 15_000_000),
+        ];
+        let targets = targets(&results);
+        let check = |what: &str| verdict(&targets, what).map(|t| (t.value.as_str(), t.met));
+        assert_eq!(
+            check("pipeline dmp K=1000 / K=10 <= 150"),
+            Some(("151×", false))
+        );
+        assert_eq!(
+            check("pipeline dmp K=200 < 10 ms"),
+            Some(("10.00 ms", false))
+        );
+        assert_eq!(
+            check("pipeline smp K=1000 / K=10 <= 150"),
+            Some(("150×", true))
+        );
+        assert_eq!(
+            check("pipeline smp K=200 < 10 ms"),
+            Some(("10.00 ms", true))
+        );
+        assert_eq!(
+            check("pipeline_local dmp K=1000 / K=10 <= 150"),
+            Some(("150×", true))
+        );
+        // No K = 200 run of `pipeline_local`: nothing to check, rather than a verdict.
+        assert_eq!(check("pipeline_local dmp K=200 < 10 ms"), None);
+        let text = text(&results);
+        assert!(text.contains("pipeline dmp K=1000 / K=10 <= 150") && text.contains("MISSED"));
+    }
 }

@@ -54,7 +54,7 @@ const RECOMPUTE_BELOW: f64 = 1.490_116_119_384_765_6e-8;
 pub(crate) struct MinimumNorm {
     /// `X`, column-major `K × D`.
     pub solution: Vec<f64>,
-    /// `‖A X − B‖²_F`, from `A` itself.
+    /// `‖A X − B‖²_F`, from the factorisation ([`factored_residual`]).
     pub residual: f64,
     /// The numerical rank.
     pub rank: usize,
@@ -102,21 +102,20 @@ fn solve_with(
     tolerance: f64,
     ridge: Option<f64>,
 ) -> Option<MinimumNorm> {
-    let mut work = Work::start(a, b, rows, cols, tolerance, ridge)?;
+    let mut work = Work::start(a.to_vec(), b.to_vec(), rows, cols, tolerance, ridge)?;
     // The pieces of `InSteps`, one after another.
-    let solution = crate::kernels::vector_width::widest(
+    crate::kernels::vector_width::widest(
         #[inline(always)]
         || {
             let mut phase = Phase::Candidates;
             loop {
                 phase = match work.step(phase) {
-                    Phase::Solved(solution) => break solution,
+                    Phase::Done(solved) => break solved,
                     next => next,
                 };
             }
         },
-    )?;
-    finish(a, b, rows, cols, solution, work.factor.steps)
+    )
 }
 
 /// The most columns one piece of the catch-up brings up to date (its products, `s × 128` for
@@ -136,17 +135,16 @@ const PIVOT_PIECE: usize = 1 << 21;
 /// same order (so the same bits), in pieces of bounded work, for a caller that must not hold
 /// its thread for the whole solve (the app draws a frame between pieces). The pieces: the
 /// pivoting among the candidates, the catch-up [`CATCH_UP_PIECE`] columns at a time, the rest
-/// of the pivoting, the solution, the residual.
+/// of the pivoting, the solution with its residual. `A` is factored where it lies (its
+/// distinct columns gathered in place), so a solve holds one copy of it, not two.
 #[derive(Clone)]
 pub(crate) struct InSteps {
-    a: Vec<f64>,
-    b: Vec<f64>,
     work: Work,
     phase: Phase,
 }
 
-/// Where a solve is: the factorisation's pieces ([`Work::step`]), its solution (`None` if not
-/// finite), and for [`InSteps`] the result with its residual.
+/// Where a solve is: the factorisation's pieces ([`Work::step`]), then the result (`None` if
+/// not finite).
 #[derive(Clone)]
 enum Phase {
     Candidates,
@@ -156,7 +154,6 @@ enum Phase {
     },
     Rest,
     Solution,
-    Solved(Option<Vec<f64>>),
     Done(Option<MinimumNorm>),
 }
 
@@ -172,10 +169,8 @@ impl InSteps {
         tolerance: f64,
         ridge: Option<f64>,
     ) -> Option<Self> {
-        let work = Work::start(&a, &b, rows, cols, tolerance, ridge)?;
+        let work = Work::start(a, b, rows, cols, tolerance, ridge)?;
         Some(Self {
-            a,
-            b,
             work,
             phase: Phase::Candidates,
         })
@@ -185,24 +180,10 @@ impl InSteps {
     pub(crate) fn advance(&mut self) -> bool {
         let phase = core::mem::replace(&mut self.phase, Phase::Done(None));
         let work = &mut self.work;
-        self.phase = match crate::kernels::vector_width::widest(
+        self.phase = crate::kernels::vector_width::widest(
             #[inline(always)]
             || work.step(phase),
-        ) {
-            // The residual goes with the solution's piece.
-            Phase::Solved(solution) => Phase::Done(solution.and_then(|solution| {
-                let (rows, cols) = (self.work.factor.rows, self.work.cols);
-                finish(
-                    &self.a,
-                    &self.b,
-                    rows,
-                    cols,
-                    solution,
-                    self.work.factor.steps,
-                )
-            })),
-            next => next,
-        };
+        );
         matches!(self.phase, Phase::Done(_))
     }
 
@@ -226,7 +207,7 @@ impl InSteps {
             }
             Phase::CatchUp { next, .. } => 0.2 + 0.7 * catch_up(*next) / pieces.max(1.0),
             Phase::Rest => 0.9,
-            Phase::Solution | Phase::Solved(_) => 0.95,
+            Phase::Solution => 0.95,
             Phase::Done(_) => 1.0,
         }
     }
@@ -249,17 +230,11 @@ impl InSteps {
         else {
             return (Some(solved), None);
         };
-        let rows = factor.rows;
-        let reflectors = (0..factor.steps)
-            .flat_map(|j| &factor.a[j * rows + j..(j + 1) * rows])
-            .copied()
-            .collect();
         let factors = Factors {
-            a: self.a,
-            rows,
+            factored: factor.a,
+            rows: factor.rows,
             cols,
-            rank: factor.steps,
-            reflectors,
+            diagonal: factor.diagonal,
             vv: factor.vv,
             repeated,
             order: factor.order,
@@ -269,18 +244,18 @@ impl InSteps {
     }
 }
 
-/// The factors of a finished solve ([`InSteps::finish_factored`]): the reflections of the
-/// pivoted QR, the pivot order, the repeated columns and step 3's factors, all of which depend
-/// on `A` alone, with `A` itself for the residual. [`Factors::solve`] is the solve of `A` with
-/// another `B`, bit for bit, in `O(L r D + K r D + L K D)` instead of `O(L K r)`.
+/// The factors of a finished solve ([`InSteps::finish_factored`]): the factored matrix (the
+/// reflections' vectors, `R` and the remainder `R₂₂`), the pivot order, the repeated columns
+/// and step 3's factors, all of which depend on `A` alone. [`Factors::solve`] is the solve of
+/// `A` with another `B`, bit for bit, in `O(L r D + K r D + L K D)` instead of `O(L K r)`.
 #[derive(Clone)]
 pub(crate) struct Factors {
-    a: Vec<f64>,
+    /// The pivoted QR's matrix once factored ([`Pivoted::a`]).
+    factored: Vec<f64>,
     rows: usize,
     cols: usize,
-    rank: usize,
-    /// The rows `j..` of reflection `j`'s vector, for each reflection in turn.
-    reflectors: Vec<f64>,
+    /// `R_jj` for each reflection: the rank is their number.
+    diagonal: Vec<f64>,
     vv: Vec<f64>,
     repeated: Repeated,
     order: Vec<usize>,
@@ -300,27 +275,37 @@ impl Factors {
             || {
                 // Qᵀ B, the reflections in their order, as the pivoting applied them.
                 let mut qtb = b.to_vec();
-                let mut from = 0;
                 for (j, vv) in self.vv.iter().enumerate() {
-                    let v = &self.reflectors[from..from + rows - j];
-                    from += rows - j;
+                    let v = &self.factored[j * rows + j..(j + 1) * rows];
                     super::reflect(v, *vv, j, &mut [], &mut qtb, rows);
                 }
                 let merged = self.reduced.solve(&qtb, rows, &self.order)?;
-                spread(&merged, self.cols, &self.repeated)
+                let residual = factored_residual(
+                    &self.factored,
+                    &self.diagonal,
+                    rows,
+                    &self.order,
+                    &qtb,
+                    &merged,
+                );
+                Some(MinimumNorm {
+                    solution: spread(&merged, self.cols, &self.repeated)?,
+                    residual,
+                    rank: self.diagonal.len(),
+                })
             },
         )?;
-        finish(&self.a, b, rows, self.cols, solution, self.rank)
+        Some(solution)
     }
 
-    /// The bytes the factors hold (`A` and the reflections mostly).
+    /// The bytes the factors hold (the factored matrix mostly).
     pub(crate) fn bytes(&self) -> usize {
         let reduced = match &self.reduced {
             Reduced::Zero => 0,
             Reduced::MinimumNorm { trapezoid, .. } => trapezoid.len(),
             Reduced::Ridge { m, cholesky } => m.len() + cholesky.as_ref().map_or(0, Vec::len),
         };
-        8 * (self.a.len() + self.reflectors.len() + reduced)
+        8 * (self.factored.len() + self.diagonal.len() + self.vv.len() + reduced)
     }
 }
 
@@ -341,8 +326,8 @@ impl Work {
     /// Step 1 of the module doc and the factorisation's start; `None` for shapes that do not fit
     /// or a negative or non-finite ridge.
     fn start(
-        a: &[f64],
-        b: &[f64],
+        a: Vec<f64>,
+        b: Vec<f64>,
         rows: usize,
         cols: usize,
         tolerance: f64,
@@ -353,10 +338,10 @@ impl Work {
         if !shapes_fit || ridge.is_some_and(|l| !(l.is_finite() && l >= 0.0)) {
             return None;
         }
-        let repeated = Repeated::of(a, rows, cols);
+        let repeated = Repeated::of(&a, rows, cols);
         let kept = repeated.len();
         let (merged, order, candidates) = distinct_columns(a, rows, &repeated);
-        let factor = Pivoted::new(merged, b.to_vec(), rows, kept, order);
+        let factor = Pivoted::new(merged, b, rows, kept, order);
         let cut = tolerance * factor.largest_norm();
         Some(Self {
             repeated,
@@ -377,7 +362,7 @@ impl Work {
     /// The piece `phase` and where the solve is after it: the pivoting among the candidates
     /// (step 2's first part), the catch-up [`CATCH_UP_PIECE`] columns at a time (skipped when
     /// every column was a candidate), the pivoting over every column (step 2's last part), then
-    /// step 3. [`Phase::Solved`] and [`Phase::Done`] stay as they are.
+    /// step 3 with the residual. [`Phase::Done`] stays as it is.
     #[inline(always)]
     fn step(&mut self, phase: Phase) -> Phase {
         let kept = self.kept();
@@ -418,20 +403,33 @@ impl Work {
                     Phase::Rest
                 }
             }
-            Phase::Solution => Phase::Solved(self.solution()),
-            done @ (Phase::Solved(_) | Phase::Done(_)) => done,
+            Phase::Solution => Phase::Done(self.solution()),
+            done @ Phase::Done(_) => done,
         }
     }
 
-    /// Step 3 (its factors kept for [`Factors`]), and the weights back on every column;
-    /// `None` if not finite.
+    /// Step 3 (its factors kept for [`Factors`]), the weights back on every column, and the
+    /// residual; `None` if not finite.
     #[inline(always)]
-    fn solution(&mut self) -> Option<Vec<f64>> {
+    fn solution(&mut self) -> Option<MinimumNorm> {
         let reduced = self.factor.reduce(self.ridge);
         let factor = &self.factor;
         let merged = reduced.solve(&factor.qtb, factor.rows, &factor.order);
         self.reduced = Some(reduced);
-        spread(&merged?, self.cols, &self.repeated)
+        let merged = merged?;
+        let residual = factored_residual(
+            &factor.a,
+            &factor.diagonal,
+            factor.rows,
+            &factor.order,
+            &factor.qtb,
+            &merged,
+        );
+        Some(MinimumNorm {
+            solution: spread(&merged, self.cols, &self.repeated)?,
+            residual,
+            rank: factor.steps,
+        })
     }
 }
 
@@ -451,56 +449,90 @@ fn spread(merged: &[f64], cols: usize, repeated: &Repeated) -> Option<Vec<f64>> 
     solution.iter().all(|x| x.is_finite()).then_some(solution)
 }
 
-/// The solution with its residual, from `A` itself.
-fn finish(
-    a: &[f64],
-    b: &[f64],
+/// `‖A X − B‖²_F` from the factorisation, for `X` spread from the distinct columns' weights
+/// `merged` (column-major `kept × D`, in the distinct columns' own order): `Qᵀ` keeps norms, and
+/// `Qᵀ A P` is the factored matrix with its reflections' vectors taken out (`R₁₁` and `R₁₂` on
+/// top, the remainder `R₂₂` below), so the residual is `‖[R₁₁ R₁₂; 0 R₂₂] Pᵀ u − Qᵀ B‖²`
+/// (a repeated column's weights times the column are the merged column times its weight). The
+/// same `O(L K D)` as `A X − B` itself, without keeping `A`: the remainder `R₂₂` is in the
+/// factored matrix, every column having received every reflection.
+#[inline(always)]
+fn factored_residual(
+    factored: &[f64],
+    diagonal: &[f64],
     rows: usize,
-    cols: usize,
-    solution: Vec<f64>,
-    rank: usize,
-) -> Option<MinimumNorm> {
-    let residual = crate::kernels::vector_width::widest(
-        #[inline(always)]
-        || residual(a, b, rows, cols, &solution),
-    );
-    Some(MinimumNorm {
-        solution,
-        residual,
-        rank,
-    })
+    order: &[usize],
+    qtb: &[f64],
+    merged: &[f64],
+) -> f64 {
+    let (kept, rank) = (order.len(), diagonal.len());
+    let mut total = 0.0;
+    for (qtb, u) in qtb.chunks_exact(rows).zip(merged.chunks_exact(kept)) {
+        let mut e = qtb.to_vec();
+        for (position, column) in factored.chunks_exact(rows).enumerate() {
+            let w = u[order[position]];
+            if position < rank {
+                // R's column: above the diagonal, then R_jj (its vector lies below).
+                subtract_scaled(&mut e[..position], w, &column[..position]);
+                e[position] -= w * diagonal[position];
+            } else {
+                subtract_scaled(&mut e, w, column);
+            }
+        }
+        total += dot(&e, &e);
+    }
+    total
 }
 
-/// The distinct columns of `a`, each scaled by `√(its count)`, the evenly spaced candidates first
-/// (column-major); which distinct column each position holds; how many candidates.
-fn distinct_columns(a: &[f64], rows: usize, repeated: &Repeated) -> (Vec<f64>, Vec<usize>, usize) {
-    let kept = repeated.len();
+/// The distinct columns of `a` (moved in: gathered where they lie), each scaled by `√(its
+/// count)`, the evenly spaced candidates first (column-major); which distinct column each
+/// position holds; how many candidates.
+fn distinct_columns(
+    mut a: Vec<f64>,
+    rows: usize,
+    repeated: &Repeated,
+) -> (Vec<f64>, Vec<usize>, usize) {
+    let (kept, cols) = (repeated.len(), a.len() / rows.max(1));
     let stride = kept.div_ceil(CANDIDATES).max(1);
     let order: Vec<usize> = (0..kept)
         .filter(|g| g % stride == 0)
         .chain((0..kept).filter(|g| g % stride != 0))
         .collect();
-    let mut merged = Vec::with_capacity(rows * kept);
-    for &g in &order {
-        let scale = math::sqrt(repeated.count[g] as f64);
-        let c = repeated.first[g];
-        merged.extend(a[c * rows..(c + 1) * rows].iter().map(|v| v * scale));
+    // Position `p` takes column `source[p]`: the distinct columns in `order`, then the repeats
+    // (dropped), which makes `source` a permutation to follow cycle by cycle.
+    let mut source: Vec<usize> = order.iter().map(|&g| repeated.first[g]).collect();
+    let mut taken = vec![false; cols];
+    for &c in &source {
+        taken[c] = true;
     }
-    (merged, order, kept.div_ceil(stride))
-}
-
-/// `‖A X − B‖²_F`, one column of `A` at a time.
-#[inline(always)]
-fn residual(a: &[f64], b: &[f64], rows: usize, cols: usize, x: &[f64]) -> f64 {
-    let mut total = 0.0;
-    for (b, x) in b.chunks_exact(rows).zip(x.chunks_exact(cols)) {
-        let mut e = b.to_vec();
-        for (column, w) in a.chunks_exact(rows).zip(x) {
-            subtract_scaled(&mut e, *w, column);
+    source.extend((0..cols).filter(|&c| !taken[c]));
+    let mut placed = vec![false; cols];
+    let mut held = vec![0.0; rows];
+    for start in 0..cols {
+        if placed[start] || source[start] == start {
+            continue;
         }
-        total += dot(&e, &e);
+        held.copy_from_slice(&a[start * rows..(start + 1) * rows]);
+        let mut p = start;
+        loop {
+            placed[p] = true;
+            let from = source[p];
+            if from == start {
+                a[p * rows..(p + 1) * rows].copy_from_slice(&held);
+                break;
+            }
+            a.copy_within(from * rows..(from + 1) * rows, p * rows);
+            p = from;
+        }
     }
-    total
+    a.truncate(rows * kept);
+    for (column, &g) in a.chunks_exact_mut(rows).zip(&order) {
+        if repeated.count[g] > 1 {
+            let scale = math::sqrt(repeated.count[g] as f64);
+            column.iter_mut().for_each(|v| *v *= scale);
+        }
+    }
+    (a, order, kept.div_ceil(stride))
 }
 
 /// A column-pivoted Householder QR in progress.
@@ -1215,6 +1247,116 @@ pub(crate) mod tests {
         assert!(InSteps::new(low, b, rows, 5 * CATCH_UP_PIECE, 1e-12, Some(-1.0)).is_none());
     }
 
+    /// `‖A X − B‖²_F` from `A` itself.
+    fn direct_residual(a: &[f64], b: &[f64], rows: usize, x: &[f64]) -> f64 {
+        let cols = a.len() / rows;
+        b.chunks_exact(rows)
+            .zip(x.chunks_exact(cols))
+            .map(|(b, x)| {
+                let mut e = b.to_vec();
+                for (column, w) in a.chunks_exact(rows).zip(x) {
+                    subtract_scaled(&mut e, *w, column);
+                }
+                dot(&e, &e)
+            })
+            .sum()
+    }
+
+    #[test]
+    fn the_residual_from_the_factors_is_the_residual_of_a_itself() {
+        // The catch-up's path (more columns than candidates) at low and full rank, repeated
+        // columns, the ridge, a right-hand side in A's range (a residual of rounding only),
+        // and the factors' solve of another B.
+        let rows = 300;
+        let low = low_rank(rows, 2 * CANDIDATES + 7, 70, 81).0;
+        let full = sample(rows, 90, 82);
+        let mut repeats = low.clone();
+        repeats[5 * rows..6 * rows].copy_from_slice(&low[200 * rows..201 * rows]);
+        repeats[9 * rows..10 * rows].copy_from_slice(&low[200 * rows..201 * rows]);
+        let fitted: Vec<f64> = {
+            let w = sample(low.len() / rows, 1, 83);
+            let mut y = vec![0.0; rows];
+            for (column, w) in low.chunks_exact(rows).zip(&w) {
+                subtract_scaled(&mut y, -*w, column);
+            }
+            y
+        };
+        let noisy = sample(rows, 2, 84);
+        for (a, b, ridge, what) in [
+            (&low, &noisy, None, "low rank"),
+            (&low, &fitted, None, "low rank, b in the range"),
+            (&full, &noisy, None, "full rank"),
+            (&repeats, &noisy, None, "repeats"),
+            (&repeats, &noisy, Some(1e-2), "repeats, ridge"),
+            (&low, &fitted, Some(1e-6), "low rank, ridge"),
+        ] {
+            let cols = a.len() / rows;
+            let scale = dot(b, b);
+            let solved = solve_with(a, b, rows, cols, 1e-12, ridge).expect("solves");
+            let direct = direct_residual(a, b, rows, &solved.solution);
+            assert!(
+                (solved.residual - direct).abs() <= 1e-12 * scale,
+                "{what}: {} vs {direct} (‖b‖² {scale})",
+                solved.residual
+            );
+            let mut staged =
+                InSteps::new(a.clone(), b.clone(), rows, cols, 1e-12, ridge).expect("starts");
+            while !staged.advance() {}
+            let other = sample(rows, 3, 85);
+            let again = staged
+                .finish_factored()
+                .1
+                .expect("factors")
+                .solve(&other)
+                .expect("solves");
+            let direct = direct_residual(a, &other, rows, &again.solution);
+            assert!(
+                (again.residual - direct).abs() <= 1e-12 * dot(&other, &other),
+                "{what}, another B: {} vs {direct}",
+                again.residual
+            );
+        }
+        // In the range: only rounding is left.
+        let solved = solve_with(&low, &fitted, rows, low.len() / rows, 1e-12, None).expect("x");
+        assert!(
+            solved.residual <= 1e-20 * dot(&fitted, &fitted),
+            "{}",
+            solved.residual
+        );
+    }
+
+    #[test]
+    fn the_distinct_columns_are_gathered_in_place_as_a_copy_would_be() {
+        let rows = 7;
+        let cols = 3 * CANDIDATES + 5;
+        let mut a = sample(rows, cols, 86);
+        for (to, from) in [(4, 300), (11, 300), (12, 2), (cols - 1, 0)] {
+            let column = a[from * rows..(from + 1) * rows].to_vec();
+            a[to * rows..(to + 1) * rows].copy_from_slice(&column);
+        }
+        let repeated = Repeated::of(&a, rows, cols);
+        assert_eq!(repeated.len(), cols - 4);
+        let (gathered, order, candidates) = distinct_columns(a.clone(), rows, &repeated);
+        assert_eq!(gathered.len(), rows * repeated.len());
+        assert_eq!(
+            candidates,
+            repeated.len().div_ceil(repeated.len().div_ceil(CANDIDATES))
+        );
+        let mut seen = order.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..repeated.len()).collect::<Vec<_>>(), "each once");
+        for (column, &g) in gathered.chunks_exact(rows).zip(&order) {
+            let source = repeated.first[g];
+            let scale = math::sqrt(repeated.count[g] as f64);
+            let expected: Vec<u64> = a[source * rows..(source + 1) * rows]
+                .iter()
+                .map(|v| (v * scale).to_bits())
+                .collect();
+            let found: Vec<u64> = column.iter().map(|v| v.to_bits()).collect();
+            assert_eq!(found, expected, "distinct column {g}");
+        }
+    }
+
     #[test]
     fn every_vector_width_gives_the_same_bits() {
         let (rows, cols) = (300, 260);
@@ -1223,17 +1365,23 @@ pub(crate) mod tests {
         let results = crate::kernels::vector_width::in_every_width(
             #[inline(always)]
             || {
-                let mut work = Work::start(&a, &b, rows, cols, 1e-12, None).expect("shapes fit");
+                let mut work =
+                    Work::start(a.clone(), b.clone(), rows, cols, 1e-12, None).expect("shapes fit");
                 let mut phase = Phase::Candidates;
-                let x = loop {
+                let solved = loop {
                     phase = match work.step(phase) {
-                        Phase::Solved(solution) => break solution.expect("finite"),
+                        Phase::Done(solved) => break solved.expect("finite"),
                         next => next,
                     };
                 };
                 (
                     work.factor.steps,
-                    x.iter().map(|v| v.to_bits()).collect::<Vec<u64>>(),
+                    solved
+                        .solution
+                        .iter()
+                        .chain([&solved.residual])
+                        .map(|v| v.to_bits())
+                        .collect::<Vec<u64>>(),
                 )
             },
         );
