@@ -95,6 +95,13 @@ fn browser_benchmarks() {
                 verdict(ratio <= 150.0)
             );
         }
+        if let Some(ns) = median((kind, model, 200)) {
+            console_log!(
+                "browser-bench target {kind} {model} K=200 < 10 ms: {:.2} ms ({})",
+                ns / 1e6,
+                verdict(ns < 10e6)
+            );
+        }
     }
     parameter_change(CaseKind::Pipeline, PARAMETER_CHANGE_KERNELS);
     parameter_change(CaseKind::PipelineLocal, PARAMETER_CHANGE_KERNELS);

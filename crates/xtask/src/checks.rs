@@ -262,6 +262,11 @@ pub fn bench(root: &Path, quick: bool) -> Result {
                 "--nocapture",
             ]);
             with_browser_test_env(&mut command, root, &wasm_bindgen, &browser);
+            if std::env::var_os("WASM_BINDGEN_TEST_TIMEOUT").is_none() {
+                // Every case warms up for a second and is timed fifteen times: about two
+                // minutes in all, more on a busy machine.
+                command.env("WASM_BINDGEN_TEST_TIMEOUT", "600");
+            }
             cmd::run(&mut command)
         })?;
     }
