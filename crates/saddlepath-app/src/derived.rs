@@ -162,6 +162,9 @@ pub struct Derived {
     /// Each model's learning problem's factors, from the last learning that kept them
     /// (`[DMP, SMP]`): a learning of the same problem with other targets reuses them.
     pub(crate) factored: [Option<Factored>; 2],
+    /// Each model's last learning's numerical rank (`[DMP, SMP]`), while the models are the
+    /// ones it learned ([`Derived::learned_rank`]).
+    pub(crate) ranks: [Option<usize>; 2],
     cost_table: Option<Result<CostTable, String>>,
 }
 
@@ -185,7 +188,20 @@ impl Derived {
             dmp,
             smp,
             factored: [None, None],
+            ranks: [None, None],
             cost_table: None,
+        }
+    }
+
+    /// The numerical rank of `kind`'s last learning problem (`None`: no learning since the
+    /// models last changed). Below `K`, the kernels are not all independent on the samples
+    /// (the paper's DMP widths at large `K`, `docs/reference.md` §7.1; SMP saddles that never
+    /// become active), and the learner took the minimum-norm weights.
+    #[must_use]
+    pub fn learned_rank(&self, kind: ModelKind) -> Option<usize> {
+        match kind {
+            ModelKind::Dmp => self.ranks[0],
+            ModelKind::Smp => self.ranks[1],
         }
     }
 

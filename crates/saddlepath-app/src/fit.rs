@@ -104,6 +104,9 @@ pub struct Learnt {
     pub factored: Option<Factored>,
     /// Whether the factors given to [`Learning::start`] were used (no factorisation ran).
     pub reused: bool,
+    /// The numerical rank of the learning problem's design matrix: below `K`, some kernels
+    /// add nothing the others do not, and the minimum-norm weights were taken.
+    pub rank: usize,
 }
 
 /// A model's learning in progress, for a rebuild that spreads its work over frames: the
@@ -116,7 +119,7 @@ pub enum Learning {
     /// The batch learning, piece by piece.
     Batch(Box<learn::BatchLearning>),
     /// Learned already.
-    Done(Weights),
+    Done(Box<learn::Learned>),
 }
 
 impl Learning {
@@ -166,15 +169,12 @@ impl Learning {
                 };
                 Self::Batch(Box::new(learning))
             }
-            Learner::RolloutFit => Self::Done(
-                learn::rollout_fit(
-                    &m.system,
-                    activations,
-                    &Task::reference(trajectory),
-                    trajectory,
-                )?
-                .weights,
-            ),
+            Learner::RolloutFit => Self::Done(Box::new(learn::rollout_fit(
+                &m.system,
+                activations,
+                &Task::reference(trajectory),
+                trajectory,
+            )?)),
         })
     }
 
@@ -209,12 +209,14 @@ impl Learning {
                     weights: learned.weights,
                     factored,
                     reused,
+                    rank: learned.rank,
                 }
             }
-            Self::Done(weights) => Learnt {
-                weights,
+            Self::Done(learned) => Learnt {
+                weights: learned.weights,
                 factored: None,
                 reused: false,
+                rank: learned.rank,
             },
         })
     }

@@ -95,6 +95,9 @@ pub struct Rebuild {
     /// Each model's learning problem's factors: the current ones until a learning replaces
     /// them.
     factored: [Option<Factored>; 2],
+    /// Each model's last learning's rank (`[DMP, SMP]`), while the models are the ones it
+    /// learned.
+    ranks: [Option<usize>; 2],
     /// The view stage in progress, between its pieces.
     viewing: Option<ViewBuild>,
     spent_ms: f64,
@@ -162,6 +165,7 @@ impl Rebuild {
         let mut activations = [None, None];
         let mut reusable = [None, None];
         let mut factored = [None, None];
+        let mut ranks = [None, None];
         for kind in KINDS {
             match (same_params, same_activations) {
                 // The kept view has them.
@@ -176,6 +180,10 @@ impl Rebuild {
             // reuses them only when they are of its problem).
             if edit.learn.contains(&kind) || same_params.is_some() {
                 factored[slot(kind)] = current.and_then(|c| c.factored(kind).cloned());
+            }
+            // The rank is the learning problem's: it holds while the models are the same.
+            if let Some(c) = same_params {
+                ranks[slot(kind)] = c.learned_rank(kind);
             }
             if edit.learn.contains(&kind) {
                 stages.push(Stage::Learn(kind));
@@ -199,6 +207,7 @@ impl Rebuild {
             activating: None,
             learning: None,
             factored,
+            ranks,
             viewing: None,
             spent_ms: 0.0,
             longest_piece_ms: 0.0,
@@ -356,6 +365,7 @@ impl Rebuild {
             counts.factorisations += 1;
         }
         self.factored[slot(kind)] = learnt.factored;
+        self.ranks[slot(kind)] = Some(learnt.rank);
         *self.doc.weights_mut(kind) = learnt.weights;
         Ok(true)
     }
@@ -455,6 +465,7 @@ impl Rebuild {
         );
         derived.generation = self.generation;
         derived.factored = self.factored;
+        derived.ranks = self.ranks;
         Ok((self.doc, derived))
     }
 

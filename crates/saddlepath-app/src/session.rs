@@ -1118,6 +1118,60 @@ mod tests {
         }
     }
 
+    /// Each model's rank, learned from scratch for the session's document and models.
+    fn ranks_from_scratch(s: &Session) -> [usize; 2] {
+        let doc = s.document();
+        [ModelKind::Dmp, ModelKind::Smp].map(|kind| {
+            let model = s.derived().models().model(kind);
+            let act = s.derived().model(kind).activations();
+            crate::fit::Learning::start(&model, act, &doc.params, &doc.trajectory, None)
+                .and_then(crate::fit::Learning::finish)
+                .expect("learns")
+                .rank
+        })
+    }
+
+    #[test]
+    fn the_last_learnings_rank_is_shown_while_the_models_are_the_ones_it_learned() {
+        let mut s = session();
+        let ranks = |s: &Session| {
+            [ModelKind::Dmp, ModelKind::Smp].map(|kind| s.derived().learned_rank(kind))
+        };
+        let mut p = s.document().params.clone();
+        p.model.kernels = 100;
+        s.apply(Command::SetParams(p), None).expect("K = 100");
+        let [dmp, smp] = ranks_from_scratch(&s);
+        assert_eq!(ranks(&s), [Some(dmp), Some(smp)]);
+        assert!(
+            dmp < 100,
+            "the paper's widths overlap at K = 100: rank {dmp}"
+        );
+        // A goal move re-learns on the same design matrices: the same ranks.
+        let mut goal = s.document().goal();
+        goal[0] += 0.2;
+        s.apply(Command::SetGoal(goal), None).expect("goal");
+        assert_eq!(ranks(&s), [Some(dmp), Some(smp)], "after the goal moved");
+        // Local widths and the ridge: a full-rank problem.
+        let mut p = s.document().params.clone();
+        p.model.dmp.widths = saddlepath::KernelWidths::Local;
+        p.learner = crate::document::Learner::Ridge;
+        s.apply(Command::SetParams(p), None).expect("local widths");
+        assert_eq!(ranks(&s)[0], Some(100), "the ridge learner at local widths");
+        // Other models not learned: no rank to show.
+        let mut p = s.document().params.clone();
+        p.relearn = false;
+        s.apply(Command::SetParams(p), None)
+            .expect("no re-learning");
+        let mut p = s.document().params.clone();
+        p.model.dmp.alpha_x = 0.7;
+        s.apply(Command::SetParams(p), None).expect("α_x");
+        assert_eq!(
+            ranks(&s),
+            [None, None],
+            "models the last learning did not see"
+        );
+    }
+
     /// A session whose budget is so small that each call runs one stage of a change.
     fn sliced() -> Session {
         let mut s = session();

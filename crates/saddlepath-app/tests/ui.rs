@@ -331,7 +331,23 @@ fn at_k_100_the_path_stays_in_sight_and_idle_saddles_are_named() {
             .is_none(),
         "and none is named idle"
     );
-    // The paper's parameters, one click away: about nine saddles in 10 s, the rest named.
+    let rank = |h: &Harness<'_, SaddlepathApp>, kind| {
+        h.state()
+            .session()
+            .derived()
+            .learned_rank(kind)
+            .expect("learned")
+    };
+    let (dmp, smp) = (rank(&h, ModelKind::Dmp), rank(&h, ModelKind::Smp));
+    assert!(
+        dmp < 100,
+        "the paper's DMP widths overlap at K = 100: {dmp}"
+    );
+    assert!(
+        h.query_by_label(&format!("learned rank of K = 100: DMP {dmp}, SMP {smp}"))
+            .is_some(),
+        "the learning's ranks are shown"
+    );
     h.get_by_label("Paper's parameters").click();
     h.run();
     assert_eq!(
@@ -352,6 +368,17 @@ fn at_k_100_the_path_stays_in_sight_and_idle_saddles_are_named() {
         h.query_by_label_contains("saddles are never active")
             .is_some(),
         "and they are named"
+    );
+    let smp = rank(&h, ModelKind::Smp);
+    // The never-active saddles' columns are alike (merged as one where equal): about one
+    // rank for each visited saddle, not one for each kernel.
+    assert!(
+        smp <= 2 * (100 - idle),
+        "idle saddles add next to no rank to the SMP's learning: {smp} with {idle} idle"
+    );
+    assert!(
+        h.query_by_label_contains(&format!("SMP {smp}")).is_some(),
+        "and the label says so"
     );
 }
 

@@ -178,9 +178,38 @@ fn weights_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
         &mut params.relearn,
         "re-learn when the path or a parameter changes",
     );
+    learned_rank_ui(ui, session);
     if params != before {
         apply_params(ui, session, view, params);
     }
+}
+
+/// The last learning's rank of each model's learning problem, beside `K`: where it is below
+/// `K`, kernels were wasted (their columns add nothing the others do not).
+fn learned_rank_ui(ui: &mut Ui, session: &Session) {
+    let derived = session.derived();
+    let (dmp, smp) = (
+        derived.learned_rank(saddlepath::ModelKind::Dmp),
+        derived.learned_rank(saddlepath::ModelKind::Smp),
+    );
+    if dmp.is_none() && smp.is_none() {
+        return;
+    }
+    let shown = |rank: Option<usize>| rank.map_or_else(|| "—".to_owned(), |r| r.to_string());
+    let k = session.document().params.model.kernels;
+    ui.label(format!(
+        "learned rank of K = {k}: DMP {}, SMP {}",
+        shown(dmp),
+        shown(smp)
+    ))
+    .on_hover_text(
+        "How many independent columns each learning problem's design matrix has on the path's \
+         samples (the batch learning's least squares, Sec. II-C2). Below K, some kernels add nothing the \
+         others do not, and the learner took the minimum-norm weights: the paper's DMP widths \
+         overlap more as K grows (docs/reference.md §7.1; local widths keep every kernel), and \
+         SMP saddles that never become active within the duration all look alike (timing \
+         fitted to the duration spreads them over it).",
+    );
 }
 
 fn parameters_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
