@@ -377,7 +377,13 @@ try {
   await check(`K = 100: median frame_ms <= ${FRAME_MS_BOUND} ms playing and dragging a saddle`, async () => {
     await hook(page, "set_kernels", 100);
     await page.waitForTimeout(500);
-    assert((await state(page)).kernels === 100, "K is not 100");
+    const atK100 = await state(page);
+    assert(atK100.kernels === 100, "K is not 100");
+    // Both models learned at K = 100; the paper's DMP widths overlap there (rank below K).
+    const rank = atK100.learned_rank;
+    assert(Number.isInteger(rank.dmp) && rank.dmp > 0 && rank.dmp < 100, `DMP learned rank ${rank.dmp}`);
+    assert(Number.isInteger(rank.smp) && rank.smp > 0 && rank.smp <= 100, `SMP learned rank ${rank.smp}`);
+    console.log(`learned rank at K = 100: DMP ${rank.dmp}, SMP ${rank.smp}`);
     await hook(page, "seek", 0);
     await hook(page, "play");
     await page.waitForTimeout(1200);

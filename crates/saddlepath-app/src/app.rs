@@ -875,6 +875,10 @@ impl SaddlepathApp {
                 "measured": timing.iter().flat_map(|t| &t.saddles).map(|s| s.measured_s).collect::<Vec<_>>(),
             },
             "frame_ms": self.frames.median_ms(),
+            "learned_rank": {
+                "dmp": derived.learned_rank(ModelKind::Dmp),
+                "smp": derived.learned_rank(ModelKind::Smp),
+            },
             "busy": self.session.is_busy(),
         })
         .to_string()

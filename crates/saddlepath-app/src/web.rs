@@ -30,7 +30,9 @@
 //! - `held`: the held saddle (0-based) or `null`;
 //! - `active_saddle`: the SMP saddle with the largest activation at `time` (0-based);
 //! - `frame_ms`: the median CPU time of the last 60 frames' update (egui's frame info), in
-//!   milliseconds, or `null` before the first frame.
+//!   milliseconds, or `null` before the first frame;
+//! - `learned_rank`: `{ dmp, smp }`, the numerical rank of each model's last learning problem
+//!   (`null` when the models changed without a learning since), as the panel shows it.
 //!
 //! # The test hook: actions
 //! `play()`, `pause()`, `seek(t)` act as the Play/Pause button and the time slider (view state:
