@@ -465,8 +465,15 @@ try {
     // design matrices do not depend on the goal).
     const after = await dragGoal(page, 4);
     const goalDrag = { update_ms: after.last_update_ms, longest_piece_ms: after.longest_piece_ms };
-    console.log(`frame_ms at K = 1000 playing: ${JSON.stringify(readings)} (median ${median(readings)}), ${idle} idle saddles; the change: ${JSON.stringify(change)}; a goal drag's last re-learning: ${JSON.stringify(goalDrag)}`);
-    writeFileSync(join(artifacts, "frame_ms_k1000.json"), JSON.stringify({ kernels: 1000, playing: readings, median: median(readings), idle, change, goal_drag: goalDrag }, null, 2) + "\n");
+    // An α_y change at K = 1000: the same activations and learning factors, new unit responses
+    // and rollouts; then back.
+    await hook(page, "set_param", "alpha_y", 4.5);
+    const gains = await state(page);
+    await hook(page, "set_param", "alpha_y", 4.0);
+    const alphaY = { update_ms: gains.last_update_ms, longest_piece_ms: gains.longest_piece_ms, longest_piece_stage: gains.longest_piece_stage };
+    assert(isFiniteNumber(alphaY.longest_piece_ms) && alphaY.longest_piece_ms > 0 && alphaY.longest_piece_ms <= alphaY.update_ms, `α_y change: longest piece ${alphaY.longest_piece_ms} ms of ${alphaY.update_ms} ms`);
+    console.log(`frame_ms at K = 1000 playing: ${JSON.stringify(readings)} (median ${median(readings)}), ${idle} idle saddles; the change: ${JSON.stringify(change)}; a goal drag's last re-learning: ${JSON.stringify(goalDrag)}; an α_y change: ${JSON.stringify(alphaY)}`);
+    writeFileSync(join(artifacts, "frame_ms_k1000.json"), JSON.stringify({ kernels: 1000, playing: readings, median: median(readings), idle, change, goal_drag: goalDrag, alpha_y_change: alphaY }, null, 2) + "\n");
     assert(isFiniteNumber(goalDrag.update_ms) && goalDrag.update_ms > 0, "the goal drag's last_update_ms is not a positive number");
     assert(readings.every(isFiniteNumber), "a frame_ms reading is not a number");
     assert(pageErrors.length === 0, `page errors: ${pageErrors.join(" | ")}`);
