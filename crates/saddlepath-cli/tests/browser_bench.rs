@@ -8,7 +8,8 @@
 #![cfg(target_arch = "wasm32")]
 
 use saddlepath::ModelKind;
-use saddlepath_cli::bench::{CaseKind, CaseSpec, Prepared};
+use saddlepath_cli::bench::{CaseKind, CaseSpec, Measurement, Prepared};
+use saddlepath_cli::commands::bench::targets;
 use wasm_bindgen_test::{console_log, wasm_bindgen_test, wasm_bindgen_test_configure};
 
 wasm_bindgen_test_configure!(run_in_browser);
@@ -40,6 +41,9 @@ fn median_ns(mut run: impl FnMut() -> f64, batch: usize, samples: usize) -> f64 
     per_run[per_run.len() / 2]
 }
 
+/// Timed batches per case.
+const SAMPLES: usize = 15;
+
 #[wasm_bindgen_test]
 #[ignore = "a benchmark: run by `cargo xtask bench`"]
 fn browser_benchmarks() {
@@ -66,42 +70,35 @@ fn browser_benchmarks() {
         (CaseKind::DragUpdate, ModelKind::Dmp, 50, 2000),
         (CaseKind::CanonicalFast, ModelKind::Smp, 100, 10),
     ];
-    let mut medians = Vec::new();
+    let mut measured = Vec::new();
     for (kind, model, kernels, batch) in cases {
-        let mut case = Prepared::new(CaseSpec {
+        let spec = CaseSpec {
             kind,
             model,
             kernels,
-        })
-        .expect("case builds");
-        let ns = median_ns(|| case.run().expect("timed run"), batch, 15);
+        };
+        let mut case = Prepared::new(spec).expect("case builds");
+        let ns = median_ns(|| case.run().expect("timed run"), batch, SAMPLES);
         console_log!(
             "browser-bench {kind} {model} K={kernels}: median {:.1} µs per run",
             ns / 1e3
         );
-        medians.push(((kind, model, kernels), ns));
+        // Only medians are kept here (each sample is a batch of runs).
+        measured.push(Measurement {
+            spec,
+            median_ns: ns as u64,
+            min_ns: ns as u64,
+            runs: SAMPLES * batch,
+        });
     }
-    // The scaling targets, as ratios within this run (as `saddlepath bench` checks them).
-    let median = |key| medians.iter().find(|(k, _)| *k == key).map(|(_, ns)| *ns);
-    for (kind, model) in [
-        (CaseKind::Pipeline, ModelKind::Dmp),
-        (CaseKind::Pipeline, ModelKind::Smp),
-        (CaseKind::PipelineLocal, ModelKind::Dmp),
-    ] {
-        if let (Some(lo), Some(hi)) = (median((kind, model, 10)), median((kind, model, 1000))) {
-            let ratio = hi / lo;
-            console_log!(
-                "browser-bench target {kind} {model} K=1000 / K=10 <= 150: {ratio:.0}× ({})",
-                verdict(ratio <= 150.0)
-            );
-        }
-        if let Some(ns) = median((kind, model, 200)) {
-            console_log!(
-                "browser-bench target {kind} {model} K=200 < 10 ms: {:.2} ms ({})",
-                ns / 1e6,
-                verdict(ns < 10e6)
-            );
-        }
+    // The targets as `saddlepath bench` checks them, on these results.
+    for t in targets(&measured) {
+        console_log!(
+            "browser-bench target {}: {} ({})",
+            t.what,
+            t.value,
+            verdict(t.met)
+        );
     }
     parameter_change(CaseKind::Pipeline, PARAMETER_CHANGE_KERNELS);
     parameter_change(CaseKind::PipelineLocal, PARAMETER_CHANGE_KERNELS);
@@ -124,7 +121,11 @@ fn goal_move(kernels: usize) {
         .expect("case builds")
     };
     let (mut dmp, mut smp) = (case(ModelKind::Dmp), case(ModelKind::Smp));
-    let ns = median_ns(|| dmp.run().expect("DMP") + smp.run().expect("SMP"), 10, 15);
+    let ns = median_ns(
+        || dmp.run().expect("DMP") + smp.run().expect("SMP"),
+        10,
+        SAMPLES,
+    );
     console_log!(
         "browser-bench goal_move K={kernels}: median {:.1} µs per run ({} within 16 ms)",
         ns / 1e3,
@@ -153,7 +154,7 @@ fn parameter_change(dmp_case: CaseKind, kernels: usize) {
     let ns = median_ns(
         || dmp.run().expect("DMP pipeline") + smp.run().expect("SMP pipeline"),
         2,
-        15,
+        SAMPLES,
     );
     console_log!(
         "browser-bench parameter_change {dmp_case} K={kernels}: median {:.1} µs per run ({} within 16 ms)",

@@ -118,7 +118,8 @@ pub fn test(root: &Path, long: bool) -> Result {
             "--target",
             WASM_TARGET,
         ]);
-        with_browser_test_env(&mut command, root, &wasm_bindgen, &browser);
+        // The default 20 s is tight for a first Chromium start on a loaded 2-core machine.
+        with_browser_test_env(&mut command, root, &wasm_bindgen, &browser, 120);
         command.env("XDG_RUNTIME_DIR", &runtime_dir.0);
         cmd::run(&mut command)
     })?;
@@ -261,12 +262,9 @@ pub fn bench(root: &Path, quick: bool) -> Result {
                 "--include-ignored",
                 "--nocapture",
             ]);
-            with_browser_test_env(&mut command, root, &wasm_bindgen, &browser);
-            if std::env::var_os("WASM_BINDGEN_TEST_TIMEOUT").is_none() {
-                // Every case warms up for a second and is timed fifteen times: about two
-                // minutes in all, more on a busy machine.
-                command.env("WASM_BINDGEN_TEST_TIMEOUT", "600");
-            }
+            // Every case warms up for a second and is timed fifteen times: about two minutes
+            // in all, more on a busy machine.
+            with_browser_test_env(&mut command, root, &wasm_bindgen, &browser, 600);
             cmd::run(&mut command)
         })?;
     }
@@ -276,12 +274,14 @@ pub fn bench(root: &Path, quick: bool) -> Result {
 
 /// Points `cargo test --target wasm32-unknown-unknown` at wasm-bindgen-test-runner and headless
 /// Chromium, with the environment `wasm-pack test --headless --chrome` sets (`ONLY_WEB`: every
-/// test runs in the browser) and the Chrome flags of `webdriver.json`.
+/// test runs in the browser) and the Chrome flags of `webdriver.json`, with a run allowed
+/// `timeout_s` seconds unless `WASM_BINDGEN_TEST_TIMEOUT` says otherwise.
 fn with_browser_test_env(
     command: &mut std::process::Command,
     root: &Path,
     wasm_bindgen: &setup::WasmBindgen,
     browser: &setup::Browser,
+    timeout_s: u32,
 ) {
     command
         .env(
@@ -300,8 +300,7 @@ fn with_browser_test_env(
         command.env("CARGO_PROFILE_DEV_DEBUG", "line-tables-only");
     }
     if std::env::var_os("WASM_BINDGEN_TEST_TIMEOUT").is_none() {
-        // The default 20 s is tight for a first Chromium start on a loaded 2-core machine.
-        command.env("WASM_BINDGEN_TEST_TIMEOUT", "120");
+        command.env("WASM_BINDGEN_TEST_TIMEOUT", timeout_s.to_string());
     }
 }
 

@@ -31,12 +31,7 @@ pub fn render(report: &str, date: &str, quick: bool) -> Result<String> {
     let machine = report
         .get("machine")
         .ok_or("the bench report has no `machine`")?;
-    let field = |key: &str| {
-        machine
-            .get(key)
-            .and_then(Value::as_str)
-            .ok_or_else(|| format!("the bench report's machine has no `{key}`"))
-    };
+    let field = |key: &str| text_of(machine, key, "the bench report's machine");
     let cores = machine
         .get("cores")
         .and_then(Value::as_f64)
@@ -50,12 +45,7 @@ pub fn render(report: &str, date: &str, quick: bool) -> Result<String> {
     let mut kernel_counts: Vec<u64> = Vec::new();
     let mut steps = None;
     for result in results {
-        let text = |key: &str| {
-            result
-                .get(key)
-                .and_then(Value::as_str)
-                .ok_or_else(|| format!("a bench result has no `{key}`"))
-        };
+        let text = |key: &str| text_of(result, key, "a bench result");
         let number = |key: &str| {
             result
                 .get(key)
@@ -125,12 +115,7 @@ pub fn render(report: &str, date: &str, quick: bool) -> Result<String> {
         out.push_str("\nTargets, from the same run:\n\n");
     }
     for target in targets {
-        let field = |key: &str| {
-            target
-                .get(key)
-                .and_then(Value::as_str)
-                .ok_or_else(|| format!("a bench target has no `{key}`"))
-        };
+        let field = |key: &str| text_of(target, key, "a bench target");
         let met = target
             .get("met")
             .and_then(Value::as_bool)
@@ -143,6 +128,14 @@ pub fn render(report: &str, date: &str, quick: bool) -> Result<String> {
         ));
     }
     Ok(out)
+}
+
+/// The string member `key` of `value`, or an error saying that `owner` has none.
+fn text_of<'a>(value: &'a Value, key: &str, owner: &str) -> Result<&'a str> {
+    value
+        .get(key)
+        .and_then(Value::as_str)
+        .ok_or_else(|| format!("{owner} has no `{key}`"))
 }
 
 /// `doc` with the text between [`BEGIN`] and [`END`] replaced by `table`; everything else is kept

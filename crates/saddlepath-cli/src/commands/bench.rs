@@ -180,7 +180,7 @@ fn text(results: &[Measurement]) -> String {
 /// The pipelines whose growth in `K` is held to [`LARGEST_GROWTH`] and whose `K = 200` run to
 /// [`K_200_BUDGET_NS`]: the paper's DMP and SMP with the script's learners, and the DMP with
 /// local widths and the ridge learner (`pipeline_local`).
-const SCALING_PIPELINES: [(CaseKind, ModelKind); 3] = [
+pub const SCALING_PIPELINES: [(CaseKind, ModelKind); 3] = [
     (CaseKind::Pipeline, ModelKind::Dmp),
     (CaseKind::Pipeline, ModelKind::Smp),
     (CaseKind::PipelineLocal, ModelKind::Dmp),
@@ -188,65 +188,61 @@ const SCALING_PIPELINES: [(CaseKind, ModelKind); 3] = [
 
 /// The most a pipeline at `K = 1000` may take, as a multiple of the same pipeline at `K = 10`
 /// (linear growth would be 100).
-const LARGEST_GROWTH: f64 = 150.0;
+pub const LARGEST_GROWTH: f64 = 150.0;
 
 /// The most a pipeline at `K = 200` may take, in nanoseconds.
-const K_200_BUDGET_NS: u64 = 10_000_000;
+pub const K_200_BUDGET_NS: u64 = 10_000_000;
 
-/// The targets `results` allow checking: the `K = 10` pipelines, the channel's growth from
-/// `K = 100` to `1000` and the drag update (the speed work's), and for many kernels each
-/// pipeline (`pipeline` for both models, `pipeline_local` for the DMP) at `K = 1000` against
-/// `K = 10`, at most 150 times (a ratio within this one run, so that it compares on any
-/// machine), and at `K = 200`, under 10 ms.
+/// The targets `results` allow checking: the `K = 10` pipelines, the drag update and the
+/// channel's growth from `K = 100` to `1000` (the speed work's), and for many kernels each of
+/// [`SCALING_PIPELINES`] at `K = 200`, under [`K_200_BUDGET_NS`], and at `K = 1000` against
+/// `K = 10`, at most [`LARGEST_GROWTH`] times (ratios within this one run, so that they compare
+/// on any machine). The browser benchmark checks its own results with it too.
 #[must_use]
 pub fn targets(results: &[Measurement]) -> Vec<Target> {
-    let mut targets = Vec::new();
-    let mut push = |what: String, value: String, met: bool| {
-        targets.push(Target { what, value, met });
+    let within = |kind, model, k, budget_ns| {
+        let m = find(results, kind, model, k)?;
+        Some((duration(m.median_ns), m.median_ns < budget_ns))
     };
+    let grows = |kind, model, from, to, most: f64| {
+        let ratio = growth(results, kind, model, from, to)?;
+        Some((ratio, ratio <= most))
+    };
+    let mut checked: Vec<(String, Option<(String, bool)>)> = Vec::new();
     for model in [ModelKind::Dmp, ModelKind::Smp] {
-        if let Some(m) = find(results, CaseKind::Pipeline, model, 10) {
-            push(
-                format!("pipeline {model} K=10 < 100 µs"),
-                duration(m.median_ns),
-                m.median_ns < 100_000,
-            );
-        }
+        checked.push((
+            format!("pipeline {model} K=10 < 100 µs"),
+            within(CaseKind::Pipeline, model, 10, 100_000),
+        ));
     }
-    if let Some(ratio) = growth(results, CaseKind::CanonicalFast, ModelKind::Smp, 100, 1000) {
-        push(
-            "canonical_fast K=1000 / K=100 <= 12".to_owned(),
-            format!("{ratio:.2}"),
-            ratio <= 12.0,
-        );
-    }
+    checked.push((
+        "canonical_fast K=1000 / K=100 <= 12".to_owned(),
+        grows(CaseKind::CanonicalFast, ModelKind::Smp, 100, 1000, 12.0)
+            .map(|(ratio, met)| (format!("{ratio:.2}"), met)),
+    ));
     for model in [ModelKind::Dmp, ModelKind::Smp] {
-        if let Some(m) = find(results, CaseKind::DragUpdate, model, bench::DRAG_KERNELS) {
-            push(
-                format!("drag_update {model} K=50 < 50 µs"),
-                duration(m.median_ns),
-                m.median_ns < 50_000,
-            );
-        }
+        checked.push((
+            format!("drag_update {model} K=50 < 50 µs"),
+            within(CaseKind::DragUpdate, model, bench::DRAG_KERNELS, 50_000),
+        ));
     }
     for (kind, model) in SCALING_PIPELINES {
         let name = kind.name();
-        if let Some(ratio) = growth(results, kind, model, 10, 1000) {
-            push(
-                format!("{name} {model} K=1000 / K=10 <= {LARGEST_GROWTH}"),
-                format!("{ratio:.0}×"),
-                ratio <= LARGEST_GROWTH,
-            );
-        }
-        if let Some(m) = find(results, kind, model, 200) {
-            push(
-                format!("{name} {model} K=200 < 10 ms"),
-                duration(m.median_ns),
-                m.median_ns < K_200_BUDGET_NS,
-            );
-        }
+        checked.push((
+            format!("{name} {model} K=1000 / K=10 <= {LARGEST_GROWTH}"),
+            grows(kind, model, 10, 1000, LARGEST_GROWTH)
+                .map(|(ratio, met)| (format!("{ratio:.0}×"), met)),
+        ));
+        checked.push((
+            format!("{name} {model} K=200 < 10 ms"),
+            within(kind, model, 200, K_200_BUDGET_NS),
+        ));
     }
-    targets
+    // A target whose cases did not run is not checked.
+    checked
+        .into_iter()
+        .filter_map(|(what, result)| result.map(|(value, met)| Target { what, value, met }))
+        .collect()
 }
 
 /// The median of `kind` for `model` at `K = to` over its median at `K = from`.

@@ -54,7 +54,7 @@ const RECOMPUTE_BELOW: f64 = 1.490_116_119_384_765_6e-8;
 pub(crate) struct MinimumNorm {
     /// `X`, column-major `K × D`.
     pub solution: Vec<f64>,
-    /// `‖A X − B‖²_F`, from the factorisation ([`factored_residual`]).
+    /// `‖A X − B‖²_F`, from the factorisation ([`Pivoted::residual`]).
     pub residual: f64,
     /// The numerical rank.
     pub rank: usize,
@@ -231,13 +231,9 @@ impl InSteps {
             return (Some(solved), None);
         };
         let factors = Factors {
-            factored: factor.a,
-            rows: factor.rows,
+            factor,
             cols,
-            diagonal: factor.diagonal,
-            vv: factor.vv,
             repeated,
-            order: factor.order,
             reduced,
         };
         (Some(solved), Some(factors))
@@ -250,15 +246,10 @@ impl InSteps {
 /// `A` with another `B`, bit for bit, in `O(L r D + K r D + L K D)` instead of `O(L K r)`.
 #[derive(Clone)]
 pub(crate) struct Factors {
-    /// The pivoted QR's matrix once factored ([`Pivoted::a`]).
-    factored: Vec<f64>,
-    rows: usize,
+    /// The finished pivoted QR.
+    factor: Pivoted,
     cols: usize,
-    /// `R_jj` for each reflection: the rank is their number.
-    diagonal: Vec<f64>,
-    vv: Vec<f64>,
     repeated: Repeated,
-    order: Vec<usize>,
     reduced: Reduced,
 }
 
@@ -266,7 +257,8 @@ impl Factors {
     /// The solve of `A` and `B` (`rows × D`, column-major) as [`InSteps`] would give it (the
     /// same bits), or `None` when the shape does not fit or the solution is not finite.
     pub(crate) fn solve(&self, b: &[f64]) -> Option<MinimumNorm> {
-        let rows = self.rows;
+        let factor = &self.factor;
+        let rows = factor.rows;
         if b.is_empty() || !b.len().is_multiple_of(rows) {
             return None;
         }
@@ -275,23 +267,15 @@ impl Factors {
             || {
                 // Qᵀ B, the reflections in their order, as the pivoting applied them.
                 let mut qtb = b.to_vec();
-                for (j, vv) in self.vv.iter().enumerate() {
-                    let v = &self.factored[j * rows + j..(j + 1) * rows];
+                for (j, vv) in factor.vv.iter().enumerate() {
+                    let v = &factor.a[j * rows + j..(j + 1) * rows];
                     super::reflect(v, *vv, j, &mut [], &mut qtb, rows);
                 }
-                let merged = self.reduced.solve(&qtb, rows, &self.order)?;
-                let residual = factored_residual(
-                    &self.factored,
-                    &self.diagonal,
-                    rows,
-                    &self.order,
-                    &qtb,
-                    &merged,
-                );
+                let merged = self.reduced.solve(&qtb, rows, &factor.order)?;
                 Some(MinimumNorm {
+                    residual: factor.residual(&qtb, &merged),
                     solution: spread(&merged, self.cols, &self.repeated)?,
-                    residual,
-                    rank: self.diagonal.len(),
+                    rank: factor.steps,
                 })
             },
         )?;
@@ -305,7 +289,9 @@ impl Factors {
             Reduced::MinimumNorm { trapezoid, .. } => trapezoid.len(),
             Reduced::Ridge { m, cholesky } => m.len() + cholesky.as_ref().map_or(0, Vec::len),
         };
-        8 * (self.factored.len() + self.diagonal.len() + self.vv.len() + reduced)
+        let factor = &self.factor;
+        let bookkeeping = factor.qtb.len() + factor.norms.len() + factor.exact.len();
+        8 * (factor.a.len() + factor.diagonal.len() + factor.vv.len() + bookkeeping + reduced)
     }
 }
 
@@ -417,17 +403,9 @@ impl Work {
         let merged = reduced.solve(&factor.qtb, factor.rows, &factor.order);
         self.reduced = Some(reduced);
         let merged = merged?;
-        let residual = factored_residual(
-            &factor.a,
-            &factor.diagonal,
-            factor.rows,
-            &factor.order,
-            &factor.qtb,
-            &merged,
-        );
         Some(MinimumNorm {
+            residual: factor.residual(&factor.qtb, &merged),
             solution: spread(&merged, self.cols, &self.repeated)?,
-            residual,
             rank: factor.steps,
         })
     }
@@ -447,41 +425,6 @@ fn spread(merged: &[f64], cols: usize, repeated: &Repeated) -> Option<Vec<f64>> 
         }
     }
     solution.iter().all(|x| x.is_finite()).then_some(solution)
-}
-
-/// `‖A X − B‖²_F` from the factorisation, for `X` spread from the distinct columns' weights
-/// `merged` (column-major `kept × D`, in the distinct columns' own order): `Qᵀ` keeps norms, and
-/// `Qᵀ A P` is the factored matrix with its reflections' vectors taken out (`R₁₁` and `R₁₂` on
-/// top, the remainder `R₂₂` below), so the residual is `‖[R₁₁ R₁₂; 0 R₂₂] Pᵀ u − Qᵀ B‖²`
-/// (a repeated column's weights times the column are the merged column times its weight). The
-/// same `O(L K D)` as `A X − B` itself, without keeping `A`: the remainder `R₂₂` is in the
-/// factored matrix, every column having received every reflection.
-#[inline(always)]
-fn factored_residual(
-    factored: &[f64],
-    diagonal: &[f64],
-    rows: usize,
-    order: &[usize],
-    qtb: &[f64],
-    merged: &[f64],
-) -> f64 {
-    let (kept, rank) = (order.len(), diagonal.len());
-    let mut total = 0.0;
-    for (qtb, u) in qtb.chunks_exact(rows).zip(merged.chunks_exact(kept)) {
-        let mut e = qtb.to_vec();
-        for (position, column) in factored.chunks_exact(rows).enumerate() {
-            let w = u[order[position]];
-            if position < rank {
-                // R's column: above the diagonal, then R_jj (its vector lies below).
-                subtract_scaled(&mut e[..position], w, &column[..position]);
-                e[position] -= w * diagonal[position];
-            } else {
-                subtract_scaled(&mut e, w, column);
-            }
-        }
-        total += dot(&e, &e);
-    }
-    total
 }
 
 /// The distinct columns of `a` (moved in: gathered where they lie), each scaled by `√(its
@@ -683,6 +626,35 @@ impl Pivoted {
             self.norms[c] = n;
             self.exact[c] = n;
         }
+    }
+
+    /// `‖A X − B‖²_F` from the factorisation, for `X` spread from the distinct columns'
+    /// weights `merged` (column-major `kept × D`, in the distinct columns' own order) and
+    /// `qtb = Qᵀ B`: `Qᵀ` keeps norms, and `Qᵀ A P` is the factored matrix with its
+    /// reflections' vectors taken out (`R₁₁` and `R₁₂` on top, the remainder `R₂₂` below), so
+    /// the residual is `‖[R₁₁ R₁₂; 0 R₂₂] Pᵀ u − Qᵀ B‖²` (a repeated column's weights times the
+    /// column are the merged column times its weight). The same `O(L K D)` as `A X − B` itself,
+    /// without keeping `A`: the remainder `R₂₂` is in the factored matrix, every column having
+    /// received every reflection.
+    #[inline(always)]
+    fn residual(&self, qtb: &[f64], merged: &[f64]) -> f64 {
+        let (rows, kept, rank) = (self.rows, self.order.len(), self.steps);
+        let mut total = 0.0;
+        for (qtb, u) in qtb.chunks_exact(rows).zip(merged.chunks_exact(kept)) {
+            let mut e = qtb.to_vec();
+            for (position, column) in self.a.chunks_exact(rows).enumerate() {
+                let w = u[self.order[position]];
+                if position < rank {
+                    // R's column: above the diagonal, then R_jj (its vector lies below).
+                    subtract_scaled(&mut e[..position], w, &column[..position]);
+                    e[position] -= w * self.diagonal[position];
+                } else {
+                    subtract_scaled(&mut e, w, column);
+                }
+            }
+            total += dot(&e, &e);
+        }
+        total
     }
 
     /// `[R₁₁ R₁₂]` row by row (row-major, `r × cols`).
