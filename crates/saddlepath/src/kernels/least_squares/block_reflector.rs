@@ -45,7 +45,7 @@ impl BlockReflector {
         }
         // VᵀV, then T column by column: T_jj = τ_j, T_{0..j, j} = −τ_j T_{0..j, 0..j} (Vᵀ v_j)
         // (LAPACK's xLARFT, forward and columnwise).
-        let gram = transposed_product(&v, &v, rows, count, count);
+        let gram = transposed_product(&v, &v, rows, count, count, Part::AboveDiagonal);
         let mut t = vec![0.0; count * count];
         for j in 0..count {
             let tau = 2.0 / vv[j];
@@ -76,7 +76,7 @@ impl BlockReflector {
         if s == 0 || cols == 0 {
             return;
         }
-        let w = transposed_product(&self.v, a, rows, s, cols);
+        let w = transposed_product(&self.v, a, rows, s, cols, Part::Whole);
         // Tᵀ W, column by column: (Tᵀ w)_i = Σ_{k ≤ i} T_ki w_k, as updates by T's rows.
         let mut tw = vec![0.0; s * cols];
         for (w, tw) in w.chunks_exact(s).zip(tw.chunks_exact_mut(s)) {
@@ -91,9 +91,26 @@ impl BlockReflector {
     }
 }
 
-/// `Xᵀ Y` (`m × n`, column-major) for `X` (`rows × m`) and `Y` (`rows × n`), both column-major.
+/// Which entries of [`transposed_product`] are wanted.
+#[derive(Clone, Copy, PartialEq)]
+enum Part {
+    Whole,
+    /// Only `(k, c)` with `k < c` (`VᵀV`'s part that `T` is built from): about half the work;
+    /// the other entries are zero or, near the diagonal, computed all the same.
+    AboveDiagonal,
+}
+
+/// `Xᵀ Y` (`m × n`, column-major) for `X` (`rows × m`) and `Y` (`rows × n`), both column-major,
+/// or its `part`. Each entry is the same bits whichever part is asked for.
 #[inline(always)]
-fn transposed_product(x: &[f64], y: &[f64], rows: usize, m: usize, n: usize) -> Vec<f64> {
+fn transposed_product(
+    x: &[f64],
+    y: &[f64],
+    rows: usize,
+    m: usize,
+    n: usize,
+    part: Part,
+) -> Vec<f64> {
     fn column(data: &[f64], rows: usize, c: usize) -> &[f64] {
         &data[c * rows..(c + 1) * rows]
     }
@@ -101,9 +118,14 @@ fn transposed_product(x: &[f64], y: &[f64], rows: usize, m: usize, n: usize) -> 
     let mut c = 0;
     while c < n {
         let width = TILE_COLUMNS.min(n - c);
+        // The rows this tile of columns needs: all, or those above its last column.
+        let end = match part {
+            Part::Whole => m,
+            Part::AboveDiagonal => (c + width - 1).min(m),
+        };
         let mut j = 0;
-        while j < m {
-            let height = TILE_VECTORS.min(m - j);
+        while j < end {
+            let height = TILE_VECTORS.min(end - j);
             if width == TILE_COLUMNS && height == TILE_VECTORS {
                 let dots: [[f64; TILE_COLUMNS]; TILE_VECTORS] = dot_tile(
                     core::array::from_fn(|k| column(x, rows, j + k)),
@@ -266,6 +288,22 @@ mod tests {
                     (x - e).abs() <= 1e-12 * scale,
                     "{rows}x{cols}, {count} reflections, entry {i}: {x} vs {e}"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn the_part_above_the_diagonal_is_the_whole_products_bit_for_bit() {
+        // Odd and even counts, so the tiles of columns straddle the diagonal both ways.
+        for (rows, count) in [(301, 9), (64, 12), (1000, 90), (7, 1)] {
+            let v = sample(rows, count, 64);
+            let whole = transposed_product(&v, &v, rows, count, count, Part::Whole);
+            let above = transposed_product(&v, &v, rows, count, count, Part::AboveDiagonal);
+            for c in 0..count {
+                for k in 0..c {
+                    let (w, a) = (whole[c * count + k], above[c * count + k]);
+                    assert_eq!(w.to_bits(), a.to_bits(), "{rows}x{count}: ({k}, {c})");
+                }
             }
         }
     }
