@@ -8,6 +8,7 @@
 use egui::{Align2, Color32, FontId, Pos2, Rect, Sense, Shape, Stroke, StrokeKind, Ui, Vec2, pos2};
 use saddlepath::ModelKind;
 
+use super::edge_markers::edge_markers;
 use super::transform::{ModelRect, ScreenFromModel};
 use super::{HandleOnScreen, PATH_COLOUR, Tool, ViewState, kernel_colour, model_name};
 use crate::command::{Command, GestureId};
@@ -640,7 +641,8 @@ fn paint_handles(
     }
 }
 
-/// Handles outside the view: a numbered marker on the border pointing at each, and a note.
+/// Handles outside the view: markers on the border pointing at them ([`edge_markers`]: a
+/// number for one, `×n` for `n` together), and a note.
 /// DMP weights usually lie far from the path (the paper's Fig. 6 point).
 fn paint_offscreen(
     painter: &egui::Painter,
@@ -649,40 +651,23 @@ fn paint_offscreen(
     handles: &[HandleOnScreen],
 ) {
     let k = session.document().params.kernels();
-    let inner = rect.shrink(14.0);
-    let centre = rect.center();
     let mut outside = [0usize; 2];
     for h in handles.iter().filter(|h| !rect.contains(h.pos)) {
         outside[usize::from(h.model == ModelKind::Smp)] += 1;
-        let dir = h.pos - centre;
-        if !(dir.x.is_finite() && dir.y.is_finite()) || dir.length() < 1e-3 {
-            continue;
-        }
-        // Where the ray from the centre leaves the inner rectangle.
-        let sx = if dir.x.abs() > 1e-6 {
-            (inner.width() / 2.0) / dir.x.abs()
-        } else {
-            f32::INFINITY
-        };
-        let sy = if dir.y.abs() > 1e-6 {
-            (inner.height() / 2.0) / dir.y.abs()
-        } else {
-            f32::INFINITY
-        };
-        let p = centre + dir * sx.min(sy);
-        let n = dir.normalized();
-        let colour = kernel_colour(h.kernel, k);
+    }
+    for m in edge_markers(rect, rect.shrink(14.0), handles) {
+        let (p, n) = (m.at, m.outwards);
         let tip = p + n * 9.0;
         let side = n.rot90() * 5.0;
         painter.add(Shape::convex_polygon(
             vec![tip, p + side, p - side],
-            colour,
+            kernel_colour(m.kernel, k),
             Stroke::new(1.0, Color32::from_gray(40)),
         ));
         painter.text(
             p - n * 8.0,
             Align2::CENTER_CENTER,
-            format!("{}", h.kernel + 1),
+            m.label(),
             FontId::proportional(9.0),
             Color32::from_gray(40),
         );
@@ -690,26 +675,36 @@ fn paint_offscreen(
     let notes = [
         (
             outside[1],
-            "SMP saddles are far off the path, marked at the edge",
+            "SMP saddles are far off the path, marked at the edge (×n: n handles)",
             super::SMP_COLOUR,
             50.0,
         ),
         (
             outside[0],
-            "DMP weights are off the view (Fig. 6)",
+            "DMP weights are off the view (Fig. 6), marked at the edge (×n: n handles)",
             super::DMP_COLOUR,
             34.0,
         ),
     ];
     for (count, what, colour, above) in notes {
         if count > 0 {
-            painter.text(
-                pos2(rect.left() + 24.0, rect.bottom() - above),
-                Align2::LEFT_BOTTOM,
+            // On a light, see-through backing: at K = 1000 markers and the path run under the
+            // notes, and handles there must still show.
+            let galley = painter.layout_no_wrap(
                 format!("{count} of {k} {what}: Fit all"),
                 FontId::proportional(11.0),
                 colour,
             );
+            let at = Align2::LEFT_BOTTOM.anchor_size(
+                pos2(rect.left() + 24.0, rect.bottom() - above),
+                galley.size(),
+            );
+            painter.rect_filled(
+                at.expand(2.0),
+                2.0,
+                Color32::from_rgba_unmultiplied(255, 255, 255, 150),
+            );
+            painter.galley(at.min, galley, colour);
         }
     }
 }

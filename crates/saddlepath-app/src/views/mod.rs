@@ -4,6 +4,7 @@
 pub mod about;
 pub mod canvas;
 pub mod costs;
+pub mod edge_markers;
 pub mod eq9;
 pub mod forcing;
 pub mod kernels;
