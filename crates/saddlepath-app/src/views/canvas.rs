@@ -642,7 +642,8 @@ fn paint_handles(
 }
 
 /// Handles outside the view: markers on the border pointing at them ([`edge_markers`]: a
-/// number for one, `×n` for `n` together), and a note.
+/// number in its kernel's colour for one, `×n` in the model's colour for `n` together, grey
+/// for both models), and a note.
 /// DMP weights usually lie far from the path (the paper's Fig. 6 point).
 fn paint_offscreen(
     painter: &egui::Painter,
@@ -661,7 +662,11 @@ fn paint_offscreen(
         let side = n.rot90() * 5.0;
         painter.add(Shape::convex_polygon(
             vec![tip, p + side, p - side],
-            kernel_colour(m.kernel, k),
+            match (m.count, m.only_model()) {
+                (1, _) => kernel_colour(m.kernel, k),
+                (_, Some(model)) => super::model_colour(model),
+                (_, None) => Color32::from_gray(150),
+            },
             Stroke::new(1.0, Color32::from_gray(40)),
         ));
         painter.text(

@@ -1,9 +1,9 @@
 //! Markers on the canvas's border for the handles outside the view: one per stretch of the
 //! border, pointing at the handles beyond it. A marker for one handle carries its kernel's
 //! number; where several fall on one stretch (hundreds of idle saddles and DMP weights at
-//! `K = 1000`) one marker says how many, instead of a pile of numbers nobody can read. (The
-//! markers take their kernel's colour, not their model's, so the models share the stretches;
-//! the canvas's notes count each model's handles.)
+//! `K = 1000`) one marker says how many, instead of a pile of numbers nobody can read. The
+//! models share the stretches: a marker for one handle takes its kernel's colour, one for
+//! several its model's, or grey where both models' handles fall together.
 
 use egui::{Pos2, Rect, Vec2};
 use saddlepath::ModelKind;
@@ -21,8 +21,10 @@ pub struct EdgeMarker {
     pub model: ModelKind,
     /// The first one's kernel (0-based), in the order the handles came.
     pub kernel: usize,
-    /// How many handles it stands for.
+    /// How many handles it stands for...
     pub count: usize,
+    /// ...and how many of them are SMP saddles.
+    pub saddles: usize,
     /// Where the ray from the view's centre towards the first handle leaves `inner`.
     pub at: Pos2,
     /// The ray's direction (unit length).
@@ -37,6 +39,16 @@ impl EdgeMarker {
             format!("{}", self.kernel + 1)
         } else {
             format!("×{}", self.count)
+        }
+    }
+
+    /// The model all its handles belong to; `None` for both.
+    #[must_use]
+    pub fn only_model(&self) -> Option<ModelKind> {
+        match self.saddles {
+            0 => Some(ModelKind::Dmp),
+            n if n == self.count => Some(ModelKind::Smp),
+            _ => None,
         }
     }
 }
@@ -61,6 +73,7 @@ pub fn edge_markers(view: Rect, inner: Rect, handles: &[HandleOnScreen]) -> Vec<
                 model: h.model,
                 kernel: h.kernel,
                 count: 1,
+                saddles: usize::from(h.model == ModelKind::Smp),
                 at,
                 outwards: dir.normalized(),
             };
@@ -71,7 +84,10 @@ pub fn edge_markers(view: Rect, inner: Rect, handles: &[HandleOnScreen]) -> Vec<
     let mut markers: Vec<(f32, EdgeMarker)> = Vec::new();
     for (along, marker) in around {
         match markers.last_mut() {
-            Some((start, last)) if along - *start < STRETCH => last.count += 1,
+            Some((start, last)) if along - *start < STRETCH => {
+                last.count += 1;
+                last.saddles += marker.saddles;
+            }
             _ => markers.push((along, marker)),
         }
     }
@@ -82,6 +98,7 @@ pub fn edge_markers(view: Rect, inner: Rect, handles: &[HandleOnScreen]) -> Vec<
         if first + perimeter - last < STRETCH {
             let (_, joined) = markers.pop().expect("more than one marker");
             markers[0].1.count += joined.count;
+            markers[0].1.saddles += joined.saddles;
         }
     }
     markers.into_iter().map(|(_, m)| m).collect()
@@ -146,6 +163,7 @@ mod tests {
         assert_eq!(markers.len(), 1, "{markers:?}");
         let m = &markers[0];
         assert_eq!((m.kernel, m.count, m.label()), (6, 1, "7".to_owned()));
+        assert_eq!(m.only_model(), Some(ModelKind::Smp));
         assert!((m.at.x - inner.right()).abs() < 1e-3 && (m.at.y - 250.0).abs() < 1e-3);
         assert!((m.outwards - vec2(1.0, 0.0)).length() < 1e-6);
     }
@@ -169,6 +187,12 @@ mod tests {
             "{markers:?}"
         );
         assert_eq!(markers.iter().map(|m| m.count).sum::<usize>(), 2000);
+        assert_eq!(markers.iter().map(|m| m.saddles).sum::<usize>(), 1000);
+        // Both models' handles lie on the same circle: their markers hold both.
+        assert!(
+            markers.iter().all(|m| m.only_model().is_none()),
+            "{markers:?}"
+        );
         assert!(
             markers
                 .iter()
@@ -191,6 +215,23 @@ mod tests {
             assert!(pair[1] - pair[0] >= STRETCH - 1e-3, "{along:?}");
         }
         assert!(along[0] + perimeter - along[along.len() - 1] >= STRETCH - 1e-3);
+    }
+
+    #[test]
+    fn one_models_handles_together_are_one_marker_of_that_model() {
+        let inner = view().shrink(14.0);
+        let handles: Vec<HandleOnScreen> = (0..10)
+            .map(|i| handle(ModelKind::Dmp, 40 + i, pos2(300.0 + i as f32, -900.0)))
+            .collect();
+        let markers = edge_markers(view(), inner, &handles);
+        assert_eq!(markers.len(), 1, "{markers:?}");
+        let m = &markers[0];
+        assert_eq!((m.count, m.saddles, m.label()), (10, 0, "×10".to_owned()));
+        assert_eq!(m.only_model(), Some(ModelKind::Dmp));
+        assert!(
+            (m.at.y - inner.top()).abs() < 1e-3,
+            "on the top edge: {m:?}"
+        );
     }
 
     #[test]
