@@ -656,7 +656,8 @@ fn paint_offscreen(
     for h in handles.iter().filter(|h| !rect.contains(h.pos)) {
         outside[usize::from(h.model == ModelKind::Smp)] += 1;
     }
-    for m in edge_markers(rect, rect.shrink(14.0), handles) {
+    let markers = edge_markers(rect, rect.shrink(14.0), handles);
+    for m in &markers {
         let (p, n) = (m.at, m.outwards);
         let tip = p + n * 9.0;
         let side = n.rot90() * 5.0;
@@ -680,23 +681,29 @@ fn paint_offscreen(
     let notes = [
         (
             outside[1],
-            "SMP saddles are far off the path, marked at the edge (×n: n handles)",
+            "SMP saddles are far off the path, marked at the edge",
             super::SMP_COLOUR,
             50.0,
         ),
         (
             outside[0],
-            "DMP weights are off the view (Fig. 6), marked at the edge (×n: n handles)",
+            "DMP weights are off the view (Fig. 6)",
             super::DMP_COLOUR,
             34.0,
         ),
     ];
+    // What `×n` means, where a marker stands for several.
+    let grouped = if markers.iter().any(|m| m.count > 1) {
+        " (×n: n handles)"
+    } else {
+        ""
+    };
     for (count, what, colour, above) in notes {
         if count > 0 {
             // On a light, see-through backing: at K = 1000 markers and the path run under the
             // notes, and handles there must still show.
             let galley = painter.layout_no_wrap(
-                format!("{count} of {k} {what}: Fit all"),
+                format!("{count} of {k} {what}{grouped}: Fit all"),
                 FontId::proportional(11.0),
                 colour,
             );
