@@ -663,11 +663,7 @@ fn paint_offscreen(
         let side = n.rot90() * 5.0;
         painter.add(Shape::convex_polygon(
             vec![tip, p + side, p - side],
-            match (m.count, m.only_model()) {
-                (1, _) => kernel_colour(m.kernel, k),
-                (_, Some(model)) => super::model_colour(model),
-                (_, None) => Color32::from_gray(150),
-            },
+            m.colour(k),
             Stroke::new(1.0, Color32::from_gray(40)),
         ));
         painter.text(

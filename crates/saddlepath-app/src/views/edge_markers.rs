@@ -5,10 +5,10 @@
 //! models share the stretches: a marker for one handle takes its kernel's colour, one for
 //! several its model's, or grey where both models' handles fall together.
 
-use egui::{Pos2, Rect, Vec2};
+use egui::{Color32, Pos2, Rect, Vec2};
 use saddlepath::ModelKind;
 
-use super::HandleOnScreen;
+use super::{HandleOnScreen, kernel_colour, model_colour};
 
 /// How long a stretch of the border one marker stands for, in points: a marker and its label
 /// fit in it.
@@ -17,8 +17,6 @@ pub const STRETCH: f32 = 24.0;
 /// One marker: where it sits, which way it points and what it stands for.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EdgeMarker {
-    /// Whose handle came first among them.
-    pub model: ModelKind,
     /// The first one's kernel (0-based), in the order the handles came.
     pub kernel: usize,
     /// How many handles it stands for...
@@ -39,6 +37,17 @@ impl EdgeMarker {
             format!("{}", self.kernel + 1)
         } else {
             format!("×{}", self.count)
+        }
+    }
+
+    /// Its fill: the kernel's colour (of `kernels`) for one handle, the model's for several of
+    /// one model, grey for both models'.
+    #[must_use]
+    pub fn colour(&self, kernels: usize) -> Color32 {
+        match (self.count, self.only_model()) {
+            (1, _) => kernel_colour(self.kernel, kernels),
+            (_, Some(model)) => model_colour(model),
+            (_, None) => Color32::from_gray(150),
         }
     }
 
@@ -70,7 +79,6 @@ pub fn edge_markers(view: Rect, inner: Rect, handles: &[HandleOnScreen]) -> Vec<
             }
             let (at, along) = exit(inner, dir)?;
             let marker = EdgeMarker {
-                model: h.model,
                 kernel: h.kernel,
                 count: 1,
                 saddles: usize::from(h.model == ModelKind::Smp),

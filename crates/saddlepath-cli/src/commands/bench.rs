@@ -234,7 +234,7 @@ pub fn targets(results: &[Measurement]) -> Vec<Target> {
                 .map(|(ratio, met)| (format!("{ratio:.0}×"), met)),
         ));
         checked.push((
-            format!("{name} {model} K=200 < 10 ms"),
+            format!("{name} {model} K=200 < {} ms", K_200_BUDGET_NS / 1_000_000),
             within(kind, model, 200, K_200_BUDGET_NS),
         ));
     }
