@@ -31,8 +31,8 @@ impl Activations {
     /// Builds activations from a kernel-major buffer of `kernels × steps` values.
     ///
     /// # Errors
-    /// [`Error::SizeMismatch`](crate::Error::SizeMismatch) if the buffer has the wrong length;
-    /// [`Error::NonFinite`](crate::Error::NonFinite) for NaN or infinite values.
+    /// [`Error::SizeMismatch`](crate::error::Error::SizeMismatch) if the buffer has the wrong length;
+    /// [`Error::NonFinite`](crate::error::Error::NonFinite) for NaN or infinite values.
     pub fn from_kernel_major(kernels: usize, steps: usize, values: Vec<f64>) -> Result<Self> {
         crate::weights::ensure_kernel_count(kernels)?;
         ensure_len("activation values", kernels * steps, values.len())?;
@@ -114,6 +114,10 @@ impl Activations {
     }
 
     /// The forcing term of one dimension, `f(k) = Σ_i w_i φ_i(k)`, written into `out` (`N` values).
+    ///
+    /// Each step's value is [`forcing_at`] of that step's activations, summed in the same order
+    /// (kernel by kernel, zero weights left out), so the same bits; here the sum runs over every
+    /// step at once, one kernel's whole series at a time.
     #[inline(always)]
     pub(crate) fn forcing_into(&self, weights: &[f64], out: &mut [f64]) {
         out.fill(0.0);
@@ -130,7 +134,7 @@ impl Activations {
     /// The forcing term `D × N` for the given weights, row-major by dimension.
     ///
     /// # Errors
-    /// [`Error::SizeMismatch`](crate::Error::SizeMismatch) when the weights have another `K`.
+    /// [`Error::SizeMismatch`](crate::error::Error::SizeMismatch) when the weights have another `K`.
     pub fn forcing(&self, weights: &Weights) -> Result<Vec<f64>> {
         ensure_len("weights per dimension", self.kernels, weights.kernels())?;
         let mut out = vec![0.0; weights.dimensions() * self.steps];
@@ -139,6 +143,21 @@ impl Activations {
         }
         Ok(out)
     }
+}
+
+/// Eqs. (2) and (5): one step's forcing `f = Σ_i w_i φ_i` from one dimension's weights and the
+/// kernel values of the step (a DMP's normalised kernels, an SMP's activations), summed in
+/// kernel order from `+0`, zero weights left out.
+#[must_use]
+#[inline]
+pub fn forcing_at(weights: &[f64], phi: &[f64]) -> f64 {
+    let mut forcing = 0.0;
+    for (w, a) in weights.iter().zip(phi) {
+        if *w != 0.0 {
+            forcing += w * a;
+        }
+    }
+    forcing
 }
 
 /// The index of the largest value (the first of equal ones; 0 when there are none).

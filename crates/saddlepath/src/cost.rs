@@ -2,8 +2,8 @@
 //! printed eq. (8).
 
 use crate::error::{Result, ensure_len};
+use crate::grid::linspace;
 use crate::math;
-use crate::paper::grid::linspace;
 use crate::rollout::Rollout;
 use crate::trajectory::Trajectory;
 
@@ -62,7 +62,7 @@ pub fn evaluate(
 /// desired point's distance to the nearest rollout point, leaving out `y_0`).
 ///
 /// # Errors
-/// [`Error::SizeMismatch`](crate::Error::SizeMismatch) when the rollout and trajectory differ in
+/// [`Error::SizeMismatch`](crate::error::Error::SizeMismatch) when the rollout and trajectory differ in
 /// dimensions.
 pub fn script_cost(rollout: &Rollout, trajectory: &Trajectory) -> Result<CostBreakdown> {
     ensure_same_dimensions(rollout, trajectory)?;

@@ -4,9 +4,9 @@ use alloc::vec::Vec;
 
 use crate::activations::Activations;
 use crate::error::{Error, Result, ensure_finite, ensure_len, ensure_positive};
+use crate::grid::logspace;
 use crate::kernels::exp;
 use crate::math;
-use crate::paper::grid::logspace;
 use crate::system::TransformationSystem;
 use crate::weights::ensure_kernel_count;
 
@@ -122,12 +122,10 @@ impl Dmp {
         ensure_positive("alpha_x", alpha_x)?;
         let centres = match spacing {
             KernelSpacing::Logarithmic => logspace(0.0, -2.0, kernels),
-            KernelSpacing::EqualTime => {
-                crate::paper::grid::linspace(0.0, system.duration_secs(), kernels)
-                    .into_iter()
-                    .map(|t| math::exp(-alpha_x * t / system.tau))
-                    .collect()
-            }
+            KernelSpacing::EqualTime => crate::grid::linspace(0.0, system.duration_secs(), kernels)
+                .into_iter()
+                .map(|t| math::exp(-alpha_x * t / system.tau))
+                .collect(),
         };
         let widths = match widths {
             KernelWidths::Paper => logspace(math::log10(0.3), math::log10(0.002), kernels),
@@ -179,10 +177,18 @@ impl Dmp {
         let inverse_tau = 1.0 / system.tau;
         (0..system.steps)
             .map(|_| {
-                x += -self.alpha_x * x * inverse_tau * system.dt_secs;
+                x = self.phase_step(x, inverse_tau, system.dt_secs);
                 x
             })
             .collect()
+    }
+
+    /// One step of eq. (3) as the script integrates it: `x + (−α_x x / τ) dt` (explicit Euler,
+    /// `docs/reference.md` §2.3), with `1/τ` given.
+    #[must_use]
+    #[inline(always)]
+    pub fn phase_step(&self, x: f64, inverse_tau: f64, dt_secs: f64) -> f64 {
+        x + -self.alpha_x * x * inverse_tau * dt_secs
     }
 
     /// `1 / (2σ_i²)` for every kernel: the exponent of eq. (4) is `−(x − c_i)² · this`.

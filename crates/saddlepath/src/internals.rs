@@ -4,18 +4,29 @@
 use rand::Rng;
 
 use crate::error::Result;
-use crate::smp::{Channel as ChannelState, SaddleNetwork, Smp, StepRule, Topology};
+use crate::kernels::smp::Channel as ChannelState;
+pub use crate::kernels::smp::SaddleNetwork;
+use crate::smp::{Smp, Topology};
 
 pub use crate::kernels::exp::{exp, exp_in_place};
 
-/// A saddle network's state stepped by hand (the wasm tests compare it with the kernels).
+/// `smp`'s network as the fast kernels take it (validated first).
+///
+/// # Errors
+/// As [`Smp::validate`].
+pub fn network(smp: &Smp) -> Result<SaddleNetwork> {
+    smp.network()
+}
+
+/// A saddle network's state stepped by hand by the portable fast step (the wasm tests compare it
+/// with the vector kernels).
 #[derive(Debug, Clone)]
 pub struct Channel(ChannelState);
 
 impl Channel {
     /// A channel at `smp`'s `a_0`, its noise seeded from `rng`.
     pub fn new<R: Rng + ?Sized>(network: &SaddleNetwork, smp: &Smp, rng: &mut R) -> Self {
-        Self(ChannelState::new(network, smp, rng))
+        Self(ChannelState::new(network, &smp.a0, rng))
     }
 
     /// The current activations.
@@ -24,18 +35,12 @@ impl Channel {
         self.0.state()
     }
 
-    /// One step by `rule`.
+    /// One step.
     ///
     /// # Errors
     /// As the channel's step: divergence.
-    pub fn step(
-        &mut self,
-        network: &SaddleNetwork,
-        dt: f64,
-        rule: StepRule,
-        step: usize,
-    ) -> Result<()> {
-        self.0.step(network, dt, rule, step)
+    pub fn step(&mut self, network: &SaddleNetwork, dt: f64, step: usize) -> Result<()> {
+        self.0.step(network, dt, step)
     }
 }
 
@@ -78,9 +83,9 @@ pub fn random_network<R: Rng + ?Sized>(rng: &mut R, kernels: usize, case: usize)
 /// # Errors
 /// As [`crate::learn::reference_dmp`]'s validation.
 pub fn dmp_learning_problem(
-    system: &crate::TransformationSystem,
-    dmp: &crate::Dmp,
-    trajectory: &crate::Trajectory,
+    system: &crate::system::TransformationSystem,
+    dmp: &crate::dmp::Dmp,
+    trajectory: &crate::trajectory::Trajectory,
 ) -> Result<(alloc::vec::Vec<f64>, alloc::vec::Vec<f64>)> {
     let (a, b) = crate::learn::dmp_problem(system, dmp, trajectory)?;
     Ok((a.as_slice().to_vec(), b.as_slice().to_vec()))

@@ -9,12 +9,12 @@ use crate::activations::Activations;
 use crate::cost::sample_in_time;
 use crate::dmp::Dmp;
 use crate::error::{Error, Result, all_finite, ensure_len};
+use crate::grid::linspace;
 use crate::kernels::exp;
 use crate::kernels::least_squares;
 use crate::kernels::smp::ChannelInPieces;
 use crate::linear::LinearRollout;
 use crate::math;
-use crate::paper::grid::linspace;
 use crate::rollout::Task;
 use crate::smp::Smp;
 use crate::system::TransformationSystem;
@@ -120,7 +120,7 @@ pub fn desired_forcing(system: &TransformationSystem, trajectory: &Trajectory) -
 /// # Errors
 /// Validation errors; [`Error::Degenerate`] when the problem has no usable solution.
 ///
-/// When the Gaussians are local ([`crate::KernelWidths::Local`], or few enough to barely
+/// When the Gaussians are local ([`crate::dmp::KernelWidths::Local`], or few enough to barely
 /// overlap) and `K` is larger than the dense solvers handle fast, the problem is built as
 /// banded rows and solved by Givens QR in `O(L W²)` for `W` kernels a sample
 /// (`docs/reference.md` §7.2); a problem that is not clearly of full rank there goes to the dense
@@ -482,7 +482,7 @@ impl SmpProblem {
         rng: &mut R,
     ) -> Result<Self> {
         system.validate()?;
-        smp.network()?;
+        smp.validate()?;
         let (l, k) = (trajectory.len(), smp.kernels());
         let mut e = DMatrix::<f64>::zeros(l, k);
         let samples = smp_sample_steps(system.steps, l);
@@ -491,7 +491,7 @@ impl SmpProblem {
         let mut sink = |step: usize, state: &[f64]| {
             take_sampled(&mut e, &samples, &mut row, step + 1, state);
         };
-        let run = ChannelInPieces::start(smp, system, rng, &mut sink)?;
+        let run = smp.channel_in_pieces(system, rng, &mut sink)?;
         Ok(Self {
             e,
             b: smp_targets(system, trajectory),
@@ -645,7 +645,10 @@ mod tests {
     fn the_streamed_smp_learner_is_the_activations_one_bit_for_bit() {
         use crate::noise::{Stream, seeded};
         let system = TransformationSystem::default();
-        for preset in [crate::Preset::Convex, crate::Preset::Circle] {
+        for preset in [
+            crate::paper::presets::Preset::Convex,
+            crate::paper::presets::Preset::Circle,
+        ] {
             let path = preset.trajectory();
             for k in [1, 10, 37] {
                 let smp = Smp::paper(k).expect("valid");
@@ -661,9 +664,9 @@ mod tests {
         }
     }
 
-    fn local_dmp(k: usize, spacing: crate::KernelSpacing) -> Dmp {
+    fn local_dmp(k: usize, spacing: crate::dmp::KernelSpacing) -> Dmp {
         let system = TransformationSystem::default();
-        Dmp::with_widths(k, 0.5, spacing, crate::KernelWidths::Local, &system).expect("valid")
+        Dmp::with_widths(k, 0.5, spacing, crate::dmp::KernelWidths::Local, &system).expect("valid")
     }
 
     /// A 1000-sample demonstration (the benchmarks' shape: minimum jerk with a wiggle).
@@ -685,8 +688,8 @@ mod tests {
         let system = TransformationSystem::default();
         let path = demonstration();
         for spacing in [
-            crate::KernelSpacing::Logarithmic,
-            crate::KernelSpacing::EqualTime,
+            crate::dmp::KernelSpacing::Logarithmic,
+            crate::dmp::KernelSpacing::EqualTime,
         ] {
             for k in [65, 100, 200, 400] {
                 let dmp = local_dmp(k, spacing);
@@ -751,8 +754,11 @@ mod tests {
         let system = TransformationSystem::default();
         let path = demonstration();
         for (dmp, ridge) in [
-            (local_dmp(1000, crate::KernelSpacing::Logarithmic), 1e-6),
-            (local_dmp(1500, crate::KernelSpacing::EqualTime), 1e-4),
+            (
+                local_dmp(1000, crate::dmp::KernelSpacing::Logarithmic),
+                1e-6,
+            ),
+            (local_dmp(1500, crate::dmp::KernelSpacing::EqualTime), 1e-4),
             (Dmp::paper(120).expect("valid"), 1e-6),
         ] {
             let k = dmp.kernels();
@@ -772,7 +778,7 @@ mod tests {
             let residual = (&a * &w - &b).norm_squared();
             assert!((learned.residual - residual).abs() <= 1e-9 * residual.max(1.0));
         }
-        let dmp = local_dmp(10, crate::KernelSpacing::Logarithmic);
+        let dmp = local_dmp(10, crate::dmp::KernelSpacing::Logarithmic);
         for bad in [-1.0, f64::NAN, f64::INFINITY] {
             assert!(matches!(
                 ridge_dmp(&system, &dmp, &path, bad),

@@ -64,6 +64,7 @@ pub mod runner;
 pub mod weights;
 
 pub mod error;
+pub(crate) mod grid;
 pub mod model;
 pub mod noise;
 pub mod params;

@@ -1,11 +1,9 @@
 //! Every parameter of both models and of their shared system, in one value that front ends keep,
 //! persist and turn into models in one place ([`ModelParams::models`]).
 
-use crate::cost::CostKind;
 use crate::dmp::{Dmp, KernelSpacing, KernelWidths};
 use crate::error::Result;
 use crate::model::{Model, ModelKind};
-use crate::paper::experiment::Experiment;
 use crate::smp::{Clamp, DwellRequest, Smp, Topology};
 use crate::system::TransformationSystem;
 
@@ -126,7 +124,7 @@ impl ModelParams {
     /// The DMP these parameters describe.
     ///
     /// # Errors
-    /// [`crate::Error::InvalidParameter`] for a bad system, `K` or `α_x`.
+    /// [`crate::error::Error::InvalidParameter`] for a bad system, `K` or `α_x`.
     pub fn dmp(&self) -> Result<Dmp> {
         self.system.validate()?;
         Dmp::with_widths(
@@ -142,7 +140,7 @@ impl ModelParams {
     /// (which simulates the channel: see [`Smp::designed`]).
     ///
     /// # Errors
-    /// [`crate::Error::InvalidParameter`] for a bad system, `K`, `α`, `β`, `ν`, `ε` or clamp,
+    /// [`crate::error::Error::InvalidParameter`] for a bad system, `K`, `α`, `β`, `ν`, `ε` or clamp,
     /// or a dwell request the system cannot meet.
     pub fn smp(&self) -> Result<Smp> {
         let smp = self.uniform_smp()?;
@@ -194,29 +192,28 @@ impl ModelParams {
     pub fn stiffness(&self) -> f64 {
         self.system.alpha_y * self.system.beta_y
     }
-
-    /// The Fig. 4 experiment with these parameters and `cost`.
-    ///
-    /// # Errors
-    /// As [`ModelParams::models`].
-    pub fn experiment(&self, cost: CostKind) -> Result<Experiment> {
-        Ok(Experiment::with_models(self, self.models()?, cost))
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::cost::CostKind;
 
     #[test]
     fn the_papers_values_give_the_papers_models() {
         let m = ModelParams::paper(10).models().expect("valid");
         assert_eq!(m.dmp, Dmp::paper(10).expect("paper"), "DMP");
         assert_eq!(m.smp, Smp::paper(10).expect("paper"), "SMP");
-        let e = ModelParams::paper(10)
-            .experiment(CostKind::Script)
-            .expect("valid");
-        assert_eq!(e, Experiment::paper(10, 1, 1e-9).expect("paper"), "Fig. 4");
+        let e = crate::paper::experiment::Experiment::from_params(
+            &ModelParams::paper(10),
+            CostKind::Script,
+        )
+        .expect("valid");
+        assert_eq!(
+            e,
+            crate::paper::experiment::Experiment::paper(10, 1, 1e-9).expect("paper"),
+            "Fig. 4"
+        );
     }
 
     #[test]

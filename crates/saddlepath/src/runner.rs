@@ -16,12 +16,14 @@
 use alloc::vec;
 use alloc::vec::Vec;
 
+use crate::activations::forcing_at;
 use crate::dmp::Dmp;
 use crate::error::{Error, Result, ensure_finite, ensure_len};
+use crate::kernels::smp::{Channel, SaddleNetwork};
 use crate::model::Model;
 use crate::noise::{Stream, seeded};
 use crate::rollout::Task;
-use crate::smp::{Channel, SaddleNetwork, Smp, StepRule, add_hold, ensure_input, ensure_saddle};
+use crate::smp::{Smp, add_hold, ensure_input, ensure_saddle};
 use crate::system::TransformationSystem;
 use crate::weights::Weights;
 
@@ -141,7 +143,8 @@ impl Runner {
             }
             Model::Smp(smp) => {
                 let network = smp.network()?;
-                let channel = Channel::new(&network, smp, &mut seeded(seed, Stream::RolloutNoise));
+                let channel =
+                    Channel::new(&network, &smp.a0, &mut seeded(seed, Stream::RolloutNoise));
                 Kernels::Smp {
                     inputs: vec![0.0; smp.kernels()],
                     smp: smp.clone(),
@@ -169,7 +172,11 @@ impl Runner {
                 channel,
                 ..
             } => {
-                *channel = Channel::new(network, smp, &mut seeded(self.seed, Stream::RolloutNoise));
+                *channel = Channel::new(
+                    network,
+                    &smp.a0,
+                    &mut seeded(self.seed, Stream::RolloutNoise),
+                );
             }
         }
     }
@@ -219,7 +226,7 @@ impl Runner {
                     });
                 }
                 // The script's Euler phase (`Dmp::phase`), then the kernels at the new phase.
-                *phase += -dmp.alpha_x * *phase * inverse_tau * dt_secs;
+                *phase = dmp.phase_step(*phase, inverse_tau, dt_secs);
                 dmp.normalised_kernels_with(*phase, inverse_twice_variances, &mut self.activations);
             }
             Kernels::Smp {
@@ -237,7 +244,7 @@ impl Runner {
                 }
                 let dt = dt_secs * inverse_tau;
                 if input.hold.is_none() && input.drive.is_empty() {
-                    channel.step(network, dt, StepRule::Fast, step)?;
+                    channel.step(network, dt, step)?;
                 } else {
                     inputs.fill(0.0);
                     if !input.drive.is_empty() {
@@ -246,7 +253,7 @@ impl Runner {
                     if let Some(saddle) = input.hold {
                         add_hold(smp, channel.state(), saddle, inputs);
                     }
-                    channel.step_driven(network, dt, StepRule::Fast, step, inputs)?;
+                    channel.step_driven(network, dt, step, inputs)?;
                 }
                 self.activations.copy_from_slice(channel.state());
             }
@@ -259,12 +266,7 @@ impl Runner {
             .zip(self.velocity.iter_mut())
             .enumerate()
         {
-            let mut forcing = 0.0;
-            for (w, a) in self.weights.row(d).iter().zip(&self.activations) {
-                if *w != 0.0 {
-                    forcing += w * a;
-                }
-            }
+            let forcing = forcing_at(self.weights.row(d), &self.activations);
             let ydd =
                 self.system
                     .acceleration_with(inverse_tau, *y, *yd, self.task.goal[d], forcing);

@@ -40,7 +40,7 @@ impl TransformationSystem {
     /// A validated system.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`](crate::Error::InvalidParameter) unless every constant is finite
+    /// [`Error::InvalidParameter`](crate::error::Error::InvalidParameter) unless every constant is finite
     /// and positive and `1 ≤ steps ≤ MAX_STEPS`.
     pub fn new(alpha_y: f64, beta_y: f64, tau: f64, dt_secs: f64, steps: usize) -> Result<Self> {
         let system = Self {
@@ -64,7 +64,7 @@ impl TransformationSystem {
         ensure_positive("tau", self.tau)?;
         ensure_positive("dt", self.dt_secs)?;
         if self.steps == 0 || self.steps > MAX_STEPS {
-            return Err(crate::Error::InvalidParameter {
+            return Err(crate::error::Error::InvalidParameter {
                 name: "steps",
                 reason: "must be between 1 and 1000000",
             });

@@ -7,8 +7,8 @@ use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 use crate::error::{Error, Result, ensure_finite, ensure_len};
+use crate::grid::evenly_spaced_indices;
 use crate::math;
-use crate::paper::grid::evenly_spaced_indices;
 use crate::system::TransformationSystem;
 use crate::trajectory::Trajectory;
 

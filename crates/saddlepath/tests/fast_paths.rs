@@ -27,17 +27,17 @@ fn random_smp(rng: &mut SeededRng, kernels: usize, topology: Topology) -> Smp {
 }
 
 #[test]
-fn fast_product_equals_the_dense_matrix_for_random_parameters() {
+fn fast_product_equals_the_printed_rho_for_random_parameters() {
     let mut rng = SeededRng::seed_from_u64(7);
     for topology in [Topology::Chain, Topology::Cycle] {
         for kernels in [1, 2, 3, 10, 37] {
             let smp = random_smp(&mut rng, kernels, topology);
-            let net = smp.network().expect("valid network");
-            let dense = net.dense_matrix();
+            let net = saddlepath::internals::network(&smp).expect("valid network");
+            let rho = saddlepath::smp::model::rho(&smp);
             let a: Vec<f64> = (0..kernels).map(|_| rng.random_range(0.0..1.0)).collect();
             let (mut fast, mut plain) = (vec![0.0; kernels], vec![0.0; kernels]);
             net.product_fast(&a, &mut fast);
-            saddlepath::smp::SaddleNetwork::product_dense(&dense, &a, &mut plain);
+            saddlepath::smp::model::rho_times(&rho, &a, &mut plain);
             for i in 0..kernels {
                 let scale = plain[i].abs().max(1.0);
                 assert!(

@@ -136,14 +136,11 @@ fn the_simd128_batch_exp_is_the_scalar_exp_bit_for_bit() {
 /// Every state of a run through a [`Channel`] stepped by hand (the portable step), as bits, and
 /// the step it diverged at, if it did.
 fn portable_run(smp: &Smp, system: &TransformationSystem, seed: u64) -> (Vec<u64>, Option<usize>) {
-    let network = smp.network().expect("valid");
+    let network = saddlepath::internals::network(smp).expect("valid");
     let mut channel = Channel::new(&network, smp, &mut seeded(seed, Stream::RolloutNoise));
     let mut bits = Vec::new();
     for step in 0..system.steps {
-        if channel
-            .step(&network, system.dt_secs, StepRule::Fast, step)
-            .is_err()
-        {
+        if channel.step(&network, system.dt_secs, step).is_err() {
             return (bits, Some(step));
         }
         bits.extend(channel.state().iter().map(|v| v.to_bits()));

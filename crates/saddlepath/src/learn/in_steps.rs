@@ -120,7 +120,7 @@ impl BatchLearning {
     }
 
     /// The SMP's script learning of `smp` on `trajectory` with the learning channel's noise
-    /// drawn from `seed` ([`crate::Model::learn_reference`], that is [`super::reference_smp_run`]
+    /// drawn from `seed` ([`crate::model::Model::learn_reference`], that is [`super::reference_smp_run`]
     /// with `seeded(seed, Stream::LearningNoise)`), not started.
     ///
     /// # Errors

@@ -72,6 +72,14 @@ impl Experiment {
         })
     }
 
+    /// The Fig. 4 experiment with `params`' models and `cost`.
+    ///
+    /// # Errors
+    /// As [`ModelParams::models`].
+    pub fn from_params(params: &ModelParams, cost: CostKind) -> Result<Self> {
+        Ok(Self::with_models(params, params.models()?, cost))
+    }
+
     /// The experiment for `params` with its already built `models` (from
     /// [`ModelParams::models`]) and `cost`.
     #[must_use]

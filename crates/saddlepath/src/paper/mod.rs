@@ -1,6 +1,5 @@
-//! The authors' script as fixtures: its trajectories, the Fig. 4 experiment and the Octave grids
-//! that both are built on (`docs/reference.md` §2).
+//! The authors' script as fixtures: its trajectories and the Fig. 4 experiment (`docs/reference.md`
+//! §2), built on the crate's Octave grids (`grid.rs`).
 
 pub mod experiment;
-pub(crate) mod grid;
 pub mod presets;

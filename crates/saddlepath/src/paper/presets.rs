@@ -5,8 +5,8 @@ use core::f64::consts::PI;
 use core::fmt;
 use core::str::FromStr;
 
+use crate::grid::{linspace, range};
 use crate::math;
-use crate::paper::grid::{linspace, range};
 use crate::trajectory::Trajectory;
 
 /// A named preset path.

@@ -9,7 +9,7 @@
 
 use alloc::vec::Vec;
 
-use super::StepRule;
+use super::span;
 use super::timing::{VisitTracker, alpha_estimate, escape_start};
 use super::{DwellRequest, Smp, Topology};
 use crate::error::{Error, Result};
@@ -255,11 +255,10 @@ impl Designing {
         let mut sink = |_: usize, state: &[f64]| tracker.push(state);
         let rng = &mut seeded(0, Stream::RolloutNoise);
         run_channel(
-            probe,
             &network,
-            &self.design_system,
+            &probe.a0,
+            span(&self.design_system),
             rng,
-            StepRule::Fast,
             &mut sink,
         )
         .map_err(unreachable)?;

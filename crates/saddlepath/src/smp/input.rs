@@ -12,9 +12,10 @@ use alloc::vec::Vec;
 
 use rand::Rng;
 
-use super::{Smp, StepRule};
+use super::Smp;
 use crate::activations::Activations;
 use crate::error::{Error, Result, ensure_finite};
+use crate::kernels::smp::Channel;
 use crate::system::TransformationSystem;
 
 /// How much faster than the successor grows a hold makes it decay: 2 turns `+λ` into `−λ`.
@@ -93,7 +94,7 @@ pub(crate) fn ensure_input(kernels: usize, u: &[f64]) -> Result<()> {
 impl Smp {
     /// The activations after every step (as [`Smp::activations`]) with the channel held where
     /// `holds` say. Steps that no hold covers are the plain step, so with no holds this is
-    /// [`Smp::activations`] bit for bit; the steps of a [`crate::Runner`] given the same holds
+    /// [`Smp::activations`] bit for bit; the steps of a [`crate::runner::Runner`] given the same holds
     /// are these bit for bit.
     ///
     /// # Errors
@@ -113,7 +114,7 @@ impl Smp {
         for hold in holds {
             hold.validate(k)?;
         }
-        let mut channel = super::Channel::new(&network, self, rng);
+        let mut channel = Channel::new(&network, &self.a0, rng);
         let mut act = Activations::zeroed(k, system.steps);
         let mut writer = act.by_steps();
         let mut u: Vec<f64> = alloc::vec![0.0; k];
@@ -126,9 +127,9 @@ impl Smp {
                 held = true;
             }
             if held {
-                channel.step_driven(&network, system.dt_secs, StepRule::Fast, step, &u)?;
+                channel.step_driven(&network, system.dt_secs, step, &u)?;
             } else {
-                channel.step(&network, system.dt_secs, StepRule::Fast, step)?;
+                channel.step(&network, system.dt_secs, step)?;
             }
             writer.push(step, channel.state());
         }

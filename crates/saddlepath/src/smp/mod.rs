@@ -1,9 +1,9 @@
 //! SHC-based Movement Primitives: a Lotka-Volterra saddle network (eqs. 5-7).
 //!
-//! `K` saddles compete: `ȧ_i = a_i (α_i − Σ_j M_ij a_j)` plus noise. Written in this "usual
-//! form", the script's chain uses `M = ρᵀ` (it multiplies the row vector `a ρ`, `docs/reference.md` §2.2), and
-//! SHCTools' cycle uses `M = ρ` built with the sub-diagonal band (`docs/reference.md` §5). Either way `M` is a
-//! rank-2 matrix plus a diagonal and one band, so `M a` costs `O(K)`: see [`SaddleNetwork`].
+//! `K` saddles compete: `ȧ_i = a_i (α_i − Σ_j ρ_ij a_j)` plus noise. [`model`] writes eqs.
+//! (5)-(7) as printed, the definition; this module holds the parameters ([`Smp`]) and their
+//! checks, and runs the channel by the fast kernels (`ρ` is a rank-2 matrix plus a diagonal and
+//! one band, so `ρ a` costs `O(K)`), which the tests hold to the definition.
 
 use alloc::vec;
 use alloc::vec::Vec;
@@ -12,22 +12,30 @@ use rand::Rng;
 
 use crate::activations::Activations;
 use crate::error::{Error, Result, ensure_finite, ensure_len, ensure_positive};
+use crate::kernels::smp::{ChannelInPieces, Coefficients, SaddleNetwork, Span, run_channel};
 use crate::system::TransformationSystem;
 use crate::weights::ensure_kernel_count;
 
-mod channel;
 mod design;
 mod input;
-mod network;
+pub mod model;
 pub mod timing;
 
-pub(crate) use channel::Channel;
-pub use channel::StepRule;
 pub use design::Designing;
 pub use input::{HOLD_GAIN, Hold};
 pub(crate) use input::{add_hold, ensure_input, ensure_saddle};
-pub use network::SaddleNetwork;
 pub use timing::{DwellRequest, SaddleTiming, Timing, measure_dwells};
+
+/// Which form of the channel's step a run takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepRule {
+    /// The fast kernels: the exact `O(K)` product (two running sums plus the diagonal and band
+    /// corrections; the same quantity as the definition, rounded differently), in the widest
+    /// vector unit.
+    Fast,
+    /// Eq. (6) as printed, with the dense `ρ` of eq. (7) ([`model::step`]): the definition.
+    Definition,
+}
 
 /// How the saddles are linked.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -208,14 +216,22 @@ impl Smp {
         Ok(())
     }
 
-    /// The network's interaction structure (validates first).
+    /// The network's interaction structure for the fast kernels (validates first).
     ///
     /// # Errors
     /// As [`Smp::validate`].
-    #[doc(hidden)]
-    pub fn network(&self) -> Result<SaddleNetwork> {
+    pub(crate) fn network(&self) -> Result<SaddleNetwork> {
         self.validate()?;
-        Ok(SaddleNetwork::new(self))
+        Ok(SaddleNetwork::new(&Coefficients {
+            alpha: &self.alpha,
+            beta: &self.beta,
+            nu: &self.nu,
+            epsilon: &self.epsilon,
+            cycle: self.topology == Topology::Cycle,
+            bounds: self
+                .clamp
+                .map_or((f64::NEG_INFINITY, f64::INFINITY), |c| (c.lower, c.upper)),
+        }))
     }
 
     /// The activations `a_{k+1}` after every step (`docs/reference.md` §2.4). The noise comes from a
@@ -249,7 +265,10 @@ impl Smp {
         let mut act = Activations::zeroed(self.kernels(), system.steps);
         let mut writer = act.by_steps();
         let mut sink = |step: usize, state: &[f64]| writer.push(step, state);
-        crate::kernels::smp::run_channel(self, &network, system, rng, rule, &mut sink)?;
+        match rule {
+            StepRule::Fast => run_channel(&network, &self.a0, span(system), rng, &mut sink)?,
+            StepRule::Definition => model::run(self, system, rng, &mut sink)?,
+        }
         writer.finish();
         Ok(act)
     }
@@ -277,7 +296,7 @@ impl Smp {
 #[derive(Clone)]
 pub struct ActivationsBuild {
     activations: Activations,
-    run: crate::kernels::smp::ChannelInPieces,
+    run: ChannelInPieces,
 }
 
 impl core::fmt::Debug for ActivationsBuild {
@@ -303,7 +322,7 @@ impl ActivationsBuild {
         let mut activations = Activations::zeroed(smp.kernels(), system.steps);
         let mut writer = activations.by_steps();
         let mut sink = |step: usize, state: &[f64]| writer.push(step, state);
-        let run = crate::kernels::smp::ChannelInPieces::start(smp, system, rng, &mut sink)?;
+        let run = smp.channel_in_pieces(system, rng, &mut sink)?;
         writer.finish();
         Ok(Self { activations, run })
     }
@@ -333,6 +352,27 @@ impl ActivationsBuild {
     pub fn finish(mut self) -> Result<Activations> {
         while !self.advance()? {}
         Ok(self.activations)
+    }
+}
+
+impl Smp {
+    /// The fast kernels' run of this channel over `system`'s steps, in pieces
+    /// ([`ActivationsBuild`] and the SMP's learning use it; validates first).
+    pub(crate) fn channel_in_pieces<R: Rng + ?Sized>(
+        &self,
+        system: &TransformationSystem,
+        rng: &mut R,
+        sink: &mut impl FnMut(usize, &[f64]),
+    ) -> Result<ChannelInPieces> {
+        ChannelInPieces::start(self.network()?, &self.a0, span(system), rng, sink)
+    }
+}
+
+/// A system's steps as the kernels take them.
+pub(crate) fn span(system: &TransformationSystem) -> Span {
+    Span {
+        dt: system.dt_secs,
+        steps: system.steps,
     }
 }
 
@@ -377,5 +417,76 @@ mod tests {
         let mut smp = Smp::paper(3).expect("valid");
         smp.beta.pop();
         assert!(smp.validate().is_err(), "ragged vectors");
+    }
+
+    /// Every state of a run, as bits, stepped by the portable kernel.
+    #[inline(always)]
+    fn portable_bits(smp: &Smp, system: &TransformationSystem, seed: u64) -> Vec<u64> {
+        let network = smp.network().expect("valid");
+        let mut rng = crate::noise::seeded(seed, crate::noise::Stream::RolloutNoise);
+        let mut bits = Vec::new();
+        let mut sink = |_: usize, state: &[f64]| bits.extend(state.iter().map(|v| v.to_bits()));
+        if crate::kernels::smp::run_portable(&network, &smp.a0, span(system), &mut rng, &mut sink)
+            .is_err()
+        {
+            bits.push(u64::MAX);
+        }
+        bits
+    }
+
+    /// The same through [`run_channel`], which takes the vector kernel where it can.
+    fn dispatched_bits(smp: &Smp, system: &TransformationSystem, seed: u64) -> Vec<u64> {
+        let network = smp.network().expect("valid");
+        let mut rng = crate::noise::seeded(seed, crate::noise::Stream::RolloutNoise);
+        let mut bits = Vec::new();
+        let mut sink = |_: usize, state: &[f64]| bits.extend(state.iter().map(|v| v.to_bits()));
+        if run_channel(&network, &smp.a0, span(system), &mut rng, &mut sink).is_err() {
+            bits.push(u64::MAX);
+        }
+        bits
+    }
+
+    #[test]
+    fn every_vector_width_and_the_kernel_give_the_same_channel() {
+        let system = TransformationSystem::default();
+        for k in [1, 7, 8, 9, 10, 16, 17, 57] {
+            for topology in [Topology::Chain, Topology::Cycle] {
+                if topology == Topology::Cycle && k < 3 {
+                    continue; // no cycle of fewer than 3 saddles
+                }
+                let mut smp = Smp::paper(k).expect("valid");
+                smp.topology = topology;
+                let results = crate::kernels::vector_width::in_every_width(
+                    #[inline(always)]
+                    || portable_bits(&smp, &system, 4),
+                );
+                let (_, baseline) = &results[0];
+                for (width, bits) in &results {
+                    assert_eq!(bits, baseline, "K = {k}, {topology:?}: {width}");
+                }
+                assert_eq!(
+                    &dispatched_bits(&smp, &system, 4),
+                    baseline,
+                    "K = {k}, {topology:?}: run_channel"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_kernel_gives_the_portable_bits_on_random_networks() {
+        use rand::Rng;
+        let mut rng = crate::noise::seeded(21, crate::noise::Stream::Weights);
+        let system = TransformationSystem::default();
+        for case in 0..200 {
+            let k = rng.random_range(1..=16);
+            let smp = crate::internals::random_network(&mut rng, k, case);
+            let seed = rng.random();
+            assert_eq!(
+                dispatched_bits(&smp, &system, seed),
+                portable_bits(&smp, &system, seed),
+                "case {case}: {smp:?}"
+            );
+        }
     }
 }

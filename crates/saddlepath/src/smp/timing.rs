@@ -55,8 +55,8 @@ impl DwellRequest {
     /// The requested dwell of every saddle, in seconds.
     ///
     /// # Errors
-    /// [`crate::Error::InvalidParameter`] for a dwell that is not finite and positive, or
-    /// [`crate::Error::SizeMismatch`] when a per-saddle list is not `K` long.
+    /// [`crate::error::Error::InvalidParameter`] for a dwell that is not finite and positive, or
+    /// [`crate::error::Error::SizeMismatch`] when a per-saddle list is not `K` long.
     pub fn dwells_s(&self, kernels: usize, duration_s: f64) -> Result<Vec<f64>> {
         let dwells = match self {
             Self::Auto => vec![duration_s / kernels.max(1) as f64; kernels],

@@ -434,19 +434,42 @@ fn start_chunk(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernels::smp::Coefficients;
     use crate::noise::{Stream, seeded};
-    use crate::smp::Smp;
-    use crate::system::TransformationSystem;
     use alloc::vec;
     use alloc::vec::Vec;
 
+    /// The script's step (0.01 s).
+    const DT: f64 = 0.01;
+
+    /// `K` of the paper's saddles (`α = 10, β = 1, ν = 1.2`) with noise `1e-3`, a chain clamped
+    /// to the script's bounds, from the script's `a_0`.
+    fn paper_like(k: usize) -> (SaddleNetwork, Vec<f64>) {
+        let network = SaddleNetwork::new(&Coefficients {
+            alpha: &vec![10.0; k],
+            beta: &vec![1.0; k],
+            nu: &vec![1.2; k],
+            epsilon: &vec![1e-3; k],
+            cycle: false,
+            bounds: (0.0005, 1.0),
+        });
+        let a0 = (0..k)
+            .map(|i| match i {
+                0 => 1.0,
+                1 => 0.1,
+                _ => 1e-9,
+            })
+            .collect();
+        (network, a0)
+    }
+
     /// The portable step fed from `normals` by `fill`, K draws a step: the reference for a
     /// source in any state.
-    fn portable_states(smp: &Smp, steps: usize, mut normals: NormalSource) -> Vec<u64> {
-        let network = smp.network().expect("valid");
-        let dt = TransformationSystem::default().dt_secs;
-        let (mut a, mut next) = (smp.a0.clone(), vec![0.0; smp.kernels()]);
-        let mut z = vec![0.0; smp.kernels()];
+    fn portable_states(k: usize, steps: usize, mut normals: NormalSource) -> Vec<u64> {
+        let (network, a0) = paper_like(k);
+        let dt = DT;
+        let (mut a, mut next) = (a0, vec![0.0; k]);
+        let mut z = vec![0.0; k];
         let mut bits = Vec::new();
         for _ in 0..steps {
             normals.fill(&mut z);
@@ -459,9 +482,9 @@ mod tests {
         bits
     }
 
-    fn kernel_states(smp: &Smp, steps: usize, normals: NormalSource) -> Vec<u64> {
-        let network = smp.network().expect("valid");
-        let dt = TransformationSystem::default().dt_secs;
+    fn kernel_states(k: usize, steps: usize, normals: NormalSource) -> Vec<u64> {
+        let (network, a0) = paper_like(k);
+        let dt = DT;
         let mut bits = Vec::new();
         let mut sink = |_: usize, state: &[f64]| bits.extend(state.iter().map(|v| v.to_bits()));
         assert!(
@@ -471,10 +494,10 @@ mod tests {
         // SAFETY: the processor has AVX-512F, checked on the line above.
         #[allow(unsafe_code)]
         let run = unsafe {
-            if smp.kernels() > LANES {
-                run::<true, true>(&network, &smp.a0, dt, steps, Some(normals), &mut sink)
+            if k > LANES {
+                run::<true, true>(&network, &a0, dt, steps, Some(normals), &mut sink)
             } else {
-                run::<true, false>(&network, &smp.a0, dt, steps, Some(normals), &mut sink)
+                run::<true, false>(&network, &a0, dt, steps, Some(normals), &mut sink)
             }
         };
         run.expect("runs");
@@ -493,8 +516,6 @@ mod tests {
             (16, 9, 5),
             (1, 20, 0),
         ] {
-            let mut smp = Smp::paper(k).expect("valid");
-            smp.epsilon = vec![1e-3; k];
             let mut normals = NormalSource::from_rng(&mut seeded(7, Stream::RolloutNoise));
             // `used` draws taken first leave a block part used (the kernel then takes its draws
             // through `fill`); none leaves the lanes to the kernel.
@@ -502,8 +523,8 @@ mod tests {
                 normals.sample();
             }
             assert_eq!(
-                kernel_states(&smp, steps, normals.clone()),
-                portable_states(&smp, steps, normals),
+                kernel_states(k, steps, normals.clone()),
+                portable_states(k, steps, normals),
                 "K = {k}, {steps} steps, {used} draws used before"
             );
         }

@@ -1,7 +1,9 @@
-//! Octave's grids: `linspace`, `logspace`, ranges `a:s:b` and `round(linspace(1, L, K))`.
+//! Grids: `linspace`, `logspace`, ranges `a:s:b` and `round(linspace(1, L, K))`, as Octave 7
+//! computes them.
 //!
-//! The reference script builds its kernel centres, widths and preset paths from these, so they
-//! follow Octave 7 to the last bit (`docs/reference.md` §2.1).
+//! Kernel centres and widths, learning times, cost samples and the reference script's preset
+//! paths are built from these; they follow Octave 7 to the last bit so that the reference mode
+//! reproduces the script (`docs/reference.md` §2.1).
 
 use alloc::vec::Vec;
 
