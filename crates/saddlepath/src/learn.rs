@@ -20,6 +20,7 @@ use crate::smp::Smp;
 use crate::system::TransformationSystem;
 use crate::trajectory::Trajectory;
 use crate::weights::Weights;
+use crate::work::Resumable;
 
 mod in_steps;
 mod refit;

@@ -62,6 +62,7 @@ pub mod linear;
 mod rollout;
 pub mod runner;
 pub mod weights;
+pub mod work;
 
 pub mod error;
 pub(crate) mod grid;
@@ -93,6 +94,7 @@ pub use smp::{Clamp, DwellRequest, Hold, SaddleTiming, Smp, StepRule, Timing, To
 pub use system::TransformationSystem;
 pub use trajectory::Trajectory;
 pub use weights::Weights;
+pub use work::Resumable;
 
 /// The README's Rust snippets, compiled and run as doctests.
 #[cfg(doctest)]

@@ -10,6 +10,7 @@ use crate::math;
 use crate::rollout::{Rollout, Task, rollout};
 use crate::system::TransformationSystem;
 use crate::weights::Weights;
+use crate::work::Resumable;
 use alloc::sync::Arc;
 use alloc::vec;
 use alloc::vec::Vec;
@@ -233,9 +234,13 @@ impl LinearRolloutBuild {
         let per = PIECE_KERNEL_STEPS / self.system.steps.max(1);
         (per / 4).max(1) * 4
     }
+}
+
+impl Resumable for LinearRolloutBuild {
+    type Output = LinearRollout;
 
     /// Integrates the next group of unit responses; `true` once every one is done.
-    pub fn advance(&mut self) -> bool {
+    fn advance(&mut self) -> bool {
         let k = self.activations.kernels();
         if self.next >= k {
             return true;
@@ -264,8 +269,7 @@ impl LinearRolloutBuild {
     }
 
     /// The fraction of the unit responses done, in `[0, 1]`.
-    #[must_use]
-    pub fn progress(&self) -> f32 {
+    fn progress(&self) -> f32 {
         let k = self.activations.kernels();
         if k == 0 {
             1.0
@@ -278,7 +282,7 @@ impl LinearRolloutBuild {
     ///
     /// # Errors
     /// [`Error::Diverged`] when a unit response diverges, as [`LinearRollout::new`].
-    pub fn finish(mut self) -> Result<LinearRollout> {
+    fn finish(mut self) -> Result<LinearRollout> {
         while !self.advance() {}
         if let Some(step) = self.diverged {
             return Err(Error::Diverged {

@@ -11,6 +11,7 @@ use crate::noise::{Stream, seeded};
 use crate::smp::Smp;
 use crate::system::TransformationSystem;
 use crate::trajectory::Trajectory;
+use crate::work::Resumable;
 
 /// Which family of movement primitive.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

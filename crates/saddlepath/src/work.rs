@@ -31,5 +31,4 @@ pub trait Resumable: Sized {
     /// # Errors
     /// The work's own: whatever its one-go function returns.
     fn finish(self) -> Result<Self::Output>;
-
 }

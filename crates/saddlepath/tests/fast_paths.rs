@@ -2,6 +2,7 @@
 //! product, and the incremental single-weight update against a full rollout.
 
 use rand::{Rng, SeedableRng};
+use saddlepath::Resumable;
 use saddlepath::StepRule;
 use saddlepath::noise::{SeededRng, Stream, seeded};
 use saddlepath::{
@@ -292,7 +293,7 @@ fn an_smps_activations_in_pieces_are_the_one_go_run() {
         )
         .expect("starts");
         let mut pieces = 1;
-        while !build.advance().expect("runs") {
+        while !build.advance() {
             pieces += 1;
         }
         if kernels > 16 {

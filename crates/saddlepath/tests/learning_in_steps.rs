@@ -2,6 +2,7 @@
 //! The pieces give `reference_dmp`'s, `ridge_dmp`'s and the SMP's `reference_smp_run`'s
 //! results, and no piece does the whole work when the problem is large.
 
+use saddlepath::Resumable;
 use saddlepath::learn::{self, BatchLearning};
 use saddlepath::noise::{Stream, seeded};
 use saddlepath::{

@@ -3,6 +3,7 @@
 //! samples) learns in one piece from the factors, with the same bits as learning from
 //! scratch; any other change learns from scratch.
 
+use saddlepath::Resumable;
 use saddlepath::learn::{self, BatchLearning, Factored};
 use saddlepath::{
     Dmp, DwellRequest, KernelSpacing, KernelWidths, Smp, Trajectory, TransformationSystem,

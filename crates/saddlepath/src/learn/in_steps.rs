@@ -18,6 +18,7 @@ use crate::noise::{Stream, seeded};
 use crate::smp::Smp;
 use crate::system::TransformationSystem;
 use crate::trajectory::Trajectory;
+use crate::work::Resumable;
 
 /// A batch learning in progress: the learning problem is built in the first piece
 /// ([`BatchLearning::advance`]; for the SMP, with its learning channel's run), then solved a
@@ -200,89 +201,12 @@ impl BatchLearning {
         self
     }
 
-    /// Runs the next piece; `true` once the learning is done (then [`BatchLearning::finish`]
-    /// returns at once).
-    pub fn advance(&mut self) -> bool {
-        let state = core::mem::replace(&mut self.state, State::Done(Err(NOT_FINITE), None));
-        self.state = match state {
-            State::Start { trajectory } => {
-                let system = &self.design.system;
-                match &self.design.learner {
-                    Learner::Dmp { dmp, ridge } => self.start_dmp(system, dmp, &trajectory, *ridge),
-                    Learner::Smp { smp, seed } => self.start_smp(system, smp, &trajectory, *seed),
-                }
-            }
-            State::Refit {
-                trajectory,
-                factored,
-            } => match factored.learn(&self.design.system, &trajectory) {
-                Some(Ok(learned)) => {
-                    self.reused = true;
-                    State::Done(Ok(learned), Some(factored))
-                }
-                Some(Err(error)) => State::Done(Err(error), None),
-                // Not on these factors after all: from scratch, in pieces.
-                None => State::Start { trajectory },
-            },
-            State::SmpProblem(problem) => self.continue_smp(problem),
-            State::Solving {
-                mut solving,
-                keep,
-                sums,
-            } => {
-                if solving.advance() {
-                    let (solved, factors) = solving.finish_factored();
-                    match solved
-                        .ok_or(NOT_FINITE)
-                        .and_then(|s| learned(s, self.kernels, self.dimensions))
-                    {
-                        Ok(learned) => {
-                            let factored = factors.filter(|_| keep).map(|factors| {
-                                let factors = Factors::Dense { factors, sums };
-                                Factored::new(self.design.clone(), factors, self.kernels)
-                            });
-                            State::Done(Ok(learned), factored)
-                        }
-                        Err(error) => State::Done(Err(error), None),
-                    }
-                } else {
-                    State::Solving {
-                        solving,
-                        keep,
-                        sums,
-                    }
-                }
-            }
-            done @ State::Done(..) => done,
-        };
-        matches!(self.state, State::Done(..))
-    }
-
     /// Whether the learning was done on the factors given to [`BatchLearning::reusing`]
     /// (without a factorisation): `false` while it runs, and where those factors were not of
     /// this problem or learning from scratch had to decide.
     #[must_use]
     pub fn reused(&self) -> bool {
         self.reused
-    }
-
-    /// The fraction done, in `[0, 1]` (the problem's build counts as a tenth).
-    #[must_use]
-    pub fn progress(&self) -> f32 {
-        match &self.state {
-            State::Start { .. } | State::Refit { .. } => 0.0,
-            State::SmpProblem(problem) => 0.1 * problem.progress(),
-            State::Solving { solving, .. } => 0.1 + 0.9 * solving.progress(),
-            State::Done(..) => 1.0,
-        }
-    }
-
-    /// The learned weights (running what is left first).
-    ///
-    /// # Errors
-    /// As [`super::reference_dmp`], [`super::ridge_dmp`] or [`super::reference_smp_run`].
-    pub fn finish(self) -> Result<Learned> {
-        self.finish_factored().map(|(learned, _)| learned)
     }
 
     /// [`BatchLearning::finish`] with the factors of the design matrix, for a later learning
@@ -401,6 +325,86 @@ impl BatchLearning {
             })
         });
         dense.unwrap_or_else(|error| State::Done(Err(error), None))
+    }
+}
+
+impl Resumable for BatchLearning {
+    type Output = Learned;
+
+    /// Runs the next piece; `true` once the learning is done (then [`BatchLearning::finish`]
+    /// returns at once).
+    fn advance(&mut self) -> bool {
+        let state = core::mem::replace(&mut self.state, State::Done(Err(NOT_FINITE), None));
+        self.state = match state {
+            State::Start { trajectory } => {
+                let system = &self.design.system;
+                match &self.design.learner {
+                    Learner::Dmp { dmp, ridge } => self.start_dmp(system, dmp, &trajectory, *ridge),
+                    Learner::Smp { smp, seed } => self.start_smp(system, smp, &trajectory, *seed),
+                }
+            }
+            State::Refit {
+                trajectory,
+                factored,
+            } => match factored.learn(&self.design.system, &trajectory) {
+                Some(Ok(learned)) => {
+                    self.reused = true;
+                    State::Done(Ok(learned), Some(factored))
+                }
+                Some(Err(error)) => State::Done(Err(error), None),
+                // Not on these factors after all: from scratch, in pieces.
+                None => State::Start { trajectory },
+            },
+            State::SmpProblem(problem) => self.continue_smp(problem),
+            State::Solving {
+                mut solving,
+                keep,
+                sums,
+            } => {
+                if solving.advance() {
+                    let (solved, factors) = solving.finish_factored();
+                    match solved
+                        .ok_or(NOT_FINITE)
+                        .and_then(|s| learned(s, self.kernels, self.dimensions))
+                    {
+                        Ok(learned) => {
+                            let factored = factors.filter(|_| keep).map(|factors| {
+                                let factors = Factors::Dense { factors, sums };
+                                Factored::new(self.design.clone(), factors, self.kernels)
+                            });
+                            State::Done(Ok(learned), factored)
+                        }
+                        Err(error) => State::Done(Err(error), None),
+                    }
+                } else {
+                    State::Solving {
+                        solving,
+                        keep,
+                        sums,
+                    }
+                }
+            }
+            done @ State::Done(..) => done,
+        };
+        matches!(self.state, State::Done(..))
+    }
+
+    /// The fraction done, in `[0, 1]` (the problem's build counts as a tenth).
+    fn progress(&self) -> f32 {
+        match &self.state {
+            State::Start { .. } | State::Refit { .. } => 0.0,
+            State::SmpProblem(problem) => 0.1 * problem.progress(),
+            State::Solving { solving, .. } => 0.1 + 0.9 * solving.progress(),
+            State::Done(..) => 1.0,
+        }
+    }
+
+    /// The learned weights (running what is left first).
+    ///
+    /// # Errors
+    /// As [`super::reference_dmp`], [`super::ridge_dmp`] or [`super::reference_smp_run`].
+    fn finish(self) -> Result<Learned> {
+        self.finish_factored().map(|(learned, _)| learned)
     }
 }
 

@@ -15,6 +15,7 @@ use crate::error::{Error, Result, ensure_finite, ensure_len, ensure_positive};
 use crate::kernels::smp::{ChannelInPieces, Coefficients, SaddleNetwork, Span, run_channel};
 use crate::system::TransformationSystem;
 use crate::weights::ensure_kernel_count;
+use crate::work::Resumable;
 
 mod design;
 mod input;
@@ -280,6 +281,7 @@ impl Smp {
 ///
 /// ```
 /// use saddlepath::noise::{Stream, seeded};
+/// use saddlepath::Resumable;
 /// use saddlepath::smp::ActivationsBuild;
 /// use saddlepath::{Smp, TransformationSystem};
 ///
@@ -287,7 +289,7 @@ impl Smp {
 /// let smp = Smp::paper(40).unwrap();
 /// let mut build =
 ///     ActivationsBuild::start(&smp, &system, &mut seeded(1, Stream::RolloutNoise)).unwrap();
-/// while !build.advance().unwrap() {
+/// while !build.advance() {
 ///     // draw a frame, handle input...
 /// }
 /// let one_go = smp.activations(&system, &mut seeded(1, Stream::RolloutNoise)).unwrap();
@@ -297,6 +299,8 @@ impl Smp {
 pub struct ActivationsBuild {
     activations: Activations,
     run: ChannelInPieces,
+    /// The error that ended the run, if one did.
+    failed: Option<Error>,
 }
 
 impl core::fmt::Debug for ActivationsBuild {
@@ -324,34 +328,51 @@ impl ActivationsBuild {
         let mut sink = |step: usize, state: &[f64]| writer.push(step, state);
         let run = smp.channel_in_pieces(system, rng, &mut sink)?;
         writer.finish();
-        Ok(Self { activations, run })
+        Ok(Self {
+            activations,
+            run,
+            failed: None,
+        })
     }
+}
 
-    /// Runs the next steps; `true` once every step has run.
-    ///
-    /// # Errors
-    /// As [`Smp::activations`] ([`Error::Diverged`]); the build cannot go on then.
-    pub fn advance(&mut self) -> Result<bool> {
+impl Resumable for ActivationsBuild {
+    type Output = Activations;
+
+    /// Runs the next steps of the channel (about `2^18` saddle-steps); `true` once every step
+    /// has run or the channel diverged.
+    fn advance(&mut self) -> bool {
+        if self.failed.is_some() {
+            return true;
+        }
         let mut writer = self.activations.by_steps();
         let mut sink = |step: usize, state: &[f64]| writer.push(step, state);
         let done = self.run.advance(&mut sink);
         writer.finish();
-        done
+        done.unwrap_or_else(|error| {
+            self.failed = Some(error);
+            true
+        })
     }
 
-    /// The fraction of the steps run, in `[0, 1]`.
-    #[must_use]
-    pub fn progress(&self) -> f32 {
-        self.run.progress()
+    fn progress(&self) -> f32 {
+        if self.failed.is_some() {
+            1.0
+        } else {
+            self.run.progress()
+        }
     }
 
     /// The activations (running what is left first).
     ///
     /// # Errors
-    /// As [`Smp::activations`].
-    pub fn finish(mut self) -> Result<Activations> {
-        while !self.advance()? {}
-        Ok(self.activations)
+    /// As [`Smp::activations`] ([`Error::Diverged`]).
+    fn finish(mut self) -> Result<Activations> {
+        while !self.advance() {}
+        match self.failed {
+            Some(error) => Err(error),
+            None => Ok(self.activations),
+        }
     }
 }
 
@@ -404,6 +425,18 @@ mod tests {
             matches!(result, Err(Error::Diverged { .. })),
             "diverged, got {result:?}"
         );
+    }
+
+    #[test]
+    fn a_diverging_channel_in_pieces_ends_with_the_one_go_error() {
+        let smp = Smp::uniform(40, 1e308, 1.0, 1.2, 0.0).expect("valid parameters");
+        let system = TransformationSystem::default();
+        let rng = || crate::noise::seeded(1, crate::noise::Stream::RolloutNoise);
+        let one_go = smp.activations(&system, &mut rng()).expect_err("diverges");
+        let mut build = ActivationsBuild::start(&smp, &system, &mut rng()).expect("starts");
+        while !build.advance() {}
+        assert_eq!(build.progress(), 1.0, "an ended build is done");
+        assert_eq!(build.finish().expect_err("diverges"), one_go);
     }
 
     #[test]
