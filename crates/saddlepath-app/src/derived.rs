@@ -7,6 +7,7 @@
 //! [`crate::rebuild::Rebuild`], in slices when it takes longer than a frame. The Fig. 4 table is
 //! the library's [`Experiment`], computed only when a view asks for it.
 
+use saddlepath::Resumable;
 use saddlepath::learn::Factored;
 use saddlepath::linear::LinearRolloutBuild;
 use saddlepath::{

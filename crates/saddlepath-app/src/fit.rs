@@ -1,6 +1,7 @@
 //! Choosing weights: learning (`docs/reference.md` §2.7 or the rollout fit), eq. (9) sampling,
 //! scaling, random and zero, for the weight commands. (Fig. 4 is the library's `Experiment`.)
 
+use saddlepath::Resumable;
 use saddlepath::learn::Factored;
 use saddlepath::noise::{Stream, seeded};
 use saddlepath::{Activations, Model, ModelKind, Task, Trajectory, Weights, learn};

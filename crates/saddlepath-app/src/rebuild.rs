@@ -10,6 +10,7 @@
 //! `K = 1000` or with a long duration no piece holds a frame for long; a slice lasts at least
 //! one stage or piece.
 
+use saddlepath::Resumable;
 use saddlepath::learn::Factored;
 use saddlepath::noise::{Stream, seeded};
 use saddlepath::smp::{ActivationsBuild, Designing};
@@ -333,7 +334,7 @@ impl Rebuild {
                 return Ok(true);
             }
         };
-        if !activating.advance()? {
+        if !activating.advance() {
             self.activating = Some(activating);
             return Ok(false);
         }

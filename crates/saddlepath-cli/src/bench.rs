@@ -15,6 +15,7 @@ use clap::ValueEnum;
 use saddlepath::StepRule;
 use saddlepath::learn;
 use saddlepath::noise::{Stream, seeded};
+use saddlepath::work::Resumable;
 use saddlepath::{
     Dmp, KernelSpacing, KernelWidths, LinearRollout, Model, ModelKind, Preset, Smp, Task,
     Trajectory, TransformationSystem, Weights, cost, rollout,

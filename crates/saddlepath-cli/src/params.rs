@@ -164,7 +164,10 @@ impl Params {
         let kernels = crate::params::kernels(kernels)?;
         self.check_flags(ModelKind::Dmp)?;
         self.check_flags(ModelKind::Smp)?;
-        Ok(self.model_params(kernels, system).experiment(cost)?)
+        Ok(saddlepath::Experiment::from_params(
+            &self.model_params(kernels, system),
+            cost,
+        )?)
     }
 }
 
