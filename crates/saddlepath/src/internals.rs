@@ -85,35 +85,3 @@ pub fn dmp_learning_problem(
     let (a, b) = crate::learn::dmp_problem(system, dmp, trajectory)?;
     Ok((a.as_slice().to_vec(), b.as_slice().to_vec()))
 }
-
-/// A least-squares solution `X` (column-major `K × D`), its residual `‖A X − B‖²` and the rank.
-pub type Solution = (alloc::vec::Vec<f64>, f64, usize);
-
-/// The learners' least squares, as they call it (the semi-normal equations or Householder for
-/// small full-rank problems, column-pivoted QR's minimum-norm solution otherwise), for `A`
-/// (`rows × cols`) and `B`, column-major.
-#[must_use]
-pub fn least_squares(
-    a: &[f64],
-    b: &[f64],
-    rows: usize,
-    cols: usize,
-    tolerance: f64,
-) -> Option<Solution> {
-    let (mut a, mut b) = (a.to_vec(), b.to_vec());
-    crate::kernels::least_squares::solve(&mut a, &mut b, rows, cols, tolerance)
-        .map(|s| (s.solution, s.residual, s.rank))
-}
-
-/// Column-pivoted QR's minimum-norm solution alone, whatever the problem's size.
-#[must_use]
-pub fn rank_revealing_least_squares(
-    a: &[f64],
-    b: &[f64],
-    rows: usize,
-    cols: usize,
-    tolerance: f64,
-) -> Option<Solution> {
-    crate::kernels::least_squares::rank_revealing::solve(a, b, rows, cols, tolerance)
-        .map(|s| (s.solution, s.residual, s.rank))
-}

@@ -4,13 +4,13 @@ use alloc::vec;
 use alloc::vec::Vec;
 
 use nalgebra::DMatrix;
+use saddlepath_linalg::least_squares;
 
 use crate::activations::Activations;
 use crate::cost::sample_in_time;
 use crate::dmp::Dmp;
 use crate::error::{Error, Result, all_finite, ensure_len};
 use crate::kernels::exp;
-use crate::kernels::least_squares;
 use crate::kernels::smp::ChannelInPieces;
 use crate::linear::LinearRollout;
 use crate::math;
@@ -599,7 +599,7 @@ pub fn rollout_fit(
 
 /// Least squares `A X = B` (`L × K`, `L × D`): the semi-normal equations or Householder QR for
 /// small problems of full column rank, otherwise column-pivoted QR's minimum-norm solution
-/// (`kernels::least_squares`). Returns `Xᵀ` as weights.
+/// (`saddlepath_linalg::least_squares`). Returns `Xᵀ` as weights.
 ///
 /// Where `A` is rank-deficient and its singular values fall smoothly through the rank
 /// tolerance (the paper's DMP from about `K = 90` on 1000 samples), the pivoted QR truncates a
@@ -691,12 +691,10 @@ mod tests {
             for k in [65, 100, 200, 400] {
                 let dmp = local_dmp(k, spacing);
                 let (band, _) = dmp_band(&system, &dmp, &path).expect("local kernels are banded");
-                let banded = least_squares::banded::solve(
-                    &band,
-                    0.0,
-                    rank_tolerance(band.rows(), band.cols),
-                )
-                .expect("full rank");
+                let tolerance = rank_tolerance(band.rows(), band.cols);
+                let banded = least_squares::banded::factor(band, 0.0, tolerance)
+                    .and_then(|factors| factors.solve_own())
+                    .expect("full rank");
                 let (a, b) = dmp_problem(&system, &dmp, &path).expect("valid");
                 let dense = solve(a, b).expect("solves");
                 assert_eq!(

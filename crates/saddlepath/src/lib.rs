@@ -23,9 +23,10 @@
 //!   options stand beside it ([`learn::rollout_fit`], [`smp::Topology::Cycle`], stable kernel
 //!   normalisation) and are named as such.
 //! - Randomness always comes from a caller-given generator or seed ([`noise::seeded`]).
-//! - The maths is `libm` or straight-line kernels of our own (a private module, each kernel held
-//!   to the plain definition by tests), never fused and independent of the vector width, so native
-//!   (at any width) and WebAssembly results are identical.
+//! - The maths is `libm` or straight-line kernels of our own (a private module, and the
+//!   `saddlepath-linalg` crate for the learners' least squares; each kernel held to the plain
+//!   definition by tests), never fused and independent of the vector width, so native (at any
+//!   width) and WebAssembly results are identical.
 //!
 //! # Example
 //! ```

@@ -6,6 +6,8 @@
 
 use alloc::boxed::Box;
 
+use saddlepath_linalg::least_squares;
+
 use super::refit::{Design, Factored, Factors, Learner};
 use super::{
     BANDED_FROM_KERNELS, Learned, NOT_FINITE, SmpProblem, column_norms, dmp_band, dmp_design,
@@ -13,7 +15,6 @@ use super::{
 };
 use crate::dmp::Dmp;
 use crate::error::{Error, Result};
-use crate::kernels::least_squares;
 use crate::noise::{Stream, seeded};
 use crate::smp::Smp;
 use crate::system::TransformationSystem;

@@ -11,12 +11,13 @@ use alloc::boxed::Box;
 use alloc::sync::Arc;
 use alloc::vec::Vec;
 
+use saddlepath_linalg::least_squares;
+
 use super::{
     Learned, NOT_FINITE, NOT_FINITE_PROBLEM, band_targets, dmp_targets, learned, smp_targets,
 };
 use crate::dmp::Dmp;
 use crate::error::{Result, all_finite};
-use crate::kernels::least_squares;
 use crate::smp::Smp;
 use crate::system::TransformationSystem;
 use crate::trajectory::Trajectory;
@@ -116,7 +117,7 @@ impl Factored {
                 if !all_finite(b.as_slice()) {
                     return Some(Err(NOT_FINITE_PROBLEM));
                 }
-                factors.solve(b.as_slice()).map(least_squares::Solved::from)
+                factors.solve(b.as_slice())
             }
             Factors::Banded { factors, sums } => {
                 // Where the targets are not finite or the banded solve fails, learning from

@@ -1,8 +1,10 @@
-//! Least squares for the tall, thin problems of batch learning (`docs/reference.md` §2.7).
+//! Least squares for the problems of batch learning (`docs/reference.md` §2.7): [`solve`] for a
+//! dense `A`, [`Solving`] for it (or its ridge) in pieces with the factors kept, [`banded`] for a
+//! banded `A`.
 //!
 //! The learning problems are `L × K` with `L` samples (1000 for the script) and few kernels
 //! (`K = 10` in the paper), plus `D` right-hand sides. [`solve`] tries the corrected
-//! semi-normal equations first ([`semi_normal`]: three passes over `A`) when the problem is tall
+//! semi-normal equations first (`semi_normal.rs`: three passes over `A`) when the problem is tall
 //! and well conditioned, and Householder QR otherwise.
 //!
 //! Householder's whole cost is the reflections, each a dot product and an update along one long
@@ -12,8 +14,8 @@
 //! `α = −sign(x₁) ‖x‖`, is applied to the later columns and to `B`; then `R X = (Qᵀ B)_{0..K}` by
 //! back substitution, and the residual is `‖(Qᵀ B)_{K..L}‖²`.
 //!
-//! [`solve`] takes those two for problems of at most [`SMALL_COLUMNS`] columns (the paper's
-//! `K = 10`), and [`rank_revealing`] for wider ones and for any problem those two
+//! [`solve`] takes those two for problems of at most 16 columns (the paper's `K = 10`), and the
+//! rank-revealing solver (`rank_revealing.rs`) for wider ones and for any problem those two
 //! refuses: column-pivoted QR and a complete orthogonal decomposition, which gives the
 //! minimum-norm solution of a rank-deficient problem in `O(L K r)` (`r` the rank) where an SVD
 //! takes `O(L K²)` and more. Its full-rank paths return `None` when a diagonal entry of `R` is
@@ -27,19 +29,23 @@ use crate::math;
 
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 mod avx512;
-pub(crate) mod banded;
-pub(crate) mod block_reflector;
-pub(crate) mod rank_revealing;
+pub mod banded;
+mod block_reflector;
+mod rank_revealing;
 mod repeated;
 mod semi_normal;
 
-pub(crate) use rank_revealing::Factors;
+pub use rank_revealing::Factors;
+/// Column-pivoted QR's minimum-norm solution alone, whatever the problem's size (for the tests
+/// that hold [`solve`]'s paths to one another).
+#[doc(hidden)]
+pub use rank_revealing::solve as rank_revealing_solve;
 
-/// The most columns for which [`solve`] tries `solve_full_rank` before [`rank_revealing`]:
+/// The most columns for which [`solve`] tries the full-rank paths before the pivoted QR:
 /// up to here a full-rank problem is the common case and Householder without pivots its fastest
 /// answer; wider learning problems are rank-deficient more often than not (the paper's DMP from
 /// `K ≈ 90` on 1000 samples), and pivoted QR handles both.
-pub(crate) const SMALL_COLUMNS: usize = 16;
+const SMALL_COLUMNS: usize = 16;
 
 /// The most columns for which [`solve`] tries Householder QR before the pivoted QR on a tall
 /// problem without repeated columns.
@@ -47,23 +53,28 @@ const HOUSEHOLDER_FIRST_COLUMNS: usize = 64;
 
 /// The solution of a least-squares problem, its residual and the numerical rank of `A`.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Solved {
+pub struct Solved {
     /// `X`, column-major `K × D`: column `d` is the weights of dimension `d`.
     pub solution: Vec<f64>,
     /// `‖A X − B‖²_F`.
     pub residual: f64,
-    /// The numerical rank of `A` (`K` when `solve_full_rank` took it).
+    /// The numerical rank of `A` (`K` when a full-rank path took it: the semi-normal equations,
+    /// Householder, the banded QR).
     pub rank: usize,
 }
 
-/// `min ‖A X − B‖_F`, the minimum-norm solution when `A` is rank-deficient to `tolerance`
-/// (relative to its largest column norm, or `R`'s largest diagonal entry), for `A`
-/// (`rows × cols`, column-major) and `B` (`rows × rhs`, column-major): `solve_full_rank` for
-/// tall problems of at most [`SMALL_COLUMNS`] columns, Householder for tall ones of at most
-/// [`HOUSEHOLDER_FIRST_COLUMNS`] without repeated columns, [`rank_revealing`] for the rest and
-/// for what those refuse. `A` and `B` are as they were afterwards (to rounding). `None` when the shapes
-/// do not fit or the solution is not finite.
-pub(crate) fn solve(
+/// The dense least-squares problem: `min ‖A X − B‖_F`, the minimum-norm solution when `A` is
+/// rank-deficient to `tolerance` (relative to its largest column norm, or `R`'s largest diagonal
+/// entry), for `A` (`rows × cols`, column-major) and `B` (`rows × rhs`, column-major).
+///
+/// How: for tall problems of at most 16 columns, the corrected semi-normal equations when `A`
+/// is at least twice as tall as wide and well conditioned (a Cholesky factor of `AᵀA` and one
+/// refinement), else Householder QR; for tall ones of at most 64 columns without repeated
+/// columns, Householder QR; for the rest and for what those refuse (a negligible diagonal entry
+/// of `R`), column-pivoted QR with a complete orthogonal decomposition, after merging the
+/// columns that repeat exactly. `A` and `B` are as they were afterwards (to rounding). `None`
+/// when the shapes do not fit or the solution is not finite.
+pub fn solve(
     a: &mut [f64],
     b: &mut [f64],
     rows: usize,
@@ -88,7 +99,7 @@ pub(crate) fn solve(
         if let Some(solved) = householder(a, b, rows, cols, tolerance) {
             return Some(full_rank(solved));
         }
-        return rank_revealing(&original.0, &original.1, rows, cols, tolerance);
+        return rank_revealing::solve(&original.0, &original.1, rows, cols, tolerance);
     }
     // Up to `HOUSEHOLDER_FIRST_COLUMNS`, a tall problem without repeated columns is usually of
     // full rank (the DMP's up to K ≈ 80 on 1000 samples), and Householder without pivots is
@@ -102,26 +113,29 @@ pub(crate) fn solve(
     {
         return Some(full_rank(solved));
     }
-    rank_revealing(a, b, rows, cols, tolerance)
+    rank_revealing::solve(a, b, rows, cols, tolerance)
 }
 
-/// [`rank_revealing::solve`] as a [`Solved`].
-fn rank_revealing(
-    a: &[f64],
-    b: &[f64],
-    rows: usize,
-    cols: usize,
-    tolerance: f64,
-) -> Option<Solved> {
-    rank_revealing::solve(a, b, rows, cols, tolerance).map(Solved::from)
-}
-
-/// [`solve`] (`ridge: None`) or `rank_revealing::solve_ridge` in progress, owning the problem: the same
-/// results bit for bit, in pieces of bounded work ([`Solving::advance`]). Problems [`solve`]
-/// gives to Householder or the semi-normal equations (at most [`HOUSEHOLDER_FIRST_COLUMNS`]
-/// columns) are one piece; the pivoted QR's are [`rank_revealing::InSteps`].
+/// The dense problem of [`solve`] (`ridge: None`) or its ridge (`ridge: Some(λ)`) in progress,
+/// owning the problem, with `A`'s factors kept for new right-hand sides
+/// ([`Solving::finish_factored`]); for a caller that must not hold its thread for the whole
+/// solve (the app draws a frame between pieces).
+///
+/// Without a ridge: [`solve`]'s results bit for bit, in pieces of bounded work
+/// ([`Solving::advance`]). Problems [`solve`] gives to Householder or the semi-normal equations
+/// (at most 64 columns) are one piece; the pivoted QR's are its steps: the pivoting among a
+/// sample of columns, the catch-up of the others a block of columns at a time, the rest of the
+/// pivoting, the solution.
+///
+/// With `λ`: `min ‖A X − B‖²_F + λ ‖X‖²_F` with `A` replaced by its rank-revealing factor's
+/// leading part `Q₁ [R₁₁ R₁₂] Pᵀ` (the columns' remainders below the tolerance dropped, as
+/// [`solve`] drops them). With `M = [R₁₁ R₁₂]` (`r × K`), `X = P Mᵀ (M Mᵀ + λ I)⁻¹ Q₁ᵀ B`: an
+/// `r × r` [`cholesky`](crate::cholesky::cholesky) solve after the pivoted QR's `O(L K r)`,
+/// where the ridge's own normal equations are `K × K`. Repeated columns merge exactly here too
+/// (their merged weight pays the same penalty). `docs/reference.md` §7.3 is the learner that
+/// uses it.
 #[derive(Clone)]
-pub(crate) struct Solving(SolvingState);
+pub struct Solving(SolvingState);
 
 #[derive(Clone)]
 enum SolvingState {
@@ -140,9 +154,11 @@ enum SolvingState {
 }
 
 impl Solving {
-    /// The solve of `A` (`rows × cols`) and `B`, column-major, with the rank tolerance and,
-    /// for `rank_revealing::solve_ridge`'s problem, `λ`; nothing is computed yet.
-    pub(crate) fn new(
+    /// The solve of `A` (`rows × cols`) and `B` (`rows × D`), column-major, with the rank
+    /// tolerance and, for the ridge, `λ`; nothing is computed yet. Bad shapes, or a negative or
+    /// non-finite `λ`, give no solution when it is finished.
+    #[must_use]
+    pub fn new(
         a: Vec<f64>,
         b: Vec<f64>,
         rows: usize,
@@ -161,7 +177,7 @@ impl Solving {
     }
 
     /// Runs the next piece; `true` once the solve is done.
-    pub(crate) fn advance(&mut self) -> bool {
+    pub fn advance(&mut self) -> bool {
         let state = core::mem::replace(&mut self.0, SolvingState::Done(None, None));
         self.0 = match state {
             SolvingState::Start {
@@ -188,7 +204,7 @@ impl Solving {
             SolvingState::Pivoted(mut pivoted) => {
                 if pivoted.advance() {
                     let (solved, factors) = pivoted.finish_factored();
-                    SolvingState::Done(solved.map(Solved::from), factors.map(Box::new))
+                    SolvingState::Done(solved, factors.map(Box::new))
                 } else {
                     SolvingState::Pivoted(pivoted)
                 }
@@ -199,7 +215,8 @@ impl Solving {
     }
 
     /// The fraction done, in `[0, 1]`.
-    pub(crate) fn progress(&self) -> f32 {
+    #[must_use]
+    pub fn progress(&self) -> f32 {
         match &self.0 {
             SolvingState::Start { .. } => 0.0,
             SolvingState::Pivoted(pivoted) => pivoted.progress(),
@@ -207,11 +224,13 @@ impl Solving {
         }
     }
 
-    /// The solution (running what is left first): as [`solve`] or
-    /// `rank_revealing::solve_ridge` gives it, with `A`'s factors when the pivoted QR solved it (more than
-    /// [`HOUSEHOLDER_FIRST_COLUMNS`] columns, or the ridge): [`Factors::solve`] then solves `A`
-    /// with another `B` as this would, bit for bit, without factoring `A` again.
-    pub(crate) fn finish_factored(mut self) -> (Option<Solved>, Option<Box<Factors>>) {
+    /// The solution (running what is left first): as [`solve`] gives it, or the ridge's, with
+    /// `A`'s factors when the pivoted QR solved it (more than 64 columns, or the ridge):
+    /// [`Factors::solve`] then solves `A` with another `B` as this would, bit for bit, without
+    /// factoring `A` again. `None` for the solution when the shapes or the ridge do not fit or
+    /// it is not finite.
+    #[must_use]
+    pub fn finish_factored(mut self) -> (Option<Solved>, Option<Box<Factors>>) {
         while !self.advance() {}
         match self.0 {
             SolvingState::Done(solved, factors) => (solved, factors),
@@ -220,21 +239,11 @@ impl Solving {
     }
 }
 
-impl From<rank_revealing::MinimumNorm> for Solved {
-    fn from(solved: rank_revealing::MinimumNorm) -> Self {
-        Self {
-            solution: solved.solution,
-            residual: solved.residual,
-            rank: solved.rank,
-        }
-    }
-}
-
-/// How many times taller than wide a problem must be for `solve_full_rank` to try the
-/// semi-normal equations first (fewer passes over `A`), before Householder.
+/// How many times taller than wide a problem must be for [`solve`] to try the semi-normal
+/// equations first (fewer passes over `A`), before Householder.
 const SEMI_NORMAL_ASPECT: usize = 2;
 
-/// The most columns for which `solve_full_rank` tries the semi-normal equations first. Wider
+/// The most columns for which [`solve`] tries the semi-normal equations first. Wider
 /// problems are where the learning problems get ill-conditioned (the DMP's at `K = 50`, 1000
 /// samples: `κ₁(R) ≈ 1.2·10⁸`), and there a refused Gram matrix cost more than it could save
 /// (the DMP K = 50 pipeline was slower than with Householder alone: `docs/performance.md`).
@@ -289,35 +298,9 @@ fn subtract_scaled(y: &mut [f64], s: f64, x: &[f64]) {
     }
 }
 
-/// The full-rank paths of [`solve`] on their own (for the tests): solves `min ‖A X − B‖_F` for `A` (`rows × cols`, column-major, `rows ≥ cols`) and `B`
-/// (`rows × rhs`, column-major): by the semi-normal equations when `A` is at least
-/// [`SEMI_NORMAL_ASPECT`] times taller than wide, has at most [`SEMI_NORMAL_MAX_COLUMNS`]
-/// columns, and they take it (condition estimate at most
-/// [`semi_normal::CONDITION_LIMIT`], far inside any rank tolerance), else by Householder QR.
-/// `None` when `A` is not of full column rank to the tolerance `tolerance · max |R_ii|`, or when
-/// the shapes do not fit; `A` and `B` are then as they were (to rounding: the reflections are
-/// undone, so the common case needs no copy).
-#[cfg(test)]
-pub(crate) fn solve_full_rank(
-    a: &mut [f64],
-    b: &mut [f64],
-    rows: usize,
-    cols: usize,
-    tolerance: f64,
-) -> Option<FullRank> {
-    if rows < cols || cols == 0 || a.len() != rows * cols || !b.len().is_multiple_of(rows) {
-        return None;
-    }
-    if rows >= SEMI_NORMAL_ASPECT * cols
-        && cols <= SEMI_NORMAL_MAX_COLUMNS
-        && let Some(solved) = semi_normal::solve(a, b, rows, cols)
-    {
-        return Some(solved);
-    }
-    householder(a, b, rows, cols, tolerance)
-}
-
-/// `solve_full_rank` by Householder QR alone (the shapes already checked).
+/// The full-rank solve by Householder QR alone (the shapes already checked): `None` when `A` is
+/// not of full column rank to the tolerance `tolerance · max |R_ii|`, with `A` and `B` then as
+/// they were (to rounding: the reflections are undone, so the common case needs no copy).
 fn householder(
     a: &mut [f64],
     b: &mut [f64],
@@ -329,7 +312,7 @@ fn householder(
         return None;
     }
     let mut diagonal = vec![0.0; cols];
-    let factored = crate::kernels::vector_width::widest(
+    let factored = crate::vector_width::widest(
         #[inline(always)]
         || factor(a, b, rows, &mut diagonal),
     );
@@ -448,21 +431,37 @@ fn back_substitute(a: &[f64], qtb: &[f64], rows: usize, diagonal: &[f64]) -> Ful
 }
 
 #[cfg(test)]
-pub(super) mod tests {
+mod tests {
     use super::*;
+    use crate::support::sample;
     use nalgebra::DMatrix;
 
-    /// A deterministic, well-conditioned test matrix.
-    pub(super) fn sample(rows: usize, cols: usize, seed: u64) -> Vec<f64> {
-        let mut state = seed;
-        (0..rows * cols)
-            .map(|_| {
-                state = state
-                    .wrapping_mul(6_364_136_223_846_793_005)
-                    .wrapping_add(1_442_695_040_888_963_407);
-                (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-            })
-            .collect()
+    /// The full-rank paths of [`solve`] on their own, a solver for the tests: solves
+    /// `min ‖A X − B‖_F` for `A` (`rows × cols`, column-major, `rows ≥ cols`) and `B`
+    /// (`rows × rhs`, column-major): by the semi-normal equations when `A` is at least
+    /// [`SEMI_NORMAL_ASPECT`] times taller than wide, has at most [`SEMI_NORMAL_MAX_COLUMNS`]
+    /// columns, and they take it (condition estimate at most
+    /// [`semi_normal::CONDITION_LIMIT`], far inside any rank tolerance), else by Householder QR.
+    /// `None` when `A` is not of full column rank to the tolerance `tolerance · max |R_ii|`, or
+    /// when the shapes do not fit; `A` and `B` are then as they were (to rounding: the
+    /// reflections are undone, so the common case needs no copy).
+    pub(super) fn solve_full_rank(
+        a: &mut [f64],
+        b: &mut [f64],
+        rows: usize,
+        cols: usize,
+        tolerance: f64,
+    ) -> Option<FullRank> {
+        if rows < cols || cols == 0 || a.len() != rows * cols || !b.len().is_multiple_of(rows) {
+            return None;
+        }
+        if rows >= SEMI_NORMAL_ASPECT * cols
+            && cols <= SEMI_NORMAL_MAX_COLUMNS
+            && let Some(solved) = semi_normal::solve(a, b, rows, cols)
+        {
+            return Some(solved);
+        }
+        householder(a, b, rows, cols, tolerance)
     }
 
     #[test]
@@ -500,7 +499,7 @@ pub(super) mod tests {
     fn every_vector_width_gives_the_same_factorisation() {
         let (rows, cols) = (1000, 10);
         let (a, b) = (sample(rows, cols, 12), sample(rows, 2, 13));
-        let results = crate::kernels::vector_width::in_every_width(
+        let results = crate::vector_width::in_every_width(
             #[inline(always)]
             || {
                 let (mut a, mut b, mut d) = (a.clone(), b.clone(), vec![0.0; cols]);

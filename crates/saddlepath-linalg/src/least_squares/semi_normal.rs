@@ -1,7 +1,7 @@
 //! Least squares by the corrected semi-normal equations, for tall, thin, well-conditioned
 //! problems.
 //!
-//! `AᵀA = RᵀR` by Cholesky, `X₀ = R⁻¹ R⁻ᵀ AᵀB`, then one step of refinement on the residual:
+//! `AᵀA = RᵀR` by Cholesky ([`crate::cholesky`], `R = Lᵀ`), `X₀ = R⁻¹ R⁻ᵀ AᵀB`, then one step of refinement on the residual:
 //! `E = B − A X₀`, `X = X₀ + R⁻¹ R⁻ᵀ AᵀE` (Björck, *Numerical Methods for Least Squares
 //! Problems*, §2.5.2, the corrected semi-normal equations). The first solution is off by about
 //! `κ(A)² u`; the refinement multiplies that error by about `κ(A)² u` again, which leaves it at
@@ -38,7 +38,7 @@ pub(super) fn solve(a: &[f64], b: &[f64], rows: usize, cols: usize) -> Option<Fu
         return None;
     }
     let (gram, atb) = gram(a, b, rows, cols);
-    let r = cholesky(&gram, cols)?;
+    let r = upper_factor(gram, cols)?;
     let inverse = upper_inverse(&r, cols);
     if one_norm(&r, cols) * one_norm(&inverse, cols) > CONDITION_LIMIT {
         return None;
@@ -118,29 +118,20 @@ fn transpose(m: &[f64], rows: usize, n: usize, from: usize) -> Vec<f64> {
         .collect()
 }
 
-/// The upper triangular `R` (row-major, `cols × cols`) with `RᵀR = G`, or `None` when a pivot
-/// is not positive and finite.
-fn cholesky(gram: &[f64], cols: usize) -> Option<Vec<f64>> {
-    let mut r = vec![0.0; cols * cols];
-    for j in 0..cols {
-        let mut pivot = gram[j * cols + j];
-        for k in 0..j {
-            pivot -= r[k * cols + j] * r[k * cols + j];
-        }
-        if !(pivot > 0.0 && pivot.is_finite()) {
-            return None;
-        }
-        let r_jj = math::sqrt(pivot);
-        r[j * cols + j] = r_jj;
-        for c in j + 1..cols {
-            let mut entry = gram[j * cols + c];
-            for k in 0..j {
-                entry -= r[k * cols + j] * r[k * cols + c];
-            }
-            r[j * cols + c] = entry / r_jj;
-        }
+/// The upper triangular `R` (row-major, `cols × cols`) with `RᵀR = G`: `Lᵀ` for the Cholesky
+/// factor `L` of the symmetric `G` ([`crate::cholesky::cholesky`]), or `None` when a pivot is
+/// not positive and finite (an infinite one gives an infinite diagonal entry, refused here).
+fn upper_factor(gram: Vec<f64>, cols: usize) -> Option<Vec<f64>> {
+    let l = crate::cholesky::cholesky(gram, cols)?;
+    if (0..cols).any(|j| !l[j * cols + j].is_finite()) {
+        return None;
     }
-    Some(r)
+    // `L`'s strict upper triangle is zero, so the transpose's strict lower one is too.
+    Some(
+        (0..cols * cols)
+            .map(|e| l[(e % cols) * cols + e / cols])
+            .collect(),
+    )
 }
 
 /// `R⁻¹` of an upper triangular `R` with a non-zero diagonal (row-major), column by column by
@@ -201,7 +192,7 @@ struct Refinement {
 /// columns: one pass over `A` for `E`, then `AᵀE` in tiles like the Gram matrix.
 fn refine(a: &[f64], b: &[f64], rows: usize, cols: usize, x0: &[f64]) -> Refinement {
     let mut residuals = b.to_vec();
-    crate::kernels::vector_width::widest(
+    crate::vector_width::widest(
         #[inline(always)]
         || {
             for (c, column) in a.chunks_exact(rows).enumerate() {
@@ -223,8 +214,8 @@ fn refine(a: &[f64], b: &[f64], rows: usize, cols: usize, x0: &[f64]) -> Refinem
 
 #[cfg(test)]
 mod tests {
-    use super::super::tests::sample;
     use super::*;
+    use crate::support::{gaussians, sample};
     use alloc::format;
 
     /// Householder's answer, from copies.
@@ -239,13 +230,7 @@ mod tests {
     }
 
     fn assert_close(found: &FullRank, expected: &FullRank, tolerance: f64, what: &str) {
-        let scale = expected.solution.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        for (x, e) in found.solution.iter().zip(&expected.solution) {
-            assert!(
-                (x - e).abs() <= tolerance * scale,
-                "{what}: {x} vs {e} (scale {scale})"
-            );
-        }
+        crate::support::assert_close(&found.solution, &expected.solution, tolerance, what);
         assert!(
             (found.residual - expected.residual).abs() <= tolerance * expected.residual.max(1e-300),
             "{what}: residual {} vs {}",
@@ -274,20 +259,6 @@ mod tests {
                 &format!("{rows}x{cols}"),
             );
         }
-    }
-
-    /// Columns `i` of a `rows × cols` matrix that are Gaussians along `[0, 1]`, each as wide as
-    /// `width`: wider Gaussians overlap more, and the problem is worse conditioned.
-    fn gaussians(rows: usize, cols: usize, width: f64) -> Vec<f64> {
-        (0..cols)
-            .flat_map(|c| {
-                let centre = c as f64 / (cols - 1) as f64;
-                (0..rows).map(move |r| {
-                    let t = r as f64 / (rows - 1) as f64;
-                    math::exp(-(t - centre) * (t - centre) / (2.0 * width * width))
-                })
-            })
-            .collect()
     }
 
     #[test]
@@ -323,7 +294,7 @@ mod tests {
         );
         // The dispatcher falls back: exactly Householder's answer.
         let (mut a2, mut b2) = (a.clone(), b.clone());
-        let solved = super::super::solve_full_rank(&mut a2, &mut b2, rows, cols, 1e-13)
+        let solved = super::super::tests::solve_full_rank(&mut a2, &mut b2, rows, cols, 1e-13)
             .expect("still full rank for Householder");
         assert_eq!(solved, householder(&a, &b, rows, cols));
     }
@@ -364,7 +335,7 @@ mod tests {
     fn every_vector_width_gives_the_same_bits() {
         let (rows, cols) = (1000, 10);
         let (a, b) = (sample(rows, cols, 31), sample(rows, 2, 32));
-        let results = crate::kernels::vector_width::in_every_width(
+        let results = crate::vector_width::in_every_width(
             #[inline(always)]
             || solve(&a, &b, rows, cols).expect("well conditioned"),
         );

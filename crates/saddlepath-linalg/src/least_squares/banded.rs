@@ -15,7 +15,11 @@
 //! (`None`), so that the caller can take a rank-revealing solver.
 //!
 //! Held to nalgebra's dense QR and to the dense solvers of this module by tests (random banded
-//! problems with and without the ridge, and the DMP's learning problems in `crate::learn`).
+//! problems with and without the ridge, and the DMP's learning problems in `saddlepath`'s
+//! `learn`).
+//!
+//! The entry point is [`factor`]; [`Factors::solve_own`] then solves the problem, and
+//! [`Factors::solve`] the same `A` with other right-hand sides.
 
 use alloc::vec;
 use alloc::vec::Vec;
@@ -26,7 +30,7 @@ use crate::math;
 /// A matrix whose row `j` is nonzero only on columns `first[j] ..first[j] + len_j`, with its
 /// right-hand sides.
 #[derive(Debug, Clone, PartialEq, Default)]
-pub(crate) struct BandedRows {
+pub struct BandedRows {
     /// The number of columns `K`.
     pub cols: usize,
     /// The number of right-hand sides `D`.
@@ -43,6 +47,7 @@ pub(crate) struct BandedRows {
 
 impl BandedRows {
     /// An empty problem with `cols` columns and `rhs` right-hand sides.
+    #[must_use]
     pub fn new(cols: usize, rhs: usize) -> Self {
         Self {
             cols,
@@ -55,6 +60,7 @@ impl BandedRows {
     }
 
     /// The number of rows `L`.
+    #[must_use]
     pub fn rows(&self) -> usize {
         self.first.len()
     }
@@ -68,6 +74,10 @@ impl BandedRows {
     }
 
     /// Row `j`'s values.
+    ///
+    /// # Panics
+    /// For `j` of no row.
+    #[must_use]
     pub fn row(&self, j: usize) -> &[f64] {
         &self.values[self.offsets[j]..self.offsets[j + 1]]
     }
@@ -96,21 +106,12 @@ impl BandedRows {
     }
 }
 
-/// `min ‖A X − B‖²_F + λ ‖X‖²_F` for banded `A` (the rows in any order). `None` when the shapes
-/// do not fit, when `λ = 0` and `A` is not of full column rank to `tolerance` (its estimated
-/// condition number above `1 / tolerance`), or when the solution is not finite: [`factor`],
-/// then [`Factors::solve`] on `B`.
-#[cfg(test)]
-pub(crate) fn solve(problem: &BandedRows, ridge: f64, tolerance: f64) -> Option<Solved> {
-    factor(problem.clone(), ridge, tolerance)?.solve_own()
-}
-
 /// A banded `A` (with the ridge) factored into `R`, with the rotations that took each row into
 /// it: a right-hand side depends on `A` only through them, so [`Factors::solve`] replays them on
-/// it and back-substitutes, in `O(L W D)`, with the same bits as [`solve`] of that right-hand
-/// side (the factorisation's `O(L W²)` is not repeated).
+/// it and back-substitutes, in `O(L W D)`, with the same bits as factoring the problem with
+/// that right-hand side afresh (the factorisation's `O(L W²)` is not repeated).
 #[derive(Debug, Clone)]
-pub(crate) struct Factors {
+pub struct Factors {
     /// `A`'s rows (with the right-hand sides they came with), for the residual.
     rows: BandedRows,
     /// The rows in the order they were rotated in.
@@ -132,9 +133,14 @@ const SKIPPED: [f64; 2] = [0.0, 0.0];
 /// The step of a row that met an empty row of `R` and became it (its last step).
 const BECAME: [f64; 2] = [f64::INFINITY, f64::INFINITY];
 
-/// [`solve`]'s factorisation of `problem`'s `A` with the ridge `λ`: `None` when the shapes do
-/// not fit, or when `λ = 0` and `A` is not of full column rank to `tolerance`.
-pub(crate) fn factor(problem: BandedRows, ridge: f64, tolerance: f64) -> Option<Factors> {
+/// The banded problem: `min ‖A X − B‖²_F + λ ‖X‖²_F` for banded `A` (`problem`'s rows, in any
+/// order) and the ridge `λ = ridge`, factored: Givens QR row by row (the module doc), the
+/// rotations kept; [`Factors::solve_own`] then gives the solution for the problem's own `B`.
+/// `None` when the shapes do not fit, for a negative or non-finite ridge, or when `λ = 0` and
+/// `A` is not of full column rank to `tolerance` (its estimated condition number above
+/// `1 / tolerance`).
+#[must_use]
+pub fn factor(problem: BandedRows, ridge: f64, tolerance: f64) -> Option<Factors> {
     if !(problem.fits() && ridge >= 0.0 && ridge.is_finite()) {
         return None;
     }
@@ -210,10 +216,11 @@ pub(crate) fn factor(problem: BandedRows, ridge: f64, tolerance: f64) -> Option<
 }
 
 impl Factors {
-    /// The solution for `b` (row-major `L × D`, as [`BandedRows::b`]), as [`solve`] gives it
-    /// for the problem with these rows and `b`; `None` when `b` does not fit or the solution is
-    /// not finite.
-    pub(crate) fn solve(&self, b: &[f64]) -> Option<Solved> {
+    /// The solution for `b` (row-major `L × D`, as [`BandedRows::b`]), as [`factor`] and
+    /// [`Factors::solve_own`] give it for the problem with these rows and `b`; `None` when `b`
+    /// does not fit or the solution is not finite.
+    #[must_use]
+    pub fn solve(&self, b: &[f64]) -> Option<Solved> {
         let (cols, rhs) = (self.rows.cols, self.rows.rhs);
         if b.len() != self.rows.rows() * rhs {
             return None;
@@ -256,13 +263,17 @@ impl Factors {
         })
     }
 
-    /// The solution for the right-hand sides the rows came with: [`solve`] of them.
-    pub(crate) fn solve_own(&self) -> Option<Solved> {
+    /// The solution for the right-hand sides the rows came with (`R X = Qᵀ B` by back
+    /// substitution), its residual `‖A X − B‖²_F` and the rank `K`; `None` when it is not
+    /// finite.
+    #[must_use]
+    pub fn solve_own(&self) -> Option<Solved> {
         self.solve(&self.rows.b)
     }
 
     /// The bytes the factors hold (`R`, the rotations and `A`'s rows).
-    pub(crate) fn bytes(&self) -> usize {
+    #[must_use]
+    pub fn bytes(&self) -> usize {
         8 * (self.r.len() + self.rows.values.len() + self.rows.b.len() + 2 * self.rows.first.len())
             + 16 * self.steps.len()
             + 8 * (self.order.len() + self.offsets.len())
@@ -351,6 +362,15 @@ mod tests {
     use super::*;
     use nalgebra::DMatrix;
     use rand::{Rng, SeedableRng};
+
+    /// `min ‖A X − B‖²_F + λ ‖X‖²_F` for banded `A` (the rows in any order). `None` when the
+    /// shapes do not fit, when `λ = 0` and `A` is not of full column rank to `tolerance` (its
+    /// estimated condition number above `1 / tolerance`), or when the solution is not finite:
+    /// [`factor`], then [`Factors::solve`] on `B`. A solver for the tests (the learners keep
+    /// the factors).
+    fn solve(problem: &BandedRows, ridge: f64, tolerance: f64) -> Option<Solved> {
+        factor(problem.clone(), ridge, tolerance)?.solve_own()
+    }
 
     /// A random banded problem: `rows × cols`, each row a run of 1 to `band` columns starting
     /// near `j · cols / rows`, with `rhs` right-hand sides; and the same problem dense.

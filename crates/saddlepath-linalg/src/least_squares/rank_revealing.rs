@@ -28,7 +28,7 @@
 //! columns), this is the SVD's minimum-norm solution to rounding. Where they decay smoothly
 //! through it (the DMP's Gaussians with `K ≥ 100`), the two truncate slightly different parts of
 //! the spectrum: the weights differ while the fits agree to within the tolerance (tests below and
-//! in `tests/properties.rs`).
+//! in `tests/least_squares.rs`).
 //!
 //! Held to the definition by tests: against nalgebra's SVD on random and banded problems of full
 //! rank, problems with repeated and dependent columns, and the presets' learning problems; the
@@ -38,6 +38,7 @@
 use alloc::vec;
 use alloc::vec::Vec;
 
+use super::Solved;
 use super::block_reflector::BlockReflector;
 use super::repeated::Repeated;
 use super::{dot, subtract_scaled};
@@ -49,51 +50,17 @@ pub(super) const CANDIDATES: usize = 128;
 /// `√ε`: a downdated norm below this fraction of the last exact one is recomputed.
 const RECOMPUTE_BELOW: f64 = 1.490_116_119_384_765_6e-8;
 
-/// The minimum-norm solution of a least-squares problem and its numerical rank.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct MinimumNorm {
-    /// `X`, column-major `K × D`.
-    pub solution: Vec<f64>,
-    /// `‖A X − B‖²_F`, from the factorisation ([`Pivoted::residual`]).
-    pub residual: f64,
-    /// The numerical rank.
-    pub rank: usize,
-}
-
 /// `min ‖X‖_F` among the minimisers of `‖A X − B‖_F` with `A`'s columns beyond the numerical
 /// rank (norm at most `tolerance` times the largest) dropped, for `A` (`rows × cols`,
 /// column-major, not changed) and `B` (`rows × rhs`, column-major); rank 0 and `X = 0` for
-/// `A = 0`. `None` when the shapes do not fit or the solution is not finite.
-pub(crate) fn solve(
-    a: &[f64],
-    b: &[f64],
-    rows: usize,
-    cols: usize,
-    tolerance: f64,
-) -> Option<MinimumNorm> {
+/// `A = 0`. `None` when the shapes do not fit or the solution is not finite. The residual is
+/// from the factorisation (`Pivoted::residual`).
+pub fn solve(a: &[f64], b: &[f64], rows: usize, cols: usize, tolerance: f64) -> Option<Solved> {
     solve_with(a, b, rows, cols, tolerance, None)
 }
 
-/// `min ‖A X − B‖²_F + λ ‖X‖²_F` with `A` replaced by its rank-revealing factor's leading part
-/// `Q₁ [R₁₁ R₁₂] Pᵀ` (the columns' remainders below `tolerance` dropped, as [`solve`] drops
-/// them): with `M = [R₁₁ R₁₂]` (`r × K`), `X = P Mᵀ (M Mᵀ + λ I)⁻¹ Q₁ᵀ B`, an `r × r` Cholesky
-/// solve after the `O(L K r)` factorisation, where the ridge's own normal equations are `K × K`.
-/// Repeated columns merge exactly here too (their merged weight pays the same penalty).
-/// `None` for a negative or non-finite `λ`, as [`solve`] otherwise. (The learners take it in
-/// pieces, [`InSteps`]; this is it in one go.)
-#[cfg(test)]
-pub(crate) fn solve_ridge(
-    a: &[f64],
-    b: &[f64],
-    rows: usize,
-    cols: usize,
-    tolerance: f64,
-    lambda: f64,
-) -> Option<MinimumNorm> {
-    solve_with(a, b, rows, cols, tolerance, Some(lambda))
-}
-
-/// [`solve`] (`ridge: None`) or `solve_ridge`.
+/// [`solve`] (`ridge: None`) or the ridge's solve of [`super::Solving`] (`ridge: Some(λ)`), in
+/// one go.
 fn solve_with(
     a: &[f64],
     b: &[f64],
@@ -101,10 +68,10 @@ fn solve_with(
     cols: usize,
     tolerance: f64,
     ridge: Option<f64>,
-) -> Option<MinimumNorm> {
+) -> Option<Solved> {
     let mut work = Work::start(a.to_vec(), b.to_vec(), rows, cols, tolerance, ridge)?;
     // The pieces of `InSteps`, one after another.
-    crate::kernels::vector_width::widest(
+    crate::vector_width::widest(
         #[inline(always)]
         || {
             let mut phase = Phase::Candidates;
@@ -131,7 +98,7 @@ const CATCH_UP_WORK: usize = 1000 * 90 * CATCH_UP_PIECE;
 /// comparable with a catch-up piece.
 const PIVOT_PIECE: usize = 1 << 21;
 
-/// A [`solve`] or `solve_ridge` in progress, owning its problem: the same arithmetic in the
+/// A [`solve`] or the ridge's solve in progress, owning its problem: the same arithmetic in the
 /// same order (so the same bits), in pieces of bounded work, for a caller that must not hold
 /// its thread for the whole solve (the app draws a frame between pieces). The pieces: the
 /// pivoting among the candidates, the catch-up [`CATCH_UP_PIECE`] columns at a time, the rest
@@ -154,13 +121,13 @@ enum Phase {
     },
     Rest,
     Solution,
-    Done(Option<MinimumNorm>),
+    Done(Option<Solved>),
 }
 
 impl InSteps {
-    /// The solve of `min ‖A X − B‖_F` (with `ridge`, `solve_ridge`'s problem) for `A`
+    /// The solve of `min ‖A X − B‖_F` (with `ridge`, the ridge's problem) for `A`
     /// (`rows × cols`) and `B`, column-major, as [`solve`] takes them; `None` where [`solve`]
-    /// or `solve_ridge` would give `None` for the shapes or the ridge.
+    /// or [`solve_with`] would give `None` for the shapes or the ridge.
     pub(crate) fn new(
         a: Vec<f64>,
         b: Vec<f64>,
@@ -180,7 +147,7 @@ impl InSteps {
     pub(crate) fn advance(&mut self) -> bool {
         let phase = core::mem::replace(&mut self.phase, Phase::Done(None));
         let work = &mut self.work;
-        self.phase = crate::kernels::vector_width::widest(
+        self.phase = crate::vector_width::widest(
             #[inline(always)]
             || work.step(phase),
         );
@@ -213,9 +180,9 @@ impl InSteps {
     }
 
     /// The solution once [`InSteps::advance`] said it is done (running what is left first
-    /// otherwise), as [`solve`] or `solve_ridge` would give it, with the factors of `A` to solve
+    /// otherwise), as [`solve_with`] would give it, with the factors of `A` to solve
     /// for other right-hand sides ([`Factors::solve`]); no factors when there is no solution.
-    pub(crate) fn finish_factored(mut self) -> (Option<MinimumNorm>, Option<Factors>) {
+    pub(crate) fn finish_factored(mut self) -> (Option<Solved>, Option<Factors>) {
         while !self.advance() {}
         let Phase::Done(Some(solved)) = self.phase else {
             return (None, None);
@@ -240,12 +207,14 @@ impl InSteps {
     }
 }
 
-/// The factors of a finished solve ([`InSteps::finish_factored`]): the factored matrix (the
+/// The factors of a finished pivoted-QR solve
+/// ([`Solving::finish_factored`](super::Solving::finish_factored)): the factored matrix (the
 /// reflections' vectors, `R` and the remainder `R₂₂`), the pivot order, the repeated columns
-/// and step 3's factors, all of which depend on `A` alone. [`Factors::solve`] is the solve of
-/// `A` with another `B`, bit for bit, in `O(L r D + K r D + L K D)` instead of `O(L K r)`.
+/// and the factors of the solution's last step (the reduced trapezoid, or the ridge's Cholesky
+/// factor), all of which depend on `A` alone. [`Factors::solve`] is the solve of `A` with
+/// another `B`, bit for bit, in `O(L r D + K r D + L K D)` instead of `O(L K r)`.
 #[derive(Clone)]
-pub(crate) struct Factors {
+pub struct Factors {
     /// The finished pivoted QR.
     factor: Pivoted,
     cols: usize,
@@ -254,15 +223,16 @@ pub(crate) struct Factors {
 }
 
 impl Factors {
-    /// The solve of `A` and `B` (`rows × D`, column-major) as [`InSteps`] would give it (the
+    /// The solve of `A` and `B` (`rows × D`, column-major) as solving afresh would give it (the
     /// same bits), or `None` when the shape does not fit or the solution is not finite.
-    pub(crate) fn solve(&self, b: &[f64]) -> Option<MinimumNorm> {
+    #[must_use]
+    pub fn solve(&self, b: &[f64]) -> Option<Solved> {
         let factor = &self.factor;
         let rows = factor.rows;
         if b.is_empty() || !b.len().is_multiple_of(rows) {
             return None;
         }
-        let solution = crate::kernels::vector_width::widest(
+        let solution = crate::vector_width::widest(
             #[inline(always)]
             || {
                 // Qᵀ B, the reflections in their order, as the pivoting applied them.
@@ -272,7 +242,7 @@ impl Factors {
                     super::reflect(v, *vv, j, &mut [], &mut qtb, rows);
                 }
                 let merged = self.reduced.solve(&qtb, rows, &factor.order)?;
-                Some(MinimumNorm {
+                Some(Solved {
                     residual: factor.residual(&qtb, &merged),
                     solution: spread(&merged, self.cols, &self.repeated)?,
                     rank: factor.steps,
@@ -283,10 +253,11 @@ impl Factors {
     }
 
     /// The bytes the factors hold (the factored matrix mostly).
-    pub(crate) fn bytes(&self) -> usize {
+    #[must_use]
+    pub fn bytes(&self) -> usize {
         let reduced = match &self.reduced {
             Reduced::Zero => 0,
-            Reduced::MinimumNorm { trapezoid, .. } => trapezoid.len(),
+            Reduced::Solved { trapezoid, .. } => trapezoid.len(),
             Reduced::Ridge { m, cholesky } => m.len() + cholesky.as_ref().map_or(0, Vec::len),
         };
         let factor = &self.factor;
@@ -397,13 +368,13 @@ impl Work {
     /// Step 3 (its factors kept for [`Factors`]), the weights back on every column, and the
     /// residual; `None` if not finite.
     #[inline(always)]
-    fn solution(&mut self) -> Option<MinimumNorm> {
+    fn solution(&mut self) -> Option<Solved> {
         let reduced = self.factor.reduce(self.ridge);
         let factor = &self.factor;
         let merged = reduced.solve(&factor.qtb, factor.rows, &factor.order);
         self.reduced = Some(reduced);
         let merged = merged?;
-        Some(MinimumNorm {
+        Some(Solved {
             residual: factor.residual(&factor.qtb, &merged),
             solution: spread(&merged, self.cols, &self.repeated)?,
             rank: factor.steps,
@@ -671,7 +642,7 @@ impl Pivoted {
     }
 
     /// Step 3's factors from the pivoted QR: for the minimum-norm solution `[R₁₁ R₁₂]` reduced
-    /// to `[T 0]`; for `solve_ridge`'s, `M = [R₁₁ R₁₂]` and the Cholesky factor of
+    /// to `[T 0]`; for the ridge's, `M = [R₁₁ R₁₂]` and the Cholesky factor of
     /// `M Mᵀ + λ I`. They depend on `A` alone, not on `B`.
     #[inline(always)]
     fn reduce(&self, ridge: Option<f64>) -> Reduced {
@@ -684,7 +655,7 @@ impl Pivoted {
                 // [R₁₁ R₁₂], reduced to [T 0] from the bottom row up.
                 let mut trapezoid = self.trapezoid();
                 let reflections = reduce_trapezoid(&mut trapezoid, r, cols);
-                Reduced::MinimumNorm {
+                Reduced::Solved {
                     trapezoid,
                     reflections,
                 }
@@ -703,7 +674,7 @@ impl Pivoted {
 /// rounding made singular).
 #[inline(always)]
 fn ridge_cholesky(m: &[f64], r: usize, cols: usize, lambda: f64) -> Option<Vec<f64>> {
-    // G's lower triangle, then its Cholesky factor in place.
+    // G's lower triangle (the factorisation reads no more), then its Cholesky factor.
     let mut g = vec![0.0; r * r];
     for i in 0..r {
         for j in 0..=i {
@@ -711,25 +682,7 @@ fn ridge_cholesky(m: &[f64], r: usize, cols: usize, lambda: f64) -> Option<Vec<f
         }
         g[i * r + i] += lambda;
     }
-    for j in 0..r {
-        let mut d = g[j * r + j];
-        for k in 0..j {
-            d -= g[j * r + k] * g[j * r + k];
-        }
-        if d.is_nan() || d <= 0.0 {
-            return None;
-        }
-        let d = math::sqrt(d);
-        g[j * r + j] = d;
-        for i in j + 1..r {
-            let mut v = g[i * r + j];
-            for k in 0..j {
-                v -= g[i * r + k] * g[j * r + k];
-            }
-            g[i * r + j] = v / d;
-        }
-    }
-    Some(g)
+    crate::cholesky::cholesky(g, r)
 }
 
 /// Step 3 of the module doc apart from `Qᵀ B`: what the solution needs of the factorisation,
@@ -741,7 +694,7 @@ enum Reduced {
     Zero,
     /// `[R₁₁ R₁₂]` reduced to `[T 0]` (row-major `r × cols`, [`reduce_trapezoid`]) with its
     /// reflections.
-    MinimumNorm {
+    Solved {
         trapezoid: Vec<f64>,
         reflections: Vec<Option<(f64, f64)>>,
     },
@@ -762,7 +715,7 @@ impl Reduced {
         let (cols, rhs) = (order.len(), qtb.len() / rows);
         let solution = match self {
             Self::Zero => vec![0.0; cols * rhs],
-            Self::MinimumNorm {
+            Self::Solved {
                 trapezoid,
                 reflections,
             } => minimum_norm(trapezoid, reflections, cols, qtb, rows, order),
@@ -813,7 +766,7 @@ fn minimum_norm(
     solution
 }
 
-/// `solve_ridge`'s solution `P Mᵀ (M Mᵀ + λ I)⁻¹ (Qᵀb)₁` from `M` and the Cholesky factor `g`.
+/// The ridge's solution `P Mᵀ (M Mᵀ + λ I)⁻¹ (Qᵀb)₁` from `M` and the Cholesky factor `g`.
 #[inline(always)]
 fn ridge(m: &[f64], g: &[f64], cols: usize, qtb: &[f64], rows: usize, order: &[usize]) -> Vec<f64> {
     let r = m.len() / cols;
@@ -883,54 +836,30 @@ fn reduce_trapezoid(t: &mut [f64], r: usize, cols: usize) -> Vec<Option<(f64, f6
 }
 
 #[cfg(test)]
-pub(crate) mod tests {
-    use super::super::tests::sample;
+mod tests {
     use super::*;
+    use crate::support::{
+        assert_close, low_rank, normal_equations_ridge, sample, svd_minimum_norm,
+    };
     use alloc::format;
     use nalgebra::DMatrix;
 
-    /// nalgebra's SVD minimum-norm solution with singular values at most `tolerance · σ_max`
-    /// dropped: the reference answer.
-    pub(crate) fn svd_minimum_norm(
+    /// `min ‖A X − B‖²_F + λ ‖X‖²_F` with `A` replaced by its rank-revealing factor's leading part
+    /// `Q₁ [R₁₁ R₁₂] Pᵀ` (the columns' remainders below `tolerance` dropped, as [`solve`] drops
+    /// them): with `M = [R₁₁ R₁₂]` (`r × K`), `X = P Mᵀ (M Mᵀ + λ I)⁻¹ Q₁ᵀ B`, an `r × r` Cholesky
+    /// solve after the `O(L K r)` factorisation, where the ridge's own normal equations are `K × K`.
+    /// Repeated columns merge exactly here too (their merged weight pays the same penalty).
+    /// `None` for a negative or non-finite `λ`, as [`solve`] otherwise. A solver for the tests:
+    /// the learners take it in pieces ([`InSteps`]); this is it in one go.
+    fn solve_ridge(
         a: &[f64],
         b: &[f64],
         rows: usize,
         cols: usize,
         tolerance: f64,
-    ) -> (Vec<f64>, usize) {
-        let am = DMatrix::from_column_slice(rows, cols, a);
-        let bm = DMatrix::from_column_slice(rows, b.len() / rows, b);
-        let svd = am.svd(true, true);
-        let cut = tolerance * svd.singular_values.max();
-        let rank = svd.singular_values.iter().filter(|s| **s > cut).count();
-        let x = svd.solve(&bm, cut).expect("svd solves");
-        (x.as_slice().to_vec(), rank)
-    }
-
-    fn assert_close(found: &[f64], expected: &[f64], tolerance: f64, what: &str) {
-        let scale = expected.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        for (x, e) in found.iter().zip(expected) {
-            assert!(
-                (x - e).abs() <= tolerance * scale,
-                "{what}: {x} vs {e} (scale {scale})"
-            );
-        }
-    }
-
-    /// `A = U V` with `U` `rows × rank`, `V` `rank × cols`: rank `rank` exactly, with a gap.
-    /// Returns `A` and `V`.
-    fn low_rank(rows: usize, cols: usize, rank: usize, seed: u64) -> (Vec<f64>, Vec<f64>) {
-        let (u, v) = (sample(rows, rank, seed), sample(rank, cols, seed + 1));
-        let mut a = vec![0.0; rows * cols];
-        for c in 0..cols {
-            for k in 0..rank {
-                let w = v[c * rank + k];
-                for r in 0..rows {
-                    a[c * rows + r] += u[k * rows + r] * w;
-                }
-            }
-        }
-        (a, v)
+        lambda: f64,
+    ) -> Option<Solved> {
+        solve_with(a, b, rows, cols, tolerance, Some(lambda))
     }
 
     #[test]
@@ -1015,24 +944,6 @@ pub(crate) mod tests {
             assert_eq!(w[1], w[3], "the repeats of one column weigh the same");
             assert_eq!(w[1], w[8]);
         }
-    }
-
-    /// The ridge solution by the normal equations `(AᵀA + λI) X = AᵀB` (nalgebra's Cholesky).
-    fn normal_equations_ridge(
-        a: &[f64],
-        b: &[f64],
-        rows: usize,
-        cols: usize,
-        lambda: f64,
-    ) -> Vec<f64> {
-        let am = DMatrix::from_column_slice(rows, cols, a);
-        let bm = DMatrix::from_column_slice(rows, b.len() / rows, b);
-        let gram = am.transpose() * &am + DMatrix::identity(cols, cols) * lambda;
-        let x = gram
-            .cholesky()
-            .expect("positive definite")
-            .solve(&(am.transpose() * bm));
-        x.as_slice().to_vec()
     }
 
     #[test]
@@ -1174,7 +1085,7 @@ pub(crate) mod tests {
         // Wide enough for several catch-up pieces, at low rank and at full rank, with and
         // without the ridge, and with repeated columns.
         let rows = 300;
-        let bits = |m: &MinimumNorm| {
+        let bits = |m: &Solved| {
             let mut b: Vec<u64> = m.solution.iter().map(|v| v.to_bits()).collect();
             b.push(m.residual.to_bits());
             b.push(m.rank as u64);
@@ -1334,7 +1245,7 @@ pub(crate) mod tests {
         let (rows, cols) = (300, 260);
         let (a, _) = low_rank(rows, cols, 70, 41);
         let b = sample(rows, 2, 42);
-        let results = crate::kernels::vector_width::in_every_width(
+        let results = crate::vector_width::in_every_width(
             #[inline(always)]
             || {
                 let mut work =

@@ -24,7 +24,7 @@ const TILE_COLUMNS: usize = 2;
 /// The reflections `H_j = I − τ_j v_j v_jᵀ` (`τ_j = 2 / v_jᵀv_j`, `v_j` zero above row `j`) as
 /// one block.
 #[derive(Clone)]
-pub(crate) struct BlockReflector {
+pub(super) struct BlockReflector {
     rows: usize,
     /// `V`, column-major `rows × s`, zero above the diagonal.
     v: Vec<f64>,
@@ -37,7 +37,7 @@ impl BlockReflector {
     /// The block of the reflections whose vectors `vectors[j]` start at row `j` (their entries
     /// from row `j` down) with `v_jᵀv_j = vv[j]`.
     #[inline(always)]
-    pub(crate) fn new(vectors: &[&[f64]], vv: &[f64], rows: usize) -> Self {
+    pub(super) fn new(vectors: &[&[f64]], vv: &[f64], rows: usize) -> Self {
         let count = vectors.len();
         let mut v = vec![0.0; rows * count];
         for (j, vector) in vectors.iter().enumerate() {
@@ -70,7 +70,7 @@ impl BlockReflector {
 
     /// `A ← H_{s−1} ⋯ H_0 A = A − V Tᵀ Vᵀ A` for the columns of `a` (column-major, `rows` each).
     #[inline(always)]
-    pub(crate) fn apply_transpose(&self, a: &mut [f64]) {
+    pub(super) fn apply_transpose(&self, a: &mut [f64]) {
         let (rows, s) = (self.rows, self.count);
         let cols = a.len() / rows;
         if s == 0 || cols == 0 {
@@ -247,8 +247,8 @@ fn subtract_product(a: &mut [f64], v: &[f64], w: &[f64], rows: usize, s: usize) 
 
 #[cfg(test)]
 mod tests {
-    use super::super::tests::sample;
     use super::*;
+    use crate::support::sample;
 
     /// `count` reflections of `rows`-long columns from a sample matrix, as Householder QR would
     /// make them: vectors from row `j` down and their `vᵀv`.
@@ -314,7 +314,7 @@ mod tests {
         let (vectors, vv) = reflections(rows, count);
         let slices: Vec<&[f64]> = vectors.iter().map(Vec::as_slice).collect();
         let columns = sample(rows, cols, 63);
-        let results = crate::kernels::vector_width::in_every_width(
+        let results = crate::vector_width::in_every_width(
             #[inline(always)]
             || {
                 let mut a = columns.clone();
