@@ -17,6 +17,10 @@
 //! | the same `A` with new right-hand sides | [`least_squares::Factors::solve`], [`least_squares::banded::Factors::solve`] | the kept reflections or rotations replayed on `B`: the same bits as solving afresh |
 //! | `G = L Lᵀ` for a symmetric positive definite `G` | [`cholesky::cholesky`] | column by column |
 //!
+//! `tests/entry_points.rs` holds each to its problem through this API (nalgebra's SVD, the
+//! normal equations, nalgebra's Cholesky; the pieces and the kept factors to the solve in one go,
+//! bit for bit; bad input to `None`).
+//!
 //! # Conventions
 //! - Matrices are flat `f64` slices: `A` (`L × K`) and `B` (`L × D`) column-major, as nalgebra
 //!   stores them; a solution `X` is column-major `K × D` (column `d` is the weights of
@@ -45,7 +49,7 @@
 //! | column-pivoted QR and a complete orthogonal decomposition (`least_squares/rank_revealing.rs`) | the wide and rank-deficient problems (`K` in the hundreds), `O(L K r)` instead of the SVD's `O(L K²)`; the ridge on the same factor (an `r × r` [`cholesky`]) | nalgebra's SVD at full rank (1e-9) and at exactly low rank (1e-8); the ridge to the normal equations (1e-8); the pieces ([`least_squares::Solving`]) to the solve in one go and the kept factors to a fresh solve, bit for bit; `tests/least_squares.rs`: nalgebra's QR on banded problems (proptest) and the SVD's minimum-norm solution with repeated columns; `saddlepath`'s `tests/learning_problems.rs`: the presets' learning problems |
 //! | the block reflector (`least_squares/block_reflector.rs`) | the pivoted QR's catch-up (the first pivots' reflections brought to every other column, the bulk of its work at `K = 1000`): the reflections as one block `I − V T Vᵀ`, two tiled matrix products, in pieces of 128 columns | the reflections applied one by one (1e-12); half the Gram products to the whole, bit for bit; the same bits in every width |
 //! | banded Givens QR (`least_squares/banded.rs`) | banded problems (local DMP kernels): row by row in `O(L W²)`, with or without a ridge, the rotations kept | the normal equations to rounding and nalgebra's SVD (1e-7) on random banded problems; the kept factors to a fresh solve, bit for bit; `saddlepath`'s `learn.rs`: the dense solvers on the DMP's problems |
-//! | the Cholesky factorisation ([`cholesky`]) | the two above's small symmetric systems | `L Lᵀ = G` (1e-13); through them, Householder and nalgebra's Cholesky |
+//! | the Cholesky factorisation ([`cholesky`]) | the small symmetric systems of the semi-normal equations (`AᵀA`, `K ≤ 16`) and of the ridge (`M Mᵀ + λ I`, `r × r`) | `L Lᵀ = G` (1e-13); `tests/entry_points.rs`: nalgebra's Cholesky (1e-13); through its callers, Householder and the normal equations |
 //! | the vector width (`vector_width.rs`, hidden) | runs a hot loop compiled for AVX-512F or AVX2 when the processor has them | the same bits in every width (each kernel's tests) |
 #![no_std]
 

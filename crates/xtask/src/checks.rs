@@ -62,6 +62,8 @@ pub fn test(root: &Path, long: bool) -> Result {
             "-p",
             "saddlepath",
             "-p",
+            "saddlepath-linalg",
+            "-p",
             "saddlepath-app",
             "--target",
             WASM_TARGET,
