@@ -105,8 +105,14 @@ async fn playback_through_the_hook(handle: &saddlepath_app::web::WebHandle) {
     assert_eq!(s["playing"], true, "playing");
     let t = number(&s["time"], "time");
     assert!(t > 5.0, "time runs: {t}");
+    // Frames ran (the time moved), so there is a median CPU time, and a frame that lays out the
+    // whole app takes a measurable time (above the browser timer's 0.1 ms grain), yet far
+    // under 2 s even in a debug build on a loaded machine.
     let frame_ms = number(&s["frame_ms"], "frame_ms after frames ran");
-    assert!(frame_ms >= 0.0, "frame_ms {frame_ms}");
+    assert!(
+        frame_ms.is_finite() && frame_ms > 0.0 && frame_ms < 2000.0,
+        "frame_ms {frame_ms}"
+    );
     handle.pause().expect("pause");
     let paused = number(&state(handle)["time"], "time");
     sleep_ms(200).await;

@@ -295,7 +295,7 @@ fn trajectory_verdict(d: usize, values: &[f64], goal: &[f64]) -> Result<(), Erro
     if d == 0 || d > MAX_DIMENSIONS {
         return Err(invalid("dimensions"));
     }
-    if goal.len() != d || values.len() % d != 0 {
+    if goal.len() != d || !values.len().is_multiple_of(d) {
         return Err(Error::SizeMismatch {
             what: "",
             expected: 0,
