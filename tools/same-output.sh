@@ -21,7 +21,8 @@
 # auto, --grid script on the DMP's, each only on the subcommands whose --help lists the flag.
 #
 # Prints one line per command (`same` or `DIFFERENT`, with the output's sha256 and size; for a
-# difference both hashes and sizes and the first line that differs), then `N passed, M failed`.
+# difference both hashes and sizes and the first line that differs; where both binaries refuse
+# a command alike, their exit status and error), then `N passed, M failed`.
 # SAME_OUTPUT_HASHES=FILE keeps the table of every output's sha256 and size (tab-separated).
 # Outputs are hashed and deleted as it goes (a K = 1000 rollout with activations is tens of MB).
 # Exits 0 when every output is the same, 1 when some differ, 2 on a usage or build error.
@@ -154,7 +155,14 @@ compare() {
     printf '%s\t%s\t%s\t%s\t%s\n' "$hash_a" "$size_a" "$hash_b" "$size_b" "$*" >>"$hashes"
     if [[ $hash_a == "$hash_b" && $size_a == "$size_b" ]]; then
         passed=$((passed + 1))
-        printf 'same       %.16s %10d B  %s\n' "$hash_a" "$size_a" "$*"
+        # Both refusing the same way is the same output too, but worth seeing.
+        local status note=""
+        status=$(tail -n 1 "$out_a")
+        status=${status#--- exit status }
+        if [[ $status != 0 ]]; then
+            note="  (both exit $status: $(sed -n '/^--- stderr$/{n;p;q}' "$out_a" | cut -c1-100))"
+        fi
+        printf 'same       %.16s %10d B  %s%s\n' "$hash_a" "$size_a" "$*" "$note"
     else
         failed=$((failed + 1))
         printf 'DIFFERENT  %s\n' "$*"
