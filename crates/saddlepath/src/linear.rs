@@ -170,7 +170,7 @@ pub const PIECE_KERNEL_STEPS: usize = 1 << 18;
 ///
 /// ```
 /// use saddlepath::linear::LinearRolloutBuild;
-/// use saddlepath::{Dmp, LinearRollout, Model, Preset, Task, TransformationSystem, Weights};
+/// use saddlepath::{Dmp, LinearRollout, Model, Preset, Resumable, Task, TransformationSystem, Weights};
 ///
 /// let system = TransformationSystem::default();
 /// let activations = Model::Dmp(Dmp::paper(10).unwrap()).activations(&system, 0).unwrap();

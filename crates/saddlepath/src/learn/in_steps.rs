@@ -31,7 +31,7 @@ use crate::work::Resumable;
 ///
 /// ```
 /// use saddlepath::learn::{BatchLearning, reference_dmp};
-/// use saddlepath::{Dmp, Preset, TransformationSystem};
+/// use saddlepath::{Dmp, Preset, Resumable, TransformationSystem};
 ///
 /// let system = TransformationSystem::default();
 /// let dmp = Dmp::paper(10).unwrap();
