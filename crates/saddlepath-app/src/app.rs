@@ -848,7 +848,7 @@ impl SaddlepathApp {
             "revision": self.session.revision(),
             "kernels": doc.params.kernels(),
             "duration_s": doc.params.model.system.duration_secs(),
-            "timing": doc.params.timing.label(),
+            "timing": crate::timing::label(&doc.params.model.smp.timing),
             "goal": doc.goal(),
             "trajectory": doc.trajectory.points().map(<[f64]>::to_vec).collect::<Vec<_>>(),
             "dmp": model(ModelKind::Dmp),

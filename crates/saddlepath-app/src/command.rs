@@ -3,10 +3,12 @@
 
 use saddlepath::{ModelKind, Preset, Trajectory};
 
+use crate::derived::same_inputs;
 use crate::document::{DIMENSIONS, Document, Params, PathSource};
 use crate::error::{AppError, AppResult};
 use crate::fit::{WeightAction, weights_for};
-use crate::timing::TimingChoice;
+use crate::timing;
+use saddlepath::TimingChoice;
 
 /// Which models a weight action applies to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -71,7 +73,8 @@ pub enum Command {
         /// How.
         action: WeightAction,
     },
-    /// Replace every parameter; re-learn if K changed or the document says so.
+    /// Replace every parameter; re-learn if K changed, or, if the document says so, the models
+    /// whose learning the change touches (an SMP-only change re-learns only the SMP).
     SetParams(Params),
     /// Replace the whole document (import, link).
     Replace(Box<Document>),
@@ -84,7 +87,8 @@ pub struct Edit {
     /// The models whose weights are learned next.
     pub learn: &'static [ModelKind],
     /// The SMP's timing was reset to saddles fitted to the duration, which fall back to the
-    /// paper's parameters if they cannot be designed ([`TimingChoice::tentative_default`]).
+    /// paper's parameters if they cannot be designed
+    /// ([`saddlepath::ModelParams::default_timing`]).
     pub timing_fallback: bool,
 }
 
@@ -159,26 +163,42 @@ impl Command {
             }
             Self::SetParams(params) => {
                 let mut params = params.clone();
+                let old = &doc.params;
                 let mut timing_fallback = false;
-                if params.timing == doc.params.timing
-                    && doc.params.timing.resets(&doc.params.model, &params.model)
+                if params.model.smp.timing == old.model.smp.timing
+                    && timing::resets(&old.model.smp.timing, &old.model, &params.model)
                 {
                     // Not a timing edit: the timing follows K and the duration (`crate::timing`);
                     // whether fitted saddles can be designed, the rebuild finds out.
-                    params.timing = TimingChoice::tentative_default(&params.model);
-                    timing_fallback = params.timing == TimingChoice::FitDuration;
+                    params.model.smp.timing = params.model.default_timing();
+                    timing_fallback = params.model.smp.timing == TimingChoice::FitDuration;
+                }
+                if params.model.grid == old.model.grid
+                    && timing::resets_grid(old.model.grid, &old.model, &params.model)
+                {
+                    params.model.grid = params.model.default_grid();
                 }
                 params.check_limits()?;
-                let reshape = params.kernels() != doc.params.kernels();
-                doc.params = params.clone();
-                let edit = if reshape || params.relearn {
-                    Edit::LEARN_BOTH
+                let target = if params.kernels() != old.kernels() {
+                    Some(Target::Both)
+                } else if params.relearn {
+                    let shared = params.model.grid != old.model.grid
+                        || params.learner != old.learner
+                        || !old.relearn;
+                    let touched = |kind| shared || !same_inputs(kind, &old.model, &params.model);
+                    match (touched(ModelKind::Dmp), touched(ModelKind::Smp)) {
+                        (true, true) => Some(Target::Both),
+                        (true, false) => Some(Target::Dmp),
+                        (false, true) => Some(Target::Smp),
+                        (false, false) => None,
+                    }
                 } else {
-                    Edit::NONE
+                    None
                 };
+                doc.params = params;
                 Ok(Edit {
+                    learn: target.map_or(&[], Target::kinds),
                     timing_fallback,
-                    ..edit
                 })
             }
             Self::Replace(new) => {

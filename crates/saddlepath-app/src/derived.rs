@@ -5,19 +5,83 @@
 //! [`LinearRollout::set_weight`] ([`Derived::set_handle_weight`]): a drag never re-simulates,
 //! builds no model and checks nothing but the one value. Everything else is rebuilt by a
 //! [`crate::rebuild::Rebuild`], in slices when it takes longer than a frame. The Fig. 4 table is
-//! the library's [`Experiment`], computed only when a view asks for it.
+//! the library's [`Experiment`], computed only when a view asks for it. The SMP designs already
+//! computed are remembered here too ([`Designs`]).
 
 use saddlepath::learn::Factored;
 use saddlepath::linear::LinearRolloutBuild;
 use saddlepath::{
     Activations, CostBreakdown, CostKind, CostTable, Experiment, LinearRollout, ModelCosts,
-    ModelKind, ModelParams, Models, Task, Trajectory, Weights, cost,
+    ModelKind, ModelParams, Models, Smp, SmpParams, Task, Trajectory, Weights, cost,
 };
 
-use crate::document::{DIMENSIONS, Document};
+use crate::document::DIMENSIONS;
 use crate::error::AppResult;
-use crate::rebuild::{BuildCounts, Rebuild};
-use crate::timing::TimingChoice;
+
+/// Whether `a` and `b` give `kind` the same model, activations and unit responses: the same
+/// `K`, system (eq. 1 and its time grid) and seed, and the model's own parameters (the DMP's
+/// `α_x`, spacing and widths; the SMP's `α, β, ν, ε`, clamp, topology and timing). The
+/// learning grid, the path and the goal shape only the learning, which a command asks for.
+#[must_use]
+pub fn same_inputs(kind: ModelKind, a: &ModelParams, b: &ModelParams) -> bool {
+    let shared = a.kernels == b.kernels && a.system == b.system && a.seed == b.seed;
+    shared
+        && match kind {
+            ModelKind::Dmp => a.dmp == b.dmp,
+            ModelKind::Smp => a.smp == b.smp,
+        }
+}
+
+/// How many designs [`Designs`] remembers.
+const DESIGNS_KEPT: usize = 6;
+
+/// What an SMP design depends on: `K`, the SMP's parameters (its timing choice included) and
+/// the time grid (`dt`, steps). Not the DMP's parameters, the gains `α_y, β_y, τ`, the seed
+/// (a design draws its own noise) or the learning grid.
+#[derive(Debug, Clone, PartialEq)]
+struct DesignKey {
+    kernels: usize,
+    smp: SmpParams,
+    dt_bits: u64,
+    steps: usize,
+}
+
+impl DesignKey {
+    fn of(params: &ModelParams) -> Self {
+        Self {
+            kernels: params.kernels,
+            smp: params.smp.clone(),
+            dt_bits: params.system.dt_secs.to_bits(),
+            steps: params.system.steps,
+        }
+    }
+}
+
+/// The SMP designs already computed (or found impossible), keyed by what they depend on, so
+/// that going back to a timing, or changing only the DMP or the gains, designs nothing again.
+#[derive(Debug, Clone, Default)]
+pub struct Designs {
+    kept: Vec<(DesignKey, saddlepath::Result<Smp>)>,
+}
+
+impl Designs {
+    /// The design of `params`' SMP, if it was computed.
+    #[must_use]
+    pub fn get(&self, params: &ModelParams) -> Option<&saddlepath::Result<Smp>> {
+        let key = DesignKey::of(params);
+        self.kept.iter().find(|(k, _)| *k == key).map(|(_, v)| v)
+    }
+
+    /// Remembers the design of `params`' SMP (the oldest one goes when there are too many).
+    pub fn remember(&mut self, params: &ModelParams, designed: saddlepath::Result<Smp>) {
+        let key = DesignKey::of(params);
+        self.kept.retain(|(k, _)| *k != key);
+        if self.kept.len() >= DESIGNS_KEPT {
+            drop(self.kept.remove(0));
+        }
+        self.kept.push((key, designed));
+    }
+}
 
 /// One model's derived state: its kept-current rollout, cost and dominant kernels.
 #[derive(Debug, Clone)]
@@ -152,7 +216,6 @@ pub struct Derived {
     /// key their caches of per-parameter-set computations (timing, Fig. 7) on it.
     pub generation: u64,
     params: ModelParams,
-    timing: TimingChoice,
     models: Models,
     trajectory: Trajectory,
     /// The DMP's rollout, cost and colours.
@@ -166,6 +229,8 @@ pub struct Derived {
     /// ones it learned ([`Derived::learned_rank`]).
     pub(crate) ranks: [Option<usize>; 2],
     cost_table: Option<Result<CostTable, String>>,
+    /// The SMP designs computed so far.
+    pub(crate) designs: Designs,
 }
 
 impl Derived {
@@ -173,7 +238,6 @@ impl Derived {
     #[must_use]
     pub fn new(
         params: ModelParams,
-        timing: TimingChoice,
         models: Models,
         trajectory: Trajectory,
         dmp: ModelView,
@@ -182,7 +246,6 @@ impl Derived {
         Self {
             generation: 0,
             params,
-            timing,
             models,
             trajectory,
             dmp,
@@ -190,6 +253,7 @@ impl Derived {
             factored: [None, None],
             ranks: [None, None],
             cost_table: None,
+            designs: Designs::default(),
         }
     }
 
@@ -212,19 +276,6 @@ impl Derived {
             ModelKind::Dmp => self.factored[0].as_ref(),
             ModelKind::Smp => self.factored[1].as_ref(),
         }
-    }
-
-    /// Derives everything for `doc` from scratch, at once.
-    ///
-    /// # Errors
-    /// When a model cannot be built or its rollout diverges.
-    pub fn build(doc: &Document) -> AppResult<Self> {
-        let mut counts = BuildCounts::default();
-        Ok(
-            Rebuild::new(doc.clone(), crate::command::Edit::NONE, None, &mut counts)?
-                .complete(&mut counts)?
-                .1,
-        )
     }
 
     /// One model's derived state.
@@ -254,10 +305,10 @@ impl Derived {
         &self.params
     }
 
-    /// The SMP timing choice the models were built with.
+    /// The SMP designs computed so far.
     #[must_use]
-    pub fn timing(&self) -> &TimingChoice {
-        &self.timing
+    pub fn designs(&self) -> &Designs {
+        &self.designs
     }
 
     /// Sets kernel `kernel`'s weight of `kind` to `w` (both dimensions) in `O(N)`, checking only

@@ -6,9 +6,6 @@
 use saddlepath::{ModelKind, ModelParams, Preset, Trajectory, Weights};
 
 use crate::error::{AppError, AppResult};
-use crate::timing::TimingChoice;
-
-pub use crate::format::DOCUMENT_VERSION;
 
 /// The largest document file or link the app reads, in bytes.
 pub const MAX_DOCUMENT_BYTES: usize = 2 * 1024 * 1024;
@@ -59,7 +56,8 @@ impl Learner {
 }
 
 /// Everything the user chooses: the models' parameters (the library's one parameter type, also
-/// the command line's) and how the app learns and draws.
+/// the command line's: the SMP's timing and the learning grid included) and how the app learns
+/// and draws.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Params {
     /// The system (eq. 1), `K`, the DMP's and the SMP's parameters and the seed.
@@ -70,8 +68,6 @@ pub struct Params {
     pub stroke_points: usize,
     /// Re-learn both models whenever the path, the goal or a parameter changes.
     pub relearn: bool,
-    /// How the SMP's saddles are timed (applied on top of `model.smp`).
-    pub timing: TimingChoice,
 }
 
 impl Default for Params {
@@ -82,7 +78,6 @@ impl Default for Params {
             learner: Learner::Reference,
             stroke_points: 60,
             relearn: true,
-            timing: TimingChoice::Parameters,
         }
     }
 }
@@ -132,55 +127,29 @@ impl Params {
     }
 
     /// Checks every value: the app's limits, then the library builds both models (the models are
-    /// dropped: callers that keep them call [`ModelParams::models`] themselves). A timing whose
-    /// design is not remembered is checked as a request (its dwells' number and values), not
-    /// designed: the design is a rebuild's first stage, over frames, and a rebuild whose
-    /// design fails refuses the document.
+    /// dropped: callers that keep them call [`ModelParams::models`] themselves). A timing that
+    /// needs a design is checked as a request (its dwells' number and values), not designed:
+    /// the design is a rebuild's first stage, over frames, and a rebuild whose design fails
+    /// refuses the document.
     ///
     /// # Errors
     /// [`AppError::Invalid`] or [`AppError::Model`] naming the first bad value.
     pub fn validate(&self) -> AppResult<()> {
         self.check_limits()?;
         self.model.dmp()?;
-        match crate::timing::plan(&self.model, &self.timing)? {
-            crate::timing::Plan::Ready(smp) => {
-                smp?;
-            }
-            crate::timing::Plan::Design(base, request) => {
-                saddlepath::smp::Designing::start(&base, &request, &self.model.system)?;
-            }
+        if let (base, Some(request)) = self.model.smp_to_design()? {
+            saddlepath::smp::Designing::start(&base, &request, &self.model.system)?;
         }
         Ok(())
     }
 
-    /// The SMP with the document's timing applied ([`crate::timing::smp`]).
+    /// The model of the given kind, the SMP with the document's timing (designed now if it
+    /// needs a design: the derived state has the session's models, designs remembered).
     ///
     /// # Errors
-    /// When the library refuses a value or a design.
-    pub fn smp_model(&self) -> saddlepath::Result<saddlepath::Smp> {
-        crate::timing::smp(&self.model, &self.timing)
-    }
-
-    /// Both models, the SMP with the document's timing: the one place the app builds them.
-    ///
-    /// # Errors
-    /// As [`Params::model_of`].
-    pub fn models(&self) -> saddlepath::Result<saddlepath::Models> {
-        Ok(saddlepath::Models {
-            dmp: self.model.dmp()?,
-            smp: self.smp_model()?,
-        })
-    }
-
-    /// The model of the given kind, the SMP with the document's timing.
-    ///
-    /// # Errors
-    /// As [`Params::smp_model`] and [`ModelParams::dmp`].
+    /// As [`ModelParams::model`].
     pub fn model_of(&self, kind: ModelKind) -> saddlepath::Result<saddlepath::Model> {
-        Ok(match kind {
-            ModelKind::Dmp => saddlepath::Model::Dmp(self.model.dmp()?),
-            ModelKind::Smp => saddlepath::Model::Smp(self.smp_model()?),
-        })
+        self.model.model(kind)
     }
 }
 
@@ -336,31 +305,6 @@ impl Document {
         }
         Ok(())
     }
-
-    /// The document as pretty JSON in the current format (the export and storage format).
-    ///
-    /// # Errors
-    /// [`AppError::Io`] if serialization fails (it should not).
-    pub fn to_json(&self) -> AppResult<String> {
-        crate::format::to_json(self, true)
-    }
-
-    /// The document as compact JSON in the current format (links).
-    ///
-    /// # Errors
-    /// [`AppError::Io`] if serialization fails (it should not).
-    pub fn to_json_compact(&self) -> AppResult<String> {
-        crate::format::to_json(self, false)
-    }
-
-    /// Reads and validates a document of any version this app reads ([`crate::format::from_json`]).
-    /// Nothing is replaced until all of it passed.
-    ///
-    /// # Errors
-    /// [`AppError::Import`] or [`AppError::Version`] saying why the file was refused.
-    pub fn from_json(text: &str) -> AppResult<Self> {
-        crate::format::from_json(text)
-    }
 }
 
 /// The preset named `name` (`circle`, `heart`, `elongated-heart`, ...).
@@ -403,9 +347,19 @@ mod tests {
         );
     }
 
+    /// `doc` written as version 2 (the format before the grid): no `grid`, version 2.
+    fn as_version_2(doc: &Document) -> serde_json::Value {
+        let mut file: serde_json::Value =
+            serde_json::from_str(&doc.to_json().expect("serializes")).expect("JSON");
+        let object = file.as_object_mut().expect("an object");
+        assert!(object.remove("grid").is_some(), "version 3 has a grid");
+        object.insert("version".into(), serde_json::json!(2));
+        file
+    }
+
     #[test]
     fn a_files_dwell_request_loads_as_the_same_timing_and_is_not_written_back() {
-        use crate::timing::TimingChoice;
+        use saddlepath::{LearningGrid, TimingChoice};
         let text = circle().to_json().expect("serializes");
         assert!(
             !text.contains("\"dwell\""),
@@ -416,22 +370,63 @@ mod tests {
             (serde_json::json!("auto"), TimingChoice::FitDuration),
             (
                 serde_json::json!({"uniform": 0.7}),
-                TimingChoice::Dwells(vec![0.7; 10]),
+                TimingChoice::PerSaddle(vec![0.7; 10]),
             ),
             (
                 serde_json::json!({"per-saddle": tenths.clone()}),
-                TimingChoice::Dwells(tenths.clone()),
+                TimingChoice::PerSaddle(tenths.clone()),
             ),
         ] {
-            let mut file: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+            let mut file = as_version_2(&circle());
             file["smp"]["dwell"] = request;
             let read = Document::from_json(&file.to_string()).expect("loads");
-            assert_eq!(read.params.timing, timing);
+            assert_eq!(read.params.model.smp.timing, timing);
             assert_eq!(
-                read.params.model.smp.dwell, None,
-                "one place for the timing"
+                read.params.model.grid,
+                LearningGrid::Steps,
+                "version 2 learned a designed timing on the step grid"
             );
         }
+    }
+
+    #[test]
+    fn version_2_files_load_with_the_grid_they_learned_on() {
+        use saddlepath::{LearningGrid, TimingChoice};
+        let paper = Document::from_json(&as_version_2(&circle()).to_string()).expect("loads");
+        assert_eq!(paper, circle(), "the paper's parameters: the path's points");
+        for timing in [
+            TimingChoice::FitDuration,
+            TimingChoice::PerSaddle(vec![0.9; 10]),
+            TimingChoice::Saddles {
+                alpha: vec![9.0; 10],
+                beta: vec![1.0; 10],
+                nu: vec![1.2; 10],
+            },
+        ] {
+            let mut doc = circle();
+            doc.params.model.smp.timing = timing.clone();
+            let read = Document::from_json(&as_version_2(&doc).to_string()).expect("loads");
+            assert_eq!(read.params.model.smp.timing, timing, "{timing:?}");
+            assert_eq!(read.params.model.grid, LearningGrid::Steps, "{timing:?}");
+        }
+        // Version 3 keeps any pair, a uniform dwell included.
+        let mut doc = circle();
+        doc.params.model.smp.timing = TimingChoice::Uniform(0.9);
+        doc.params.model.grid = LearningGrid::Script;
+        let text = doc.to_json().expect("serializes");
+        assert!(text.contains("\"grid\": \"script\"") && text.contains("\"uniform\": 0.9"));
+        assert_eq!(
+            Document::from_json(&text).expect("reads"),
+            doc,
+            "round trip"
+        );
+        let compact = doc.to_json_compact().expect("a link's JSON");
+        assert_eq!(Document::from_json(&compact).expect("reads"), doc, "a link");
+        let no_grid = text.replacen("\"grid\": \"script\"", "\"other\": 1", 1);
+        assert!(
+            Document::from_json(&no_grid).is_err(),
+            "version 3 must say its grid"
+        );
     }
 
     #[test]
@@ -443,8 +438,7 @@ mod tests {
         assert!(text.contains("\"widths\": \"local\"") && text.contains("\"ridge\""));
         assert_eq!(Document::from_json(&text).expect("reads back"), doc);
         // A version-2 file written before the widths existed has none: the paper's.
-        let mut old: serde_json::Value =
-            serde_json::from_str(&circle().to_json().expect("serializes")).expect("JSON");
+        let mut old = as_version_2(&circle());
         let dmp = old
             .pointer_mut("/dmp")
             .and_then(serde_json::Value::as_object_mut)
@@ -461,20 +455,20 @@ mod tests {
     #[test]
     fn other_versions_are_refused() {
         let text = circle().to_json().expect("serializes");
-        let newer = text.replacen("\"version\": 2", "\"version\": 3", 1);
+        let newer = text.replacen("\"version\": 3", "\"version\": 4", 1);
         assert!(
             matches!(
                 Document::from_json(&newer),
-                Err(AppError::Version { found: 3, .. })
+                Err(AppError::Version { found: 4, .. })
             ),
             "newer version"
         );
-        let older = text.replacen("\"version\": 2", "\"version\": 1", 1);
+        let older = text.replacen("\"version\": 3", "\"version\": 1", 1);
         assert!(
             Document::from_json(&older).is_err(),
-            "a version-2 body under version 1"
+            "a version-3 body under version 1"
         );
-        let none = text.replacen("\"version\": 2,", "", 1);
+        let none = text.replacen("\"version\": 3,", "", 1);
         assert!(Document::from_json(&none).is_err(), "no version");
     }
 
@@ -482,7 +476,7 @@ mod tests {
     fn corrupt_files_are_refused() {
         assert!(Document::from_json("").is_err(), "empty");
         assert!(
-            Document::from_json("{\"version\":2}").is_err(),
+            Document::from_json("{\"version\":3}").is_err(),
             "fields missing"
         );
         assert!(

@@ -140,15 +140,10 @@ impl Learning {
         let m = &params.model;
         Ok(match params.learner {
             Learner::Reference | Learner::Ridge => {
-                // With designed timing a saddle may last only a few of the path's points: learn
-                // on the path at every step (`saddlepath::learn::step_grid`).
-                let grid;
-                let samples = if params.timing == crate::timing::TimingChoice::Parameters {
-                    trajectory
-                } else {
-                    grid = learn::step_grid(trajectory, &m.system)?;
-                    &grid
-                };
+                // On the document's learning grid, the same for both models (the path's own
+                // points, or the path at every step: `saddlepath::LearningGrid`).
+                let grid = m.learning_path(trajectory)?;
+                let samples = &grid;
                 let learning = match (params.learner, model) {
                     (Learner::Ridge, Model::Dmp(dmp)) => learn::BatchLearning::dmp_ridge(
                         &m.system,

@@ -2,27 +2,30 @@
 //! library's types at the boundary ([`to_json`], [`from_json`]), so renaming a library field
 //! never changes what a saved file or a link means.
 //!
-//! Version 2 is what the app writes. Version 1 (the library's serde form of the first app's
-//! document) is still read, and converted on the way in. A field added to version 2 later takes
-//! a serde default, so version 2 files written before it keep loading.
+//! Version 3 is what the app writes: version 2 and the learning grid (`"grid"`), with one dwell
+//! for every saddle as a timing of its own. Version 2 is still read: it had no grid, and both
+//! models learned on the path's points with the paper's parameters and on the step grid with a
+//! designed timing, so its files load with that grid. Version 1 (the library's serde form of
+//! the first app's document) is read too, and converted on the way in. A field added to
+//! version 2 later takes a serde default, so version 2 files written before it keep loading.
+//! Links hold the same JSON, compact, so old links keep opening as well.
 
 use saddlepath::{
-    Clamp, DmpParams, DwellRequest, KernelSpacing, KernelWidths, ModelParams, SmpParams, Topology,
-    Trajectory, TransformationSystem, Weights,
+    Clamp, DmpParams, DwellRequest, KernelSpacing, KernelWidths, LearningGrid, ModelParams,
+    SmpParams, TimingChoice, Topology, Trajectory, TransformationSystem, Weights,
 };
 use serde::{Deserialize, Serialize};
 
 use crate::document::{Document, Learner, MAX_DOCUMENT_BYTES, Params, PathSource, preset_named};
 use crate::error::{AppError, AppResult};
-use crate::timing::TimingChoice;
 
 /// The format version this app writes.
-pub const DOCUMENT_VERSION: u32 = 2;
+pub const DOCUMENT_VERSION: u32 = 3;
 
 /// The oldest format version this app reads.
 pub const OLDEST_VERSION: u32 = 1;
 
-/// A version-2 file.
+/// A version-3 file (a version-2 file has no `grid`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct FileV2 {
     version: u32,
@@ -38,16 +41,29 @@ struct FileV2 {
     /// The SMP's timing; files written before it existed mean the uniform parameters.
     #[serde(default)]
     timing: TimingFile,
+    /// The learning grid (version 3; version 2 files have none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    grid: Option<GridFile>,
 }
 
-/// How the SMP's saddles are timed (`crate::timing::TimingChoice`): `"parameters"`,
-/// `"fit-duration"`, `{"dwells": [s, …]}` or `{"saddles": {"alpha": […], "beta": […], "nu": […]}}`.
+/// `"script"` or `"steps"` (`saddlepath::LearningGrid`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum GridFile {
+    Script,
+    Steps,
+}
+
+/// How the SMP's saddles are timed (`saddlepath::TimingChoice`): `"parameters"`,
+/// `"fit-duration"`, `{"uniform": s}` (version 3), `{"dwells": [s, …]}` or
+/// `{"saddles": {"alpha": […], "beta": […], "nu": […]}}`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 enum TimingFile {
     #[default]
     Parameters,
     FitDuration,
+    Uniform(f64),
     Dwells(Vec<f64>),
     Saddles {
         alpha: Vec<f64>,
@@ -61,7 +77,8 @@ impl From<&TimingChoice> for TimingFile {
         match t {
             TimingChoice::Parameters => Self::Parameters,
             TimingChoice::FitDuration => Self::FitDuration,
-            TimingChoice::Dwells(d) => Self::Dwells(d.clone()),
+            TimingChoice::Uniform(t) => Self::Uniform(*t),
+            TimingChoice::PerSaddle(d) => Self::Dwells(d.clone()),
             TimingChoice::Saddles { alpha, beta, nu } => Self::Saddles {
                 alpha: alpha.clone(),
                 beta: beta.clone(),
@@ -76,7 +93,8 @@ impl From<TimingFile> for TimingChoice {
         match t {
             TimingFile::Parameters => Self::Parameters,
             TimingFile::FitDuration => Self::FitDuration,
-            TimingFile::Dwells(d) => Self::Dwells(d),
+            TimingFile::Uniform(t) => Self::Uniform(t),
+            TimingFile::Dwells(d) => Self::PerSaddle(d),
             TimingFile::Saddles { alpha, beta, nu } => Self::Saddles { alpha, beta, nu },
         }
     }
@@ -151,9 +169,9 @@ struct SmpFileV2 {
     /// `null` for no clamp.
     #[serde(default = "script_clamp")]
     clamp: Option<ClampFile>,
-    /// A dwell request (the library's `SmpParams::dwell`), read but no longer written: the
-    /// app's timing is `timing`, and a file with a request and no timing of its own loads with
-    /// the equivalent timing (`TimingChoice::from_request`).
+    /// A dwell request (the library's former `SmpParams::dwell`), read but no longer written:
+    /// the app's timing is `timing`, and a file with a request and no timing of its own loads
+    /// with the equivalent timing (`TimingChoice::from_request`).
     #[serde(default, skip_serializing)]
     dwell: Option<DwellFile>,
 }
@@ -275,6 +293,7 @@ impl From<FileV1> for FileV2 {
                 smp: v1.smp_weights,
             },
             timing: TimingFile::Parameters,
+            grid: None,
         }
     }
 }
@@ -347,7 +366,11 @@ impl From<&Document> for FileV2 {
                 dmp: rows(&doc.dmp_weights),
                 smp: rows(&doc.smp_weights),
             },
-            timing: (&doc.params.timing).into(),
+            timing: (&m.smp.timing).into(),
+            grid: Some(match m.grid {
+                LearningGrid::Script => GridFile::Script,
+                LearningGrid::Steps => GridFile::Steps,
+            }),
         }
     }
 }
@@ -358,7 +381,8 @@ fn rows(w: &Weights) -> Vec<Vec<f64>> {
 
 impl FileV2 {
     /// The library's types, each checked by its constructor (the document as a whole is checked
-    /// by [`Document::validate`]).
+    /// by [`Document::validate`]). A file without a grid (versions 1 and 2) learned on the
+    /// path's points with the uniform parameters and on the step grid with any other timing.
     fn into_document(self) -> AppResult<Document> {
         let source = match self.path.source {
             SourceFile::Preset(name) => PathSource::Preset(preset_named(&name)?),
@@ -403,15 +427,31 @@ impl FileV2 {
                     TopologyFile::Chain => Topology::Chain,
                     TopologyFile::Cycle => Topology::Cycle,
                 },
-                dwell: None,
+                timing: TimingChoice::Parameters,
             },
             seed: self.seed,
+            grid: LearningGrid::Script,
         };
         let requested = self.smp.dwell.map(|d| match d {
             DwellFile::Auto => DwellRequest::Auto,
             DwellFile::Uniform(t) => DwellRequest::Uniform(t),
             DwellFile::PerSaddle(list) => DwellRequest::PerSaddle(list),
         });
+        let mut model = model;
+        model.smp.timing = match (TimingChoice::from(self.timing), requested) {
+            // A request is per saddle in the app (a version-2 file's uniform one included).
+            (TimingChoice::Parameters, Some(DwellRequest::Uniform(t))) => {
+                TimingChoice::PerSaddle(vec![t; self.kernels])
+            }
+            (TimingChoice::Parameters, Some(request)) => TimingChoice::from_request(&request),
+            (choice, _) => choice,
+        };
+        model.grid = match self.grid {
+            Some(GridFile::Script) => LearningGrid::Script,
+            Some(GridFile::Steps) => LearningGrid::Steps,
+            None if model.smp.timing == TimingChoice::Parameters => LearningGrid::Script,
+            None => LearningGrid::Steps,
+        };
         Ok(Document {
             source,
             trajectory,
@@ -424,16 +464,37 @@ impl FileV2 {
                 },
                 stroke_points: self.stroke_points,
                 relearn: self.learning.relearn,
-                timing: match (TimingChoice::from(self.timing), requested) {
-                    (TimingChoice::Parameters, Some(request)) => {
-                        TimingChoice::from_request(&request, self.kernels)
-                    }
-                    (choice, _) => choice,
-                },
             },
             dmp_weights: Weights::from_rows(&self.weights.dmp)?,
             smp_weights: Weights::from_rows(&self.weights.smp)?,
         })
+    }
+}
+
+impl Document {
+    /// The document as pretty JSON in the current format (the export and storage format).
+    ///
+    /// # Errors
+    /// [`AppError::Io`] if serialization fails (it should not).
+    pub fn to_json(&self) -> AppResult<String> {
+        to_json(self, true)
+    }
+
+    /// The document as compact JSON in the current format (links).
+    ///
+    /// # Errors
+    /// [`AppError::Io`] if serialization fails (it should not).
+    pub fn to_json_compact(&self) -> AppResult<String> {
+        to_json(self, false)
+    }
+
+    /// Reads and validates a document of any version this app reads ([`from_json`]). Nothing is
+    /// replaced until all of it passed.
+    ///
+    /// # Errors
+    /// [`AppError::Import`] or [`AppError::Version`] saying why the file was refused.
+    pub fn from_json(text: &str) -> AppResult<Self> {
+        from_json(text)
     }
 }
 
@@ -479,7 +540,18 @@ pub fn from_json(text: &str) -> AppResult<Document> {
         1 => serde_json::from_value::<FileV1>(value)
             .map_err(|e| invalid(&e))?
             .into(),
-        2 => serde_json::from_value(value).map_err(|e| invalid(&e))?,
+        2 => FileV2 {
+            // Version 2 had neither a grid nor a uniform timing of its own.
+            grid: None,
+            ..serde_json::from_value::<FileV2>(value).map_err(|e| invalid(&e))?
+        },
+        3 => {
+            let file: FileV2 = serde_json::from_value(value).map_err(|e| invalid(&e))?;
+            if file.grid.is_none() {
+                return Err(invalid(&"missing field `grid`"));
+            }
+            file
+        }
         _ => {
             return Err(AppError::Version {
                 found: version,

@@ -35,7 +35,7 @@ impl LiveRun {
         let params = &doc.params;
         let system = params.model.system;
         let runner = Runner::new(
-            &params.model_of(ModelKind::Smp)?,
+            &session.derived().models().model(ModelKind::Smp),
             &doc.smp_weights,
             &Task::reference(&doc.trajectory),
             &system,

@@ -1,10 +1,12 @@
 //! Bringing the [`Derived`] state to a new document, one stage at a time, so that work longer
 //! than a frame can be spread over frames (WebAssembly has no threads).
 //!
-//! A [`Rebuild`] plans only what the change needs: the models are built (and so checked) once,
-//! and only when the parameters changed, as are their activations; learning runs only for the
-//! models a command re-learns; a rollout keeps its unit responses when the activations and the
-//! path are unchanged. Each stage is one library call, except the DMP's batch learning
+//! A [`Rebuild`] plans only what the change needs, model by model: a model is built (and so
+//! checked) once, and only when a parameter it depends on changed
+//! ([`crate::derived::same_inputs`]: an SMP-only change such as a dwell builds no DMP), as are
+//! its activations; learning runs only for the models a command re-learns; a rollout keeps its
+//! unit responses when the activations and the path are unchanged, and a model none of whose
+//! inputs, weights or path changed runs no stage at all. Each stage is one library call, except the DMP's batch learning
 //! (`saddlepath::learn::BatchLearning`) and a new view's unit responses
 //! (`saddlepath::linear::LinearRolloutBuild`), which run in pieces of bounded work, so that at
 //! `K = 1000` or with a long duration no piece holds a frame for long; a slice lasts at least
@@ -13,15 +15,25 @@
 use saddlepath::learn::Factored;
 use saddlepath::noise::{Stream, seeded};
 use saddlepath::smp::{ActivationsBuild, Designing};
-use saddlepath::{Activations, Model, ModelKind, Models, Trajectory};
+use saddlepath::{Activations, Model, ModelKind, Models, TimingChoice, Trajectory};
 
 use crate::clock::now_ms;
 use crate::command::Edit;
-use crate::derived::{Derived, ModelView, ViewBuild};
+use crate::derived::{Derived, Designs, ModelView, ViewBuild, same_inputs};
 use crate::document::Document;
 use crate::error::AppResult;
 use crate::fit::Learning;
-use crate::timing::{self, Plan, TimingChoice};
+
+/// Derives everything for `doc` from scratch, at once.
+///
+/// # Errors
+/// When a model cannot be built or its rollout diverges.
+pub fn build(doc: &Document) -> AppResult<Derived> {
+    let mut counts = BuildCounts::default();
+    Ok(Rebuild::new(doc.clone(), Edit::NONE, None, &mut counts)?
+        .complete(&mut counts)?
+        .1)
+}
 
 /// How often models and their activations were built (for tests and the status line).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -36,6 +48,10 @@ pub struct BuildCounts {
     /// Batch learnings that reused the factors of the one before (a change of the gains, the
     /// goal or the path on the same samples).
     pub refits: u64,
+    /// SMP designs run to their end (not found among the remembered ones).
+    pub designs: u64,
+    /// Stages run for each model (`[DMP, SMP]`): its design, activations, learning and view.
+    pub stages: [u64; 2],
 }
 
 /// One stage of a rebuild: one library call.
@@ -52,6 +68,13 @@ enum Stage {
 }
 
 impl Stage {
+    fn kind(self) -> ModelKind {
+        match self {
+            Self::Design => ModelKind::Smp,
+            Self::Activations(k) | Self::Learn(k) | Self::View(k) => k,
+        }
+    }
+
     fn label(self) -> String {
         let (what, kind) = match self {
             Self::Design => ("timing design", ModelKind::Smp),
@@ -80,6 +103,8 @@ pub struct Rebuild {
     models: Models,
     /// The SMP's design in progress, between its simulations.
     designing: Option<Designing>,
+    /// The designs computed so far (the current state's, and this rebuild's).
+    designs: Designs,
     /// A design that fails falls back to the paper's parameters ([`Edit::timing_fallback`]).
     timing_fallback: bool,
     stages: Vec<Stage>,
@@ -110,11 +135,11 @@ pub struct Rebuild {
 
 impl Rebuild {
     /// Plans the rebuild for `doc`, re-learning the models in `edit.learn`, reusing what
-    /// `current` (the state of the document shown now, if any) already has. The models are
-    /// built here, only when the parameters differ from `current`'s: that is the one check of
-    /// the library's parameters. An SMP timing that needs a design not done before is the first
-    /// stage; with `edit.timing_fallback`, one that cannot be designed becomes the paper's
-    /// parameters.
+    /// `current` (the state of the document shown now, if any) already has. Each model is built
+    /// here only when a parameter it depends on differs from `current`'s
+    /// ([`same_inputs`]): that is the one check of the library's parameters. An SMP timing
+    /// that needs a design not done before is the first stage; with `edit.timing_fallback`,
+    /// one that cannot be designed becomes the paper's parameters.
     ///
     /// # Errors
     /// When a value is out of the app's limits or the library refuses the parameters.
@@ -125,38 +150,50 @@ impl Rebuild {
         counts: &mut BuildCounts,
     ) -> AppResult<Self> {
         doc.params.check_limits()?;
-        let same_params =
-            current.filter(|c| *c.params() == doc.params.model && *c.timing() == doc.params.timing);
-        let mut designing = None;
-        let models = match same_params {
-            Some(c) => c.models().clone(),
+        let kept =
+            KINDS.map(|kind| current.filter(|c| same_inputs(kind, c.params(), &doc.params.model)));
+        let designs = current.map(|c| c.designs().clone()).unwrap_or_default();
+        let dmp = match kept[0] {
+            Some(c) => c.models().dmp.clone(),
             None => {
-                counts.models += 2;
-                let dmp = doc.params.model.dmp()?;
-                let smp = match timing::plan(&doc.params.model, &doc.params.timing)? {
-                    Plan::Ready(Ok(smp)) => smp,
-                    Plan::Ready(Err(_)) if edit.timing_fallback => {
-                        doc.params.timing = TimingChoice::Parameters;
-                        doc.params.model.smp()?
-                    }
-                    Plan::Ready(Err(e)) => return Err(e.into()),
-                    Plan::Design(base, request) => {
-                        designing =
-                            Some(Designing::start(&base, &request, &doc.params.model.system)?);
-                        base
-                    }
-                };
-                Models { dmp, smp }
+                counts.models += 1;
+                doc.params.model.dmp()?
             }
         };
-        // Only the gains α_y, β_y changed: the same models, so the same activations.
-        let same_activations = current.filter(|c| {
-            designing.is_none()
-                && *c.models() == models
-                && c.params().seed == doc.params.model.seed
-                && c.params()
-                    .system
-                    .same_apart_from_gains(&doc.params.model.system)
+        let mut designing = None;
+        let smp = match kept[1] {
+            Some(c) => c.models().smp.clone(),
+            None => {
+                counts.models += 1;
+                let model = &doc.params.model;
+                match model.smp_to_design()? {
+                    (smp, None) => smp,
+                    (base, Some(request)) => match designs.get(model) {
+                        Some(Ok(smp)) => smp.clone(),
+                        Some(Err(_)) if edit.timing_fallback => {
+                            doc.params.model.smp.timing = TimingChoice::Parameters;
+                            base
+                        }
+                        Some(Err(e)) => return Err(e.clone().into()),
+                        None => {
+                            designing = Some(Designing::start(&base, &request, &model.system)?);
+                            base
+                        }
+                    },
+                }
+            }
+        };
+        let models = Models { dmp, smp };
+        // Only the gains α_y, β_y changed: the same model, so the same activations.
+        let same_activations = KINDS.map(|kind| {
+            current.filter(|c| {
+                (kind == ModelKind::Dmp || designing.is_none())
+                    && c.models().model(kind) == models.model(kind)
+                    && c.params().seed == doc.params.model.seed
+                    && c.params()
+                        .system
+                        .same_apart_from_gains(&doc.params.model.system)
+            })
         });
         let mut stages = Vec::new();
         if designing.is_some() {
@@ -164,33 +201,43 @@ impl Rebuild {
         }
         let mut activations = [None, None];
         let mut reusable = [None, None];
+        let mut views = [None, None];
         let mut factored = [None, None];
         let mut ranks = [None, None];
         for kind in KINDS {
-            match (same_params, same_activations) {
+            let i = slot(kind);
+            let learn = edit.learn.contains(&kind);
+            match (kept[i], same_activations[i]) {
                 // The kept view has them.
                 (Some(_), _) => {}
                 // The new rollout with other gains needs them.
                 (None, Some(c)) => {
-                    activations[slot(kind)] = Some(c.model(kind).activations().clone());
+                    activations[i] = Some(c.model(kind).activations().clone());
                 }
                 (None, None) => stages.push(Stage::Activations(kind)),
             }
             // The factors stay with the document until a learning replaces them (a learning
             // reuses them only when they are of its problem).
-            if edit.learn.contains(&kind) || same_params.is_some() {
-                factored[slot(kind)] = current.and_then(|c| c.factored(kind).cloned());
+            if learn || kept[i].is_some() {
+                factored[i] = current.and_then(|c| c.factored(kind).cloned());
             }
-            // The rank is the learning problem's: it holds while the models are the same.
-            if let Some(c) = same_params {
-                ranks[slot(kind)] = c.learned_rank(kind);
+            if let Some(c) = kept[i] {
+                // The rank is the learning problem's: it holds while the model is the same.
+                ranks[i] = c.learned_rank(kind);
+                // The same model: the view's unit responses hold for any path and weights.
+                let view = c.model(kind).clone();
+                let untouched = !learn
+                    && c.trajectory() == &doc.trajectory
+                    && view.linear.weights() == doc.weights(kind);
+                if untouched {
+                    // Nothing of this model changed: its view is the result, no stage runs.
+                    views[i] = Some(view);
+                    continue;
+                }
+                reusable[i] = Some(view);
             }
-            if edit.learn.contains(&kind) {
+            if learn {
                 stages.push(Stage::Learn(kind));
-            }
-            // The same models: the view's unit responses hold for any path and weights.
-            if let Some(c) = same_params {
-                reusable[slot(kind)] = Some(c.model(kind).clone());
             }
             stages.push(Stage::View(kind));
         }
@@ -198,12 +245,13 @@ impl Rebuild {
             doc,
             models,
             designing,
+            designs,
             timing_fallback: edit.timing_fallback,
             stages,
             next: 0,
             activations,
             reusable,
-            views: [None, None],
+            views,
             activating: None,
             learning: None,
             factored,
@@ -297,6 +345,7 @@ impl Rebuild {
             }
             if done {
                 self.next += 1;
+                counts.stages[slot(stage.kind())] += 1;
             }
             if deadline_ms.is_some_and(|d| now_ms() >= d) {
                 break;
@@ -308,7 +357,7 @@ impl Rebuild {
     /// Runs `stage`, or its next piece; whether the stage is done.
     fn step(&mut self, stage: Stage, counts: &mut BuildCounts) -> AppResult<bool> {
         match stage {
-            Stage::Design => self.design(),
+            Stage::Design => self.design(counts),
             Stage::Activations(kind) => self.activate(kind, counts),
             Stage::Learn(kind) => self.learn(kind, counts),
             Stage::View(kind) => self.view(kind),
@@ -406,7 +455,7 @@ impl Rebuild {
 
     /// The design's next simulation; at its end the SMP (the design remembered for later), or
     /// the fallback to the paper's parameters.
-    fn design(&mut self) -> AppResult<bool> {
+    fn design(&mut self, counts: &mut BuildCounts) -> AppResult<bool> {
         let Some(designing) = self.designing.as_mut() else {
             return Ok(true);
         };
@@ -417,12 +466,13 @@ impl Rebuild {
         let Some(designed) = designed else {
             return Ok(true);
         };
-        let params = &mut self.doc.params;
-        timing::remember(&params.model, &params.timing, designed.clone());
+        counts.designs += 1;
+        let model = &mut self.doc.params.model;
+        self.designs.remember(model, designed.clone());
         match designed {
             Ok(smp) => self.models.smp = smp,
             Err(_) if self.timing_fallback => {
-                params.timing = TimingChoice::Parameters;
+                model.smp.timing = TimingChoice::Parameters;
             }
             Err(e) => return Err(e.into()),
         }
@@ -457,13 +507,13 @@ impl Rebuild {
         let trajectory: Trajectory = self.doc.trajectory.clone();
         let mut derived = Derived::new(
             self.doc.params.model.clone(),
-            self.doc.params.timing.clone(),
             self.models,
             trajectory,
             dmp,
             smp,
         );
         derived.generation = self.generation;
+        derived.designs = self.designs;
         derived.factored = self.factored;
         derived.ranks = self.ranks;
         Ok((self.doc, derived))

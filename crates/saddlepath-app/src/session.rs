@@ -653,7 +653,7 @@ mod tests {
             Some(1),
         )
         .expect("valid");
-        let fresh = Derived::build(s.document()).expect("builds");
+        let fresh = crate::rebuild::build(s.document()).expect("builds");
         let (a, b) = (s.derived().smp.linear.rollout(), fresh.smp.linear.rollout());
         for d in 0..2 {
             for (x, y) in a.position(d).iter().zip(b.position(d)) {
@@ -692,7 +692,10 @@ mod tests {
             .count();
         assert!(simulations >= 2, "{stages:?}");
         let doc = s.document().clone();
-        assert_eq!(doc.params.timing, crate::timing::TimingChoice::FitDuration);
+        assert_eq!(
+            doc.params.model.smp.timing,
+            saddlepath::TimingChoice::FitDuration
+        );
         let one_go = doc
             .params
             .model
@@ -714,8 +717,8 @@ mod tests {
         );
         assert_eq!(s.document().params.model.kernels, 200);
         assert_eq!(
-            s.document().params.timing,
-            crate::timing::TimingChoice::Parameters
+            s.document().params.model.smp.timing,
+            saddlepath::TimingChoice::Parameters
         );
         assert!(!matches!(s.status(), Status::Error(_)), "{:?}", s.status());
     }
@@ -731,7 +734,7 @@ mod tests {
             let before = s.document().clone();
             s.set_frame_budget(budget);
             let mut p = before.params.clone();
-            p.timing = crate::timing::TimingChoice::FitDuration;
+            p.model.smp.timing = saddlepath::TimingChoice::FitDuration;
             let applied = s.apply(Command::SetParams(p), None);
             stages_until_done(&mut s);
             assert!(
@@ -747,7 +750,7 @@ mod tests {
     fn an_imported_timing_is_designed_by_the_rebuild_and_refused_if_it_cannot_be() {
         let mut doc = session().document().clone();
         doc.params.model.kernels = 200;
-        doc.params.timing = crate::timing::TimingChoice::FitDuration;
+        doc.params.model.smp.timing = saddlepath::TimingChoice::FitDuration;
         doc.dmp_weights = saddlepath::Weights::zeros(2, 200).expect("weights");
         doc.smp_weights = doc.dmp_weights.clone();
         let text = doc.to_json().expect("writes");
@@ -782,8 +785,8 @@ mod tests {
         );
         assert_eq!(s.document().params.model.kernels, 20);
         assert_eq!(
-            s.document().params.timing,
-            crate::timing::TimingChoice::FitDuration
+            s.document().params.model.smp.timing,
+            saddlepath::TimingChoice::FitDuration
         );
     }
 
@@ -797,8 +800,8 @@ mod tests {
         s.finish().expect("rebuilt");
         assert_eq!(s.document().params.model.kernels, 200);
         assert_eq!(
-            s.document().params.timing,
-            crate::timing::TimingChoice::Parameters
+            s.document().params.model.smp.timing,
+            saddlepath::TimingChoice::Parameters
         );
     }
 
@@ -833,7 +836,12 @@ mod tests {
         );
         let doc = s.document().clone();
         assert_eq!(doc.params.model.kernels, 1000);
-        let dmp = doc.params.models().expect("models").model(ModelKind::Dmp);
+        let dmp = doc
+            .params
+            .model
+            .models()
+            .expect("models")
+            .model(ModelKind::Dmp);
         let act = dmp
             .activations(&doc.params.model.system, doc.params.model.seed)
             .expect("activations");
@@ -938,7 +946,7 @@ mod tests {
         s.apply(Command::SetParams(p.clone()), None)
             .expect("K = 12");
         // The experiment of the models the app built (with its timing: fitted away from K = 10).
-        let models = s.document().params.models().expect("models");
+        let models = s.document().params.model.models().expect("models");
         let expected =
             saddlepath::Experiment::with_models(&p.model, models, saddlepath::CostKind::Script)
                 .cost_table(&Preset::Heart.trajectory())
@@ -1107,7 +1115,7 @@ mod tests {
             assert_eq!(s.document().weights(ModelKind::Dmp), &scratch[0], "{what}");
             assert_eq!(s.document().weights(ModelKind::Smp), &scratch[1], "{what}");
             // The rollouts are the weights' own on the activations of the new parameters.
-            let fresh = Derived::build(s.document()).expect("builds");
+            let fresh = crate::rebuild::build(s.document()).expect("builds");
             for kind in [ModelKind::Dmp, ModelKind::Smp] {
                 assert_eq!(
                     s.derived().model(kind).linear.rollout(),
@@ -1275,7 +1283,7 @@ mod tests {
         assert_eq!(restored.document(), s.document(), "same document");
         assert_eq!(
             restored.derived().smp.cost.total.to_bits(),
-            Derived::build(s.document())
+            crate::rebuild::build(s.document())
                 .expect("b")
                 .smp
                 .cost

@@ -1,8 +1,9 @@
 //! Version-1 documents (written by the first app, kept in `tests/fixtures/`) still load, with
-//! the same path, parameters and weights, and are written back as version 2.
+//! the same path, parameters and weights, and are written back as the current version.
 
 use saddlepath::{Clamp, KernelSpacing, ModelKind, Preset, Topology};
-use saddlepath_app::document::{DOCUMENT_VERSION, Document, Learner, Params, PathSource};
+use saddlepath_app::document::{Document, Learner, Params, PathSource};
+use saddlepath_app::format::DOCUMENT_VERSION;
 use serde_json::Value;
 
 fn read(name: &str) -> String {
@@ -50,7 +51,7 @@ fn same_numbers(doc: &Document, raw: &Value) {
     }
 }
 
-/// Written back, a loaded document is version 2 and reads back as itself.
+/// Written back, a loaded document is the current version and reads back as itself.
 fn round_trips(doc: &Document) {
     let text = doc.to_json().expect("writes");
     let raw: Value = serde_json::from_str(&text).expect("JSON");
@@ -59,7 +60,7 @@ fn round_trips(doc: &Document) {
         u64::from(DOCUMENT_VERSION),
         "written as the current version"
     );
-    assert_eq!(DOCUMENT_VERSION, 2, "the current version");
+    assert_eq!(DOCUMENT_VERSION, 3, "the current version");
     assert_eq!(
         &Document::from_json(&text).expect("reads back"),
         doc,

@@ -5,9 +5,9 @@
 
 use clap::Parser as _;
 use saddlepath::Preset;
+use saddlepath::TimingChoice;
 use saddlepath_app::command::Command;
 use saddlepath_app::session::Session;
-use saddlepath_app::timing::TimingChoice;
 use saddlepath_cli::{Cli, run};
 use serde_json::Value;
 
@@ -40,8 +40,8 @@ fn app_table(preset: Preset, kernels: usize, seed: u64) -> [Vec<f64>; 2] {
     // Away from K = 10 the app fits the saddles to the duration; `reproduce` has the paper's
     // parameters: one click back to them (a timing edit, kept as given).
     let mut p = s.document().params.clone();
-    if p.timing != TimingChoice::Parameters {
-        p.timing = TimingChoice::Parameters;
+    if p.model.smp.timing != TimingChoice::Parameters {
+        p.model.smp.timing = TimingChoice::Parameters;
         s.apply(Command::SetParams(p), None)
             .expect("the paper's parameters");
     }

@@ -8,7 +8,6 @@
 
 use saddlepath::ModelKind;
 use saddlepath_app::command::Command;
-use saddlepath_app::derived::Derived;
 use saddlepath_app::session::Session;
 
 /// Where each model's cached simulation lives: its activations and its first unit response.
@@ -70,7 +69,7 @@ fn a_drag_at_k50_does_not_resimulate() {
         "the DMP is untouched"
     );
 
-    let fresh = Derived::build(s.document()).expect("a full rebuild");
+    let fresh = saddlepath_app::rebuild::build(s.document()).expect("a full rebuild");
     let (a, b) = (s.derived().smp.linear.rollout(), fresh.smp.linear.rollout());
     for d in 0..2 {
         for (x, y) in a.position(d).iter().zip(b.position(d)) {

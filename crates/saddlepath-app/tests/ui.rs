@@ -320,8 +320,8 @@ fn at_k_100_the_path_stays_in_sight_and_idle_saddles_are_named() {
         "the path spans {extent} of a {rect:?} canvas"
     );
     assert_eq!(
-        app.session().document().params.timing,
-        saddlepath_app::timing::TimingChoice::FitDuration,
+        app.session().document().params.model.smp.timing,
+        saddlepath::TimingChoice::FitDuration,
         "at K = 100 the saddles are fitted to the duration by default"
     );
     let active = saddlepath_app::views::ever_active(app.session(), app.view());
@@ -351,8 +351,8 @@ fn at_k_100_the_path_stays_in_sight_and_idle_saddles_are_named() {
     h.get_by_label("Paper's parameters").click();
     h.run();
     assert_eq!(
-        h.state().session().document().params.timing,
-        saddlepath_app::timing::TimingChoice::Parameters,
+        h.state().session().document().params.model.smp.timing,
+        saddlepath::TimingChoice::Parameters,
         "{:?}",
         h.state().session().status()
     );
@@ -437,8 +437,8 @@ fn a_cycle_plays_continuously_and_a_chain_stops_at_the_end() {
         "cycle"
     );
     assert_eq!(
-        h.state().session().document().params.timing,
-        saddlepath_app::timing::TimingChoice::FitDuration,
+        h.state().session().document().params.model.smp.timing,
+        saddlepath::TimingChoice::FitDuration,
         "a cycle's saddles are fitted to the duration: one period"
     );
     assert!(
@@ -495,8 +495,8 @@ fn dragging_a_timeline_boundary_changes_that_dwell_and_one_undo_restores_it() {
     );
     assert!(
         matches!(
-            h.state().session().document().params.timing,
-            saddlepath_app::timing::TimingChoice::Dwells(_)
+            h.state().session().document().params.model.smp.timing,
+            saddlepath::TimingChoice::PerSaddle(_)
         ),
         "the timing is per-saddle dwells now"
     );

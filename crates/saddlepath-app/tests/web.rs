@@ -6,7 +6,6 @@
 
 use saddlepath::{ModelKind, Preset, Task, rollout};
 use saddlepath_app::command::Command;
-use saddlepath_app::derived::Derived;
 use saddlepath_app::document::{Document, PathSource};
 use saddlepath_app::export::{document_from_fragment, share_fragment};
 use saddlepath_app::session::Session;
@@ -95,7 +94,7 @@ fn a_drag_updates_incrementally_like_a_full_rollout() {
         "a drag builds no model and no activations"
     );
     let doc = s.document();
-    let fresh = Derived::build(doc).expect("builds");
+    let fresh = saddlepath_app::rebuild::build(doc).expect("builds");
     let full = rollout(
         &doc.params.model.system,
         fresh.smp.activations(),

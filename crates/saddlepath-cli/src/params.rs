@@ -3,8 +3,8 @@
 use saddlepath::system::MAX_STEPS;
 use saddlepath::weights::MAX_KERNELS;
 use saddlepath::{
-    Clamp, CostKind, DmpParams, Experiment, KernelSpacing, Model, ModelKind, ModelParams, Smp,
-    SmpParams, TransformationSystem,
+    Clamp, CostKind, DmpParams, Experiment, KernelSpacing, LearningGrid, Model, ModelKind,
+    ModelParams, Smp, SmpParams, TimingChoice, TransformationSystem,
 };
 
 use crate::cli::Params;
@@ -105,11 +105,28 @@ impl Params {
                 epsilon: self.noise,
                 clamp: Some(Clamp::default()),
                 topology: self.topology.into(),
-                // `--dwell` is the timing flags' (`crate::timing::Plan::smp`).
-                dwell: None,
+                // `--dwell` and `--grid` are the timing flags' (`crate::timing::TimingArgs::plan`).
+                timing: TimingChoice::Parameters,
             },
             seed: self.seed,
+            grid: LearningGrid::Script,
         }
+    }
+
+    /// [`Params::model_params`] with `K` and the flags of a `kind` model checked (only its
+    /// own), so an error names the flag.
+    ///
+    /// # Errors
+    /// For a bad flag.
+    pub fn checked(
+        &self,
+        kind: ModelKind,
+        kernels: usize,
+        system: &TransformationSystem,
+    ) -> CliResult<ModelParams> {
+        let kernels = crate::params::kernels(kernels)?;
+        self.check_flags(kind)?;
+        Ok(self.model_params(kernels, *system))
     }
 
     /// Checks the flags of one model's own parameters (`--alpha-x`; `--smp-alpha`,

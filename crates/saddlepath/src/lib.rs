@@ -85,7 +85,7 @@ pub use linear::LinearRollout;
 pub use model::{Model, ModelKind};
 pub use paper::experiment::{CostTable, Experiment, ModelCosts};
 pub use paper::presets::Preset;
-pub use params::{DmpParams, ModelParams, Models, SmpParams};
+pub use params::{DmpParams, LearningGrid, ModelParams, Models, SmpParams, TimingChoice};
 pub use rollout::{REFERENCE_START_OFFSET, Rollout, Task, rollout};
 pub use runner::{Input, Runner};
 pub use smp::{Clamp, DwellRequest, Hold, SaddleTiming, Smp, StepRule, Timing, Topology};

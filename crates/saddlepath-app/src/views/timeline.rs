@@ -12,7 +12,7 @@ use crate::command::{Command, GestureId};
 use crate::error::{AppError, AppResult};
 use crate::playback::{MAX_SPEED, MIN_SPEED, SPEEDS};
 use crate::session::{Session, Status};
-use crate::timing::TimingChoice;
+use saddlepath::TimingChoice;
 
 /// The strip's height in points.
 pub const STRIP_HEIGHT: f32 = 30.0;
@@ -66,8 +66,9 @@ pub const MIN_DWELL_S: f64 = 0.05;
 #[must_use]
 pub fn base_dwells(session: &Session, view: &ViewState) -> Option<Vec<f64>> {
     let k = session.document().params.model.kernels;
-    match &session.document().params.timing {
-        TimingChoice::Dwells(v) if v.len() == k => Some(v.clone()),
+    match &session.document().params.model.smp.timing {
+        TimingChoice::PerSaddle(v) if v.len() == k => Some(v.clone()),
+        TimingChoice::Uniform(t) => Some(vec![*t; k]),
         _ => view.smp_timing().filter(|t| t.saddles.len() == k).map(|t| {
             t.saddles
                 .iter()
@@ -119,20 +120,20 @@ pub fn set_dwell(
     };
     dwells[saddle] = seconds;
     let mut params = session.document().params.clone();
-    params.timing = TimingChoice::Dwells(dwells);
+    params.model.smp.timing = TimingChoice::PerSaddle(dwells);
     session.apply(Command::SetParams(params), gesture)
 }
 
 /// Sets the document's timing choice (one command).
 fn set_timing(session: &mut Session, timing: TimingChoice, paper_saddles: bool) {
     let mut params = session.document().params.clone();
-    params.timing = timing;
     if paper_saddles {
         params.model.smp = saddlepath::SmpParams {
             topology: params.model.smp.topology,
             ..saddlepath::SmpParams::default()
         };
     }
+    params.model.smp.timing = timing;
     session.apply(Command::SetParams(params), None).ok();
 }
 
@@ -401,9 +402,9 @@ pub fn strip_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
 /// selected saddle's predicted and measured dwell with its dwell and `α, β, ν` to type.
 pub fn saddle_editor_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     let k = session.document().params.model.kernels;
-    let timing = session.document().params.timing.clone();
+    let timing = session.document().params.model.smp.timing.clone();
     ui.horizontal(|ui| {
-        ui.label(format!("SMP timing: {}", timing.label()));
+        ui.label(format!("SMP timing: {}", crate::timing::label(&timing)));
         if ui
             .selectable_label(
                 timing == TimingChoice::FitDuration,

@@ -49,10 +49,13 @@ pub fn run(args: &EvalArgs, format: Format) -> CliResult<String> {
     let weights = weights_file::read(&args.weights, desired.trajectory.dimensions(), args.kernels)?;
     let kernels = weights.kernels();
     let model_kind = ModelKind::from(args.task.model);
-    let plan = args.timing.plan(model_kind, kernels)?;
+    let mut plan = args.timing.plan(
+        model_kind,
+        &args.params.checked(model_kind, kernels, &system)?,
+    )?;
     let run_system = plan.run_system(&system)?;
     check_work(kernels, run_system.steps, desired.trajectory.len())?;
-    let model = plan.model(&args.params, model_kind, kernels, &system)?;
+    let model = plan.model(model_kind)?;
     let activations = plan.activations(&model, &run_system, args.params.seed)?;
     let kind = CostKind::from(args.cost);
     let c = evaluate(

@@ -64,7 +64,9 @@ pub fn run(args: &LearnArgs, format: Format) -> CliResult<String> {
     let system = args.params.system()?;
     let desired = load(&args.task.source, args.task.goal.as_deref())?;
     let kind = ModelKind::from(args.task.model);
-    let plan = args.timing.plan(kind, kernels)?;
+    let mut plan = args
+        .timing
+        .plan(kind, &args.params.checked(kind, kernels, &system)?)?;
     if !plan.holds.is_empty() {
         return Err(CliError::new(
             "--hold: holds shape a run (rollout, eval, timing); learning uses the channel \
@@ -72,17 +74,14 @@ pub fn run(args: &LearnArgs, format: Format) -> CliResult<String> {
         ));
     }
     check_work(kernels, system.steps, desired.trajectory.len())?;
-    let model = plan.model(&args.params, kind, kernels, &system)?;
+    let model = plan.model(kind)?;
     // On one period: --periods only lengthens runs.
     let path = plan
-        .learning_path(&desired.trajectory, &system)
+        .learning_path(&desired.trajectory)
         .map_err(|e| desired.blame(e))?;
     let learned = learn(&model, &system, &path, args.params.seed, args.method)
         .map_err(|e| desired.blame(e))?;
-    let timing_note = match &args.timing.dwell {
-        Some(d) => format!(", dwell {d} (learned on the step grid)"),
-        None => String::new(),
-    };
+    let timing_note = plan.learning_note(kind);
     let rows: Vec<String> = learned.weights.rows().map(output::csv_row).collect();
     Ok(match format {
         Format::Json => {

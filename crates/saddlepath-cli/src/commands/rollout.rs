@@ -92,16 +92,18 @@ pub fn run(args: &RolloutArgs, format: Format) -> CliResult<String> {
         .as_ref()
         .map_or(args.kernels.unwrap_or(DEFAULT_KERNELS), Weights::kernels);
     let kind = ModelKind::from(args.task.model);
-    let plan = args.timing.plan(kind, kernels)?;
+    let mut plan = args
+        .timing
+        .plan(kind, &args.params.checked(kind, kernels, &system)?)?;
     let run_system = plan.run_system(&system)?;
     check_work(kernels, run_system.steps, desired.trajectory.len())?;
-    let model = plan.model(&args.params, kind, kernels, &system)?;
+    let model = plan.model(kind)?;
     let weights = match file_weights {
         Some(w) => w,
         None if args.learn => {
             // On one period, without the holds.
             let path = plan
-                .learning_path(&desired.trajectory, &system)
+                .learning_path(&desired.trajectory)
                 .map_err(|e| desired.blame(e))?;
             learn(&model, &system, &path, args.params.seed, args.method)
                 .map_err(|e| desired.blame(e))?

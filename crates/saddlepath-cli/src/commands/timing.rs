@@ -7,6 +7,7 @@ use crate::cli::{Format, TimingCommandArgs};
 use crate::error::CliResult;
 use crate::output;
 use crate::params::{self, check_work};
+use crate::timing::Plan;
 
 /// Runs `timing`.
 ///
@@ -16,24 +17,30 @@ pub fn run(args: &TimingCommandArgs, format: Format) -> CliResult<String> {
     output::no_csv(format, "timing")?;
     let kernels = params::kernels(args.kernels)?;
     let system = args.params.system()?;
-    let plan = args.timing.plan(ModelKind::Smp, kernels)?;
+    let mut plan = args.timing.plan(
+        ModelKind::Smp,
+        &args.params.checked(ModelKind::Smp, kernels, &system)?,
+    )?;
     let run_system = plan.run_system(&system)?;
     check_work(kernels, run_system.steps, 0)?;
-    let smp = plan.smp(&args.params, kernels, &system)?;
+    let smp = plan.smp()?;
     let activations = plan.smp_activations(&smp, &run_system, args.params.seed)?;
     let timing = smp.timing_of(&activations, &run_system);
     match format {
         Format::Json => output::json(&timing),
-        _ => Ok(text(&timing, &heading(args, &run_system))),
+        _ => Ok(text(&timing, &heading(args, &plan, &run_system))),
     }
 }
 
 /// What was run, for the text form's first line.
-fn heading(args: &TimingCommandArgs, run_system: &saddlepath::TransformationSystem) -> String {
-    let design = match &args.timing.dwell {
-        Some(d) => format!("dwell {d}"),
-        None => "the paper's parameters".to_owned(),
-    };
+fn heading(
+    args: &TimingCommandArgs,
+    plan: &Plan,
+    run_system: &saddlepath::TransformationSystem,
+) -> String {
+    let design = plan
+        .dwell_words()
+        .unwrap_or_else(|| "the paper's parameters".to_owned());
     let topology = match args.params.topology {
         crate::cli::TopologyArg::Chain => "chain",
         crate::cli::TopologyArg::Cycle => "cycle",
