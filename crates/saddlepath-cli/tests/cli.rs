@@ -987,9 +987,23 @@ fn timing_with_auto_dwells_gives_20_saddles_half_a_second_each() {
         (enter - 9.5).abs() < 0.25,
         "the last saddle enters at {enter}"
     );
-    // Without --dwell, the paper's saddles: only about nine of the 20 ever lead.
-    let paper = json(
+    // Away from K = 10 the default is `auto`.
+    let default = json(
         &run(&["timing", "--kernels", "20", "--format", "json"]),
+        "timing K = 20",
+    );
+    assert_eq!(default, v, "the default at K = 20 is auto");
+    // With --dwell paper, the paper's saddles: only about nine of the 20 ever lead.
+    let paper = json(
+        &run(&[
+            "timing",
+            "--kernels",
+            "20",
+            "--dwell",
+            "paper",
+            "--format",
+            "json",
+        ]),
         "timing paper K = 20",
     );
     let never = paper["saddles"]
@@ -1161,6 +1175,171 @@ fn a_cycle_over_3_periods_has_3_times_the_rows_and_repeats() {
     assert_eq!(active[1500], active[2500], "the same saddle a period later");
     assert_eq!(active[2950], "9", "the last saddle closes each period");
     assert_eq!(active[2050], "0", "the first opens the next");
+}
+
+/// The largest rms distance between the positions of two consecutive periods after the first
+/// (which starts from rest), over the size of the path (its bounding box's diagonal), of the
+/// learned circle on a cycle run for 4 periods with `extra` flags.
+fn period_drift(extra: &[&str]) -> f64 {
+    let mut args = vec![
+        "rollout",
+        "--model",
+        "smp",
+        "--trajectory",
+        "circle",
+        "--learn",
+        "--topology",
+        "cycle",
+        "--periods",
+        "4",
+        "--format",
+        "csv",
+    ];
+    args.extend_from_slice(extra);
+    let (header, rows) = csv_table(&run(&args), &args.join(" "));
+    let parse = |c: &[&str]| c.iter().map(|v| v.parse().expect("a number")).collect();
+    let y0: Vec<f64> = parse(&column(&header, &rows, "y0"));
+    let y1: Vec<f64> = parse(&column(&header, &rows, "y1"));
+    let n = 1000;
+    let extent = |v: &[f64]| {
+        v[..n].iter().copied().fold(f64::MIN, f64::max)
+            - v[..n].iter().copied().fold(f64::MAX, f64::min)
+    };
+    let size = extent(&y0).hypot(extent(&y1));
+    (1..3)
+        .map(|p| {
+            let sum: f64 = (0..n)
+                .map(|k| {
+                    let (a, b) = (p * n + k, (p + 1) * n + k);
+                    (y0[a] - y0[b]).powi(2) + (y1[a] - y1[b]).powi(2)
+                })
+                .sum();
+            (sum / n as f64).sqrt() / size
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn a_learned_cycle_repeats_its_period_by_default() {
+    // A cycle's default timing is fitted: its period is the demonstration's.
+    let default = period_drift(&[]);
+    let paper = period_drift(&["--dwell", "paper", "--grid", "script"]);
+    assert!(default < 0.002, "period-to-period drift {default}");
+    assert!(
+        paper > 0.05,
+        "the paper's timing does not fit a 10 s period: {paper}"
+    );
+    assert_eq!(
+        run(&[
+            "rollout",
+            "--model",
+            "smp",
+            "--trajectory",
+            "circle",
+            "--learn",
+            "--topology",
+            "cycle",
+            "--format",
+            "csv"
+        ])
+        .stdout,
+        run(&[
+            "rollout",
+            "--model",
+            "smp",
+            "--trajectory",
+            "circle",
+            "--learn",
+            "--topology",
+            "cycle",
+            "--format",
+            "csv",
+            "--dwell",
+            "auto",
+            "--grid",
+            "script"
+        ])
+        .stdout,
+        "the default of a cycle at K = 10: fitted, on the path's points"
+    );
+}
+
+#[test]
+fn the_defaults_are_flags_and_the_dmp_ignores_the_smps() {
+    let learn = |extra: &[&str]| {
+        let mut args = vec!["learn", "--trajectory", "heart", "--format", "json"];
+        args.extend_from_slice(extra);
+        let out = run(&args);
+        assert_eq!(out.code, Some(0), "{args:?}: {}", out.stderr);
+        out.stdout
+    };
+    let smp = ["--model", "smp"];
+    let dmp = ["--model", "dmp"];
+    for (k, timing, grid) in [
+        ("10", "paper", "script"),
+        ("100", "auto", "steps"),
+        // 170 saddles cannot fill 10 s: the default falls back to the paper's parameters.
+        ("170", "paper", "steps"),
+    ] {
+        let kernels = ["--kernels", k];
+        assert_eq!(
+            learn(&[&smp[..], &kernels].concat()),
+            learn(&[&smp[..], &kernels, &["--dwell", timing, "--grid", grid]].concat()),
+            "SMP, K = {k}"
+        );
+        assert_eq!(
+            learn(&[&dmp[..], &kernels].concat()),
+            learn(&[&dmp[..], &kernels, &["--grid", grid]].concat()),
+            "DMP, K = {k}"
+        );
+        // The same DMP whatever the SMP's topology (whose default timing differs).
+        assert_eq!(
+            learn(&[&dmp[..], &kernels].concat()),
+            learn(
+                &[
+                    &dmp[..],
+                    &kernels,
+                    &["--topology", "cycle", "--smp-nu", "1.5"]
+                ]
+                .concat()
+            ),
+            "DMP, K = {k}, other SMP settings"
+        );
+    }
+    // An explicit timing that cannot be designed is refused, not replaced.
+    let out = run(&[
+        "learn",
+        "--model",
+        "smp",
+        "--trajectory",
+        "heart",
+        "--kernels",
+        "170",
+        "--dwell",
+        "auto",
+    ]);
+    assert_eq!(out.code, Some(2), "refused");
+    // The heart's DMP at K = 100 and 170 on the default grid: thousands, not 10^5.
+    for k in ["100", "170"] {
+        let out = run(&[
+            "rollout",
+            "--model",
+            "dmp",
+            "--trajectory",
+            "heart",
+            "--learn",
+            "--kernels",
+            k,
+        ]);
+        let cost: f64 = out
+            .stdout
+            .lines()
+            .next()
+            .and_then(|l| l.rsplit(' ').next())
+            .and_then(|c| c.parse().ok())
+            .expect("the script cost");
+        assert!((1_000.0..10_000.0).contains(&cost), "K = {k}: {cost}");
+    }
 }
 
 #[test]
