@@ -599,6 +599,7 @@ mod tests {
     use super::*;
     use crate::command::Target;
     use crate::fit::WeightAction;
+    use saddlepath::Topology;
 
     fn session() -> Session {
         Session::with_default_document().expect("default")
@@ -699,7 +700,7 @@ mod tests {
         let one_go = doc
             .params
             .model
-            .smp()
+            .uniform_smp()
             .expect("smp")
             .designed(&saddlepath::DwellRequest::Auto, &doc.params.model.system)
             .expect("designed");
@@ -1003,31 +1004,63 @@ mod tests {
         s.apply(Command::SetGoal(goal), None).expect("goal");
         let after_goal = s.build_counts();
         assert_eq!(
-            after_goal, before,
+            (after_goal.models, after_goal.activations),
+            (before.models, before.activations),
             "a goal move re-learns with the same models"
         );
     }
 
     #[test]
-    fn a_parameter_change_builds_each_model_once() {
+    fn a_parameter_change_builds_each_model_it_touches_once() {
         let mut s = session();
-        for change in [
-            |p: &mut Params| p.model.dmp.alpha_x = 0.7,
-            |p: &mut Params| p.model.kernels = 14,
-            |p: &mut Params| p.model.smp.nu = 1.3,
-        ] {
+        type Change = fn(&mut Params);
+        // (what, change, DMP rebuilt, SMP rebuilt)
+        let changes: [(&str, Change, bool, bool); 6] = [
+            ("α_x", |p| p.model.dmp.alpha_x = 0.7, true, false),
+            ("K", |p| p.model.kernels = 14, true, true),
+            ("ν", |p| p.model.smp.nu = 1.3, false, true),
+            (
+                "cycle",
+                |p| p.model.smp.topology = Topology::Cycle,
+                false,
+                true,
+            ),
+            (
+                "widths",
+                |p| p.model.dmp.widths = saddlepath::KernelWidths::Local,
+                true,
+                false,
+            ),
+            ("τ", |p| p.model.system.tau = 1.1, true, true),
+        ];
+        for (what, change, dmp, smp) in changes {
             let before = s.build_counts();
+            let weights = [ModelKind::Dmp, ModelKind::Smp].map(|k| s.document().weights(k).clone());
             let mut p = s.document().params.clone();
             change(&mut p);
             s.apply(Command::SetParams(p.clone()), None).expect("valid");
-            assert_eq!(s.document().params.model, p.model, "applied");
             let after = s.build_counts();
-            assert_eq!(after.models - before.models, 2, "one DMP and one SMP built");
+            let built = u64::from(dmp) + u64::from(smp);
+            assert_eq!(after.models - before.models, built, "{what}: models built");
             assert_eq!(
                 after.activations - before.activations,
-                2,
-                "each model's activations once"
+                built,
+                "{what}: each rebuilt model's activations once"
             );
+            for (i, (kind, touched)) in [(ModelKind::Dmp, dmp), (ModelKind::Smp, smp)]
+                .into_iter()
+                .enumerate()
+            {
+                let stages = after.stages[i] - before.stages[i];
+                assert_eq!(stages > 0, touched, "{what}: {kind:?} stages {stages}");
+                if !touched {
+                    assert_eq!(
+                        s.document().weights(kind),
+                        &weights[i],
+                        "{what}: {kind:?} not re-learned"
+                    );
+                }
+            }
         }
         let before = s.build_counts();
         let mut p = s.document().params.clone();
@@ -1038,6 +1071,137 @@ mod tests {
             before.activations,
             "nothing computed for a refused value"
         );
+    }
+
+    #[test]
+    fn a_dwell_drag_runs_no_dmp_stage() {
+        let mut s = session();
+        let mut p = s.document().params.clone();
+        p.model.kernels = 20;
+        s.apply(Command::SetParams(p), None).expect("K = 20");
+        let mut view = crate::views::ViewState::default();
+        let dmp = s.document().dmp_weights.clone();
+        let dmp_rollout = s.derived().dmp.linear.rollout().clone();
+        for (i, seconds) in [(3, 0.7), (3, 0.8), (5, 0.4)] {
+            view.refresh_timing(&s);
+            let before = s.build_counts();
+            crate::views::timeline::set_dwell(&mut s, &view, i, seconds, Some(11)).expect("set");
+            let after = s.build_counts();
+            assert_eq!(after.stages[0], before.stages[0], "no DMP stage");
+            assert_eq!(after.models - before.models, 1, "the SMP alone is built");
+            assert!(after.stages[1] > before.stages[1], "the SMP's stages ran");
+            assert_eq!(s.document().dmp_weights, dmp, "the DMP is not re-learned");
+            assert_eq!(
+                s.derived().dmp.linear.rollout(),
+                &dmp_rollout,
+                "nor rolled out"
+            );
+        }
+        s.end_gesture();
+        assert!(matches!(
+            s.document().params.model.smp.timing,
+            saddlepath::TimingChoice::PerSaddle(_)
+        ));
+    }
+
+    #[test]
+    fn the_dmp_learns_the_same_whatever_the_smps_timing() {
+        let mut s = session();
+        s.apply(Command::LoadPreset(Preset::Heart), None)
+            .expect("heart");
+        let mut p = s.document().params.clone();
+        p.model.kernels = 30;
+        s.apply(Command::SetParams(p), None).expect("K = 30");
+        let dmp = s.document().dmp_weights.clone();
+        for timing in [
+            saddlepath::TimingChoice::Parameters,
+            saddlepath::TimingChoice::PerSaddle(vec![0.3; 30]),
+            saddlepath::TimingChoice::FitDuration,
+        ] {
+            let mut p = s.document().params.clone();
+            p.model.smp.timing = timing.clone();
+            s.apply(Command::SetParams(p), None).expect("timing");
+            // Learning both models again (the Learn button) gives the DMP the same weights.
+            s.apply(
+                Command::Weights {
+                    target: Target::Both,
+                    action: WeightAction::Learn,
+                },
+                None,
+            )
+            .expect("learns");
+            assert_eq!(s.document().dmp_weights, dmp, "{timing:?}");
+        }
+    }
+
+    #[test]
+    fn the_grid_is_shared_and_follows_k_unless_chosen() {
+        use saddlepath::LearningGrid;
+        let mut s = session();
+        assert_eq!(
+            s.document().params.model.grid,
+            LearningGrid::Script,
+            "K = 10"
+        );
+        let mut p = s.document().params.clone();
+        p.model.kernels = 30;
+        s.apply(Command::SetParams(p), None).expect("K = 30");
+        assert_eq!(
+            s.document().params.model.grid,
+            LearningGrid::Steps,
+            "K = 30"
+        );
+        // A grid change is both models': both re-learn.
+        let before = s.build_counts();
+        let weights = [ModelKind::Dmp, ModelKind::Smp].map(|k| s.document().weights(k).clone());
+        let mut p = s.document().params.clone();
+        p.model.grid = LearningGrid::Script;
+        s.apply(Command::SetParams(p), None)
+            .expect("the script's grid");
+        let after = s.build_counts();
+        assert_eq!(after.models, before.models, "no model built");
+        for (i, kind) in [ModelKind::Dmp, ModelKind::Smp].into_iter().enumerate() {
+            assert!(after.stages[i] > before.stages[i], "{kind:?} re-learned");
+            assert_ne!(s.document().weights(kind), &weights[i], "{kind:?}");
+        }
+        // Chosen, it stays when K changes.
+        let mut p = s.document().params.clone();
+        p.model.kernels = 40;
+        s.apply(Command::SetParams(p), None).expect("K = 40");
+        assert_eq!(s.document().params.model.grid, LearningGrid::Script, "kept");
+    }
+
+    #[test]
+    fn designs_are_remembered_by_the_derived_state() {
+        let mut s = session();
+        let mut p = s.document().params.clone();
+        p.model.kernels = 12;
+        s.apply(Command::SetParams(p), None).expect("K = 12");
+        let fitted = s.derived().models().smp.clone();
+        let designs = s.build_counts().designs;
+        assert!(designs >= 1, "fitted at K = 12");
+        // A DMP change or the gains keep the SMP and design nothing.
+        let mut p = s.document().params.clone();
+        p.model.dmp.alpha_x = 0.9;
+        p.model.system.alpha_y = 6.0;
+        s.apply(Command::SetParams(p), None).expect("DMP and gains");
+        assert_eq!(s.build_counts().designs, designs, "nothing designed");
+        assert_eq!(s.derived().models().smp, fitted);
+        // Away and back: the design is found among the remembered ones.
+        let back = s.document().params.clone();
+        let mut p = back.clone();
+        p.model.smp.timing = saddlepath::TimingChoice::Parameters;
+        s.apply(Command::SetParams(p), None)
+            .expect("the parameters");
+        s.apply(Command::SetParams(back), None)
+            .expect("fitted again");
+        assert_eq!(s.build_counts().designs, designs, "remembered");
+        assert_eq!(s.derived().models().smp, fitted, "the same design");
+        // An SMP change designs again.
+        let mut p = s.document().params.clone();
+        p.model.smp.nu = 1.3;
+        s.apply(Command::SetParams(p), None).expect("ν");
+        assert_eq!(s.build_counts().designs, designs + 1, "designed again");
     }
 
     /// Both models' weights learned from scratch for the session's document and models.
@@ -1165,6 +1329,7 @@ mod tests {
         p.learner = crate::document::Learner::Ridge;
         s.apply(Command::SetParams(p), None).expect("local widths");
         assert_eq!(ranks(&s)[0], Some(100), "the ridge learner at local widths");
+        let smp_rank = ranks(&s)[1].expect("the SMP learned too");
         // Other models not learned: no rank to show.
         let mut p = s.document().params.clone();
         p.relearn = false;
@@ -1173,10 +1338,11 @@ mod tests {
         let mut p = s.document().params.clone();
         p.model.dmp.alpha_x = 0.7;
         s.apply(Command::SetParams(p), None).expect("α_x");
+        assert_eq!(ranks(&s)[0], None, "a DMP the last learning did not see");
         assert_eq!(
-            ranks(&s),
-            [None, None],
-            "models the last learning did not see"
+            ranks(&s)[1],
+            Some(smp_rank),
+            "the SMP is still the one it learned"
         );
     }
 

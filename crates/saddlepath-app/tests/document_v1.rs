@@ -1,4 +1,4 @@
-//! Version-1 documents (written by the first app, kept in `tests/fixtures/`) still load, with
+//! Version-1 and version-2 documents (kept in `tests/fixtures/`) still load, with
 //! the same path, parameters and weights, and are written back as the current version.
 
 use saddlepath::{Clamp, KernelSpacing, ModelKind, Preset, Topology};
@@ -148,4 +148,27 @@ fn a_damaged_version_1_document_is_refused() {
     assert!(Document::from_json(&bad).is_err(), "negative nu");
     let short = text.replacen("\"smp_weights\"", "\"smp_weight\"", 1);
     assert!(Document::from_json(&short).is_err(), "a missing field");
+}
+
+#[test]
+fn a_version_2_document_loads_with_the_grid_it_learned_on() {
+    let text = read("v2-fitted.json");
+    let raw: Value = serde_json::from_str(&text).expect("JSON");
+    assert_eq!(raw["version"], 2, "a version-2 file");
+    assert!(raw.get("grid").is_none(), "version 2 has no grid");
+    let doc = Document::from_json(&text).expect("loads");
+    assert_eq!(doc.params.model.kernels, 12, "K");
+    assert_eq!(
+        doc.params.model.smp.timing,
+        saddlepath::TimingChoice::FitDuration,
+        "its timing"
+    );
+    assert_eq!(
+        doc.params.model.grid,
+        saddlepath::LearningGrid::Steps,
+        "version 2 learned a designed timing on the step grid"
+    );
+    round_trips(&doc);
+    let written: Value = serde_json::from_str(&doc.to_json().expect("writes")).expect("JSON");
+    assert_eq!(written["grid"], "steps", "written with its grid");
 }

@@ -5,7 +5,7 @@
 //! changes nothing. A slider drag is one undo step.
 
 use egui::{Slider, SliderClamping, Ui};
-use saddlepath::{KernelSpacing, KernelWidths, Preset, Topology};
+use saddlepath::{KernelSpacing, KernelWidths, LearningGrid, Preset, Topology};
 
 use super::{Tool, ViewState};
 use crate::command::{Command, GoalPlacement, Target};
@@ -174,6 +174,15 @@ fn weights_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
                 ui.selectable_value(&mut params.learner, l, l.label());
             }
         });
+    ui.horizontal(|ui| {
+        ui.label("learn on")
+            .on_hover_text("The samples both models' batch learners fit (the same for both)");
+        for grid in [LearningGrid::Script, LearningGrid::Steps] {
+            let (label, what) = crate::timing::grid_label(grid);
+            ui.selectable_value(&mut params.model.grid, grid, label)
+                .on_hover_text(what);
+        }
+    });
     ui.checkbox(
         &mut params.relearn,
         "re-learn when the path or a parameter changes",
@@ -295,7 +304,11 @@ fn parameters_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
         ui.selectable_value(&mut p.model.smp.topology, Topology::Chain, "chain (paper)");
         ui.selectable_value(&mut p.model.smp.topology, Topology::Cycle, "cycle");
     });
-    ui.weak("Per-saddle dwell times: later.");
+    ui.weak(format!(
+        "Timing: {}. Per-saddle dwells and α, β, ν: drag a boundary or click a segment on the \
+         timeline.",
+        crate::timing::label(&p.model.smp.timing)
+    ));
     if p != before {
         apply_params(ui, session, view, p);
     }
