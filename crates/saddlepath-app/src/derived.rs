@@ -1,5 +1,6 @@
-//! What the views show, derived from the [`Document`]: both models (built once per parameter
-//! set), their activations, kept-current rollouts and costs, and the Fig. 4 table.
+//! What the views show, derived from the [`crate::document::Document`]: both models (each built once
+//! per set of the parameters it depends on), their activations, kept-current rollouts and costs,
+//! and the Fig. 4 table.
 //!
 //! A rollout is linear in the weights, so a moved handle updates it in `O(N)` through
 //! [`LinearRollout::set_weight`] ([`Derived::set_handle_weight`]): a drag never re-simulates,

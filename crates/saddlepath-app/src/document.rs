@@ -142,15 +142,6 @@ impl Params {
         }
         Ok(())
     }
-
-    /// The model of the given kind, the SMP with the document's timing (designed now if it
-    /// needs a design: the derived state has the session's models, designs remembered).
-    ///
-    /// # Errors
-    /// As [`ModelParams::model`].
-    pub fn model_of(&self, kind: ModelKind) -> saddlepath::Result<saddlepath::Model> {
-        self.model.model(kind)
-    }
 }
 
 /// The number of integration steps of `duration_s` at `dt_s`, rounded; 0 (refused by the

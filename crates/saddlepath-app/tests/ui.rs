@@ -629,8 +629,8 @@ fn a_long_change_shows_progress_and_the_app_keeps_drawing() {
     );
     assert_eq!(
         h.state().session().document().params.model,
-        p.model,
-        "applied"
+        p.model.with_defaults(),
+        "applied (the timing and the grid follow K and the duration)"
     );
     assert_eq!(
         h.state().session().document().smp_weights.kernels(),
