@@ -9,6 +9,7 @@
 //! the library's [`Experiment`], computed only when a view asks for it. The SMP designs already
 //! computed are remembered here too ([`Designs`]).
 
+use saddlepath::Resumable;
 use saddlepath::learn::Factored;
 use saddlepath::linear::LinearRolloutBuild;
 use saddlepath::{

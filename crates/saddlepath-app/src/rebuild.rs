@@ -12,6 +12,7 @@
 //! `K = 1000` or with a long duration no piece holds a frame for long; a slice lasts at least
 //! one stage or piece.
 
+use saddlepath::Resumable;
 use saddlepath::learn::Factored;
 use saddlepath::noise::{Stream, seeded};
 use saddlepath::smp::{ActivationsBuild, Designing};
@@ -382,7 +383,7 @@ impl Rebuild {
                 return Ok(true);
             }
         };
-        if !activating.advance()? {
+        if !activating.advance() {
             self.activating = Some(activating);
             return Ok(false);
         }

@@ -23,9 +23,10 @@
 //!   options stand beside it ([`learn::rollout_fit`], [`smp::Topology::Cycle`], stable kernel
 //!   normalisation) and are named as such.
 //! - Randomness always comes from a caller-given generator or seed ([`noise::seeded`]).
-//! - The maths is `libm` or straight-line kernels of our own (a private module, each kernel held
-//!   to the plain definition by tests), never fused and independent of the vector width, so native
-//!   (at any width) and WebAssembly results are identical.
+//! - The maths is `libm` or straight-line kernels of our own (a private module, and the
+//!   `saddlepath-linalg` crate for the learners' least squares; each kernel held to the plain
+//!   definition by tests), never fused and independent of the vector width, so native (at any
+//!   width) and WebAssembly results are identical.
 //!
 //! # Example
 //! ```
@@ -62,8 +63,10 @@ pub mod linear;
 mod rollout;
 pub mod runner;
 pub mod weights;
+pub mod work;
 
 pub mod error;
+pub(crate) mod grid;
 pub mod model;
 pub mod noise;
 pub mod params;
@@ -92,6 +95,7 @@ pub use smp::{Clamp, DwellRequest, Hold, SaddleTiming, Smp, StepRule, Timing, To
 pub use system::TransformationSystem;
 pub use trajectory::Trajectory;
 pub use weights::Weights;
+pub use work::Resumable;
 
 /// The README's Rust snippets, compiled and run as doctests.
 #[cfg(doctest)]

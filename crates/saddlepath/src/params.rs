@@ -3,11 +3,9 @@
 
 use alloc::vec::Vec;
 
-use crate::cost::CostKind;
 use crate::dmp::{Dmp, KernelSpacing, KernelWidths};
 use crate::error::Result;
 use crate::model::{Model, ModelKind};
-use crate::paper::experiment::Experiment;
 use crate::smp::{Clamp, DwellRequest, Smp, Topology};
 use crate::system::TransformationSystem;
 use crate::trajectory::Trajectory;
@@ -278,7 +276,7 @@ impl ModelParams {
     /// The DMP these parameters describe.
     ///
     /// # Errors
-    /// [`crate::Error::InvalidParameter`] for a bad system, `K` or `α_x`.
+    /// [`crate::error::Error::InvalidParameter`] for a bad system, `K` or `α_x`.
     pub fn dmp(&self) -> Result<Dmp> {
         self.system.validate()?;
         Dmp::with_widths(
@@ -295,7 +293,7 @@ impl ModelParams {
     /// [`Smp::designed`]).
     ///
     /// # Errors
-    /// [`crate::Error::InvalidParameter`] for a bad system, `K`, `α`, `β`, `ν`, `ε` or clamp,
+    /// [`crate::error::Error::InvalidParameter`] for a bad system, `K`, `α`, `β`, `ν`, `ε` or clamp,
     /// bad per-saddle values, or a dwell request the system cannot meet.
     pub fn smp(&self) -> Result<Smp> {
         match self.smp_to_design()? {
@@ -364,29 +362,28 @@ impl ModelParams {
     pub fn stiffness(&self) -> f64 {
         self.system.alpha_y * self.system.beta_y
     }
-
-    /// The Fig. 4 experiment with these parameters and `cost`.
-    ///
-    /// # Errors
-    /// As [`ModelParams::models`].
-    pub fn experiment(&self, cost: CostKind) -> Result<Experiment> {
-        Ok(Experiment::with_models(self, self.models()?, cost))
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::cost::CostKind;
 
     #[test]
     fn the_papers_values_give_the_papers_models() {
         let m = ModelParams::paper(10).models().expect("valid");
         assert_eq!(m.dmp, Dmp::paper(10).expect("paper"), "DMP");
         assert_eq!(m.smp, Smp::paper(10).expect("paper"), "SMP");
-        let e = ModelParams::paper(10)
-            .experiment(CostKind::Script)
-            .expect("valid");
-        assert_eq!(e, Experiment::paper(10, 1, 1e-9).expect("paper"), "Fig. 4");
+        let e = crate::paper::experiment::Experiment::from_params(
+            &ModelParams::paper(10),
+            CostKind::Script,
+        )
+        .expect("valid");
+        assert_eq!(
+            e,
+            crate::paper::experiment::Experiment::paper(10, 1, 1e-9).expect("paper"),
+            "Fig. 4"
+        );
     }
 
     #[test]
@@ -497,7 +494,7 @@ mod tests {
     #[test]
     fn the_grid_is_the_paths_points_or_every_step() {
         let p = ModelParams::paper(10);
-        let path = crate::Preset::Heart.trajectory();
+        let path = crate::paper::presets::Preset::Heart.trajectory();
         assert_eq!(p.learning_path(&path), Ok(path.clone()), "the script's");
         let mut steps = p.clone();
         steps.grid = LearningGrid::Steps;
