@@ -238,6 +238,7 @@ impl LinearRolloutBuild {
 
 impl Resumable for LinearRolloutBuild {
     type Output = LinearRollout;
+    type Error = Error;
 
     /// Integrates the next group of unit responses; `true` once every one is done.
     fn advance(&mut self) -> bool {

@@ -12,12 +12,13 @@
 //! An error found in a piece ends the work: `advance` then returns `true` and `finish` returns
 //! the error.
 
-use crate::error::Result;
-
 /// A computation in pieces of bounded work (see the module documentation).
 pub trait Resumable: Sized {
     /// What the finished work gives.
     type Output;
+
+    /// What it fails with (the library's [`crate::Error`] for the library's work).
+    type Error;
 
     /// Runs the next piece; `true` once nothing is left (then [`Resumable::finish`] returns at
     /// once).
@@ -30,5 +31,5 @@ pub trait Resumable: Sized {
     ///
     /// # Errors
     /// The work's own: whatever its one-go function returns.
-    fn finish(self) -> Result<Self::Output>;
+    fn finish(self) -> Result<Self::Output, Self::Error>;
 }

@@ -331,6 +331,7 @@ impl BatchLearning {
 
 impl Resumable for BatchLearning {
     type Output = Learned;
+    type Error = Error;
 
     /// Runs the next piece; `true` once the learning is done (then [`BatchLearning::finish`]
     /// returns at once).

@@ -338,6 +338,7 @@ impl ActivationsBuild {
 
 impl Resumable for ActivationsBuild {
     type Output = Activations;
+    type Error = Error;
 
     /// Runs the next steps of the channel (about `2^18` saddle-steps); `true` once every step
     /// has run or the channel diverged.
