@@ -57,6 +57,7 @@ pub mod dmp;
 pub mod smp;
 
 pub mod activations;
+pub mod compat;
 pub mod cost;
 pub mod learn;
 pub mod linear;
@@ -80,6 +81,7 @@ mod kernels;
 mod math;
 
 pub use activations::Activations;
+pub use compat::{CompatDmp, CompatLearner, CompatRollout};
 pub use cost::{CostBreakdown, CostKind};
 pub use dmp::{Dmp, KernelSpacing, KernelWidths};
 pub use error::{Error, Result};

@@ -1,0 +1,697 @@
+//! A DMP in the form of the Python library movement_primitives (its `DMP` class), beside the
+//! paper's ([`crate::Dmp`]), so that code written for that library gives the same numbers here.
+//!
+//! It differs from the paper's DMP (eqs. 1-4) in every constant and in its time base:
+//! - the transformation system is `ÿ = (α_y (β_y (g − y) − T ẏ) + f) / T²`, with `T` the
+//!   execution time and the gains `α_y = 25`, `β_y = 6.25` (critically damped, `β_y = α_y / 4`),
+//!   where the paper has `τ ÿ = α_y (β_y (g − y) − ẏ) + f` with `α_y = 4`, `β_y = 1`, `τ = 1`;
+//! - the phase is `z(t) = exp(−α_z t / T)` in closed form (the paper steps eq. 3 with Euler), with
+//!   `α_z = −ln 0.01` so that `z(T) = 0.01`;
+//! - the `K` Gaussians sit at the phase of `K` equally spaced times, `c_i = z(i T / (K − 1))`,
+//!   and are as wide as puts each one at `0.8` of its peak at the next centre:
+//!   `ψ_i(z) = exp(−h_i (z − c_i)²)` with `h_i = −ln 0.8 / (c_{i+1} − c_i)²` (the last one as
+//!   wide as the one before);
+//! - the forcing term is `f = z Σ_i w_i ψ_i / Σ_j ψ_j` (eq. 2's form);
+//! - its open loop samples the times `0, dt, 2 dt, …` up to the execution time, and integrates
+//!   between two samples with semi-implicit Euler in sub-steps of at most `int_dt` (0.001 s), the
+//!   forcing taken at the end of each sub-step.
+//!
+//! The paper's DMP and its defaults are unchanged: this is a separate type.
+
+use alloc::vec;
+use alloc::vec::Vec;
+
+use crate::error::{Error, Result, ensure_finite, ensure_len, ensure_positive};
+use crate::kernels::least_squares;
+use crate::math;
+use crate::system::MAX_STEPS;
+use crate::weights::{MAX_KERNELS, Weights};
+
+/// movement_primitives' damping `α_y`.
+pub const COMPAT_ALPHA_Y: f64 = 25.0;
+/// movement_primitives' stiffness `β_y` (`α_y / 4`: critically damped).
+pub const COMPAT_BETA_Y: f64 = 6.25;
+/// The value each Gaussian has at its neighbour's centre.
+pub const COMPAT_OVERLAP: f64 = 0.8;
+/// The phase at the end of the execution time, which sets `α_z = −ln` of it.
+pub const COMPAT_GOAL_PHASE: f64 = 0.01;
+/// The longest Euler sub-step of the integration (seconds).
+pub const COMPAT_INT_DT: f64 = 0.001;
+
+/// The most Euler sub-steps one open loop may take (keeps memory and time bounded).
+const MAX_SUB_STEPS: f64 = 1e7;
+
+/// movement_primitives' DMP (see the module documentation): its kernels and constants.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CompatDmp {
+    /// The execution time `T` (seconds): the phase reaches 0.01 then.
+    pub execution_time: f64,
+    /// The time between two samples of the open loop (seconds).
+    pub dt: f64,
+    /// The longest Euler sub-step (seconds).
+    pub int_dt: f64,
+    /// Damping `α_y`.
+    pub alpha_y: f64,
+    /// Stiffness `β_y`.
+    pub beta_y: f64,
+    /// The phase's decay `α_z`.
+    pub alpha_z: f64,
+    /// Kernel centres `c_i` in phase units.
+    pub centres: Vec<f64>,
+    /// Kernel precisions `h_i` (`ψ_i = exp(−h_i (z − c_i)²)`).
+    pub widths: Vec<f64>,
+}
+
+/// An open loop: the sample times and the states there.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CompatRollout {
+    /// The sample times `0, dt, 2 dt, …` (seconds).
+    pub times: Vec<f64>,
+    /// The positions, row-major: one row of `D` values per sample.
+    pub positions: Vec<f64>,
+    /// The velocities, row-major as the positions.
+    pub velocities: Vec<f64>,
+}
+
+/// How [`CompatDmp::imitate`] chooses the weights.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CompatLearner {
+    /// The weights whose open loop comes closest to the demonstration at the open loop's own
+    /// samples (least squares over the rollout, which is linear in the weights): no finite
+    /// differences of the demonstration, and the integrator's own error is fitted too.
+    #[default]
+    RolloutFit,
+    /// movement_primitives' own: the forces the demonstration needs (from `numpy.gradient`
+    /// differences, the last velocity and acceleration set to zero), regressed on the kernels
+    /// at the demonstration's times, with the ridge `λ` of `(X Xᵀ + λ I)⁺ X F`.
+    Forces,
+}
+
+impl CompatDmp {
+    /// movement_primitives' `DMP(n_dims, execution_time, dt, n_weights_per_dim)` with its default
+    /// gains and sub-step.
+    ///
+    /// # Errors
+    /// As [`CompatDmp::with_gains`].
+    pub fn new(kernels: usize, execution_time: f64, dt: f64) -> Result<Self> {
+        Self::with_gains(
+            kernels,
+            execution_time,
+            dt,
+            COMPAT_INT_DT,
+            COMPAT_ALPHA_Y,
+            COMPAT_BETA_Y,
+        )
+    }
+
+    /// The DMP with every constant given.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for `K` below 2 or above 5000, or a time or gain that is not
+    /// finite and positive, or one that would need more than 10⁶ samples or 10⁷ sub-steps.
+    pub fn with_gains(
+        kernels: usize,
+        execution_time: f64,
+        dt: f64,
+        int_dt: f64,
+        alpha_y: f64,
+        beta_y: f64,
+    ) -> Result<Self> {
+        if !(2..=MAX_KERNELS).contains(&kernels) {
+            return Err(Error::InvalidParameter {
+                name: "K",
+                reason: "the number of weights per dimension must be between 2 and 5000",
+            });
+        }
+        ensure_positive("execution_time", execution_time)?;
+        ensure_positive("dt", dt)?;
+        ensure_positive("int_dt", int_dt)?;
+        ensure_positive("alpha_y", alpha_y)?;
+        ensure_positive("beta_y", beta_y)?;
+        if execution_time / dt > MAX_STEPS as f64 {
+            return Err(Error::InvalidParameter {
+                name: "dt",
+                reason: "execution_time / dt must be at most 1000000 samples",
+            });
+        }
+        if execution_time / int_dt > MAX_SUB_STEPS {
+            return Err(Error::InvalidParameter {
+                name: "int_dt",
+                reason: "execution_time / int_dt must be at most 10000000 sub-steps",
+            });
+        }
+        let alpha_z = -math::ln(COMPAT_GOAL_PHASE);
+        let mut dmp = Self {
+            execution_time,
+            dt,
+            int_dt,
+            alpha_y,
+            beta_y,
+            alpha_z,
+            centres: vec![0.0; kernels],
+            widths: vec![0.0; kernels],
+        };
+        // movement_primitives' `ForcingTerm._init_rbfs`, in its order of operations.
+        let log_overlap = -math::ln(COMPAT_OVERLAP);
+        let step = execution_time / (kernels - 1) as f64;
+        dmp.centres[0] = dmp.phase(0.0);
+        for i in 1..kernels {
+            dmp.centres[i] = dmp.phase(i as f64 * step);
+            let diff = dmp.centres[i] - dmp.centres[i - 1];
+            dmp.widths[i - 1] = log_overlap / (diff * diff);
+        }
+        dmp.widths[kernels - 1] = dmp.widths[kernels - 2];
+        Ok(dmp)
+    }
+
+    /// `K`.
+    #[must_use]
+    pub fn kernels(&self) -> usize {
+        self.centres.len()
+    }
+
+    /// The phase `z(t) = exp(−α_z t / T)`.
+    #[must_use]
+    pub fn phase(&self, t: f64) -> f64 {
+        math::exp(-self.alpha_z * t / self.execution_time)
+    }
+
+    /// The normalised Gaussians `ψ_i(z) / Σ_j ψ_j(z)` at phase `z`, into `out` (`K` values).
+    pub fn normalised_kernels(&self, z: f64, out: &mut [f64]) {
+        let mut sum = 0.0;
+        for ((o, c), h) in out.iter_mut().zip(&self.centres).zip(&self.widths) {
+            let d = z - c;
+            *o = math::exp(-h * (d * d));
+            sum += *o;
+        }
+        for o in out.iter_mut() {
+            *o /= sum;
+        }
+    }
+
+    /// The sample times of an open loop that runs `run_t` seconds: `i dt` for
+    /// `i < ⌈(run_t + dt) / dt⌉` (numpy's `arange(0, run_t + dt, dt)`).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a `run_t` that is not finite and positive, or that would
+    /// need more than 10⁶ samples or 10⁷ sub-steps.
+    pub fn times(&self, run_t: f64) -> Result<Vec<f64>> {
+        ensure_positive("run_t", run_t)?;
+        let count = libm::ceil((run_t + self.dt) / self.dt);
+        if count > MAX_STEPS as f64 || run_t / self.int_dt > MAX_SUB_STEPS {
+            return Err(Error::InvalidParameter {
+                name: "run_t",
+                reason: "the run would need more than 1000000 samples or 10000000 sub-steps",
+            });
+        }
+        Ok((0..count as usize).map(|i| i as f64 * self.dt).collect())
+    }
+
+    /// Checks weights against this DMP and `D`.
+    fn ensure_weights(&self, weights: &Weights, dims: usize) -> Result<()> {
+        ensure_len("weight rows (dimensions)", dims, weights.dimensions())?;
+        ensure_len("weights per dimension", self.kernels(), weights.kernels())
+    }
+
+    /// Integrates from `last_t` to `t` (movement_primitives' `dmp_step_euler`): sub-steps of
+    /// `int_dt`, the last one shorter so that it ends at `t`, each taking the acceleration at the
+    /// current state with the forcing at the sub-step's end, then `ẏ += ÿ δ`, `y += ẏ δ`.
+    /// Nothing happens for `t ≤ 0` (the start).
+    ///
+    /// # Errors
+    /// Size mismatches; [`Error::NonFinite`] for a non-finite time, goal or state;
+    /// [`Error::Diverged`] when the state leaves the finite range.
+    pub fn step(
+        &self,
+        weights: &Weights,
+        last_t: f64,
+        t: f64,
+        goal: &[f64],
+        position: &mut [f64],
+        velocity: &mut [f64],
+    ) -> Result<()> {
+        let dims = goal.len();
+        self.ensure_weights(weights, dims)?;
+        ensure_len("position coordinates", dims, position.len())?;
+        ensure_len("velocity coordinates", dims, velocity.len())?;
+        ensure_finite("times", &[last_t, t])?;
+        ensure_finite("goal", goal)?;
+        ensure_finite("position", position)?;
+        ensure_finite("velocity", velocity)?;
+        if t - last_t > self.execution_time * MAX_SUB_STEPS * self.int_dt {
+            return Err(Error::InvalidParameter {
+                name: "t",
+                reason: "the step would need more than 10000000 sub-steps",
+            });
+        }
+        let mut kernels = vec![0.0; self.kernels()];
+        let mut scratch = Scratch::new(self.kernels());
+        self.integrate(
+            weights,
+            last_t,
+            t,
+            goal,
+            position,
+            velocity,
+            &mut kernels,
+            &mut scratch,
+        );
+        if position
+            .iter()
+            .chain(velocity.iter())
+            .any(|v| crate::error::diverged(*v))
+        {
+            return Err(Error::Diverged {
+                step: 0,
+                quantity: "position or velocity",
+            });
+        }
+        Ok(())
+    }
+
+    /// [`CompatDmp::step`] without the checks.
+    #[allow(clippy::too_many_arguments)]
+    fn integrate(
+        &self,
+        weights: &Weights,
+        last_t: f64,
+        t: f64,
+        goal: &[f64],
+        position: &mut [f64],
+        velocity: &mut [f64],
+        kernels: &mut [f64],
+        scratch: &mut Scratch,
+    ) {
+        if t <= 0.0 {
+            return;
+        }
+        let time = self.execution_time;
+        let time_squared = time * time;
+        let mut current = last_t;
+        while current < t {
+            let dt = if t - current < self.int_dt {
+                t - current
+            } else {
+                self.int_dt
+            };
+            current += dt;
+            let z = scratch.kernels_at(self, current, kernels);
+            for (d, (y, yd)) in position.iter_mut().zip(velocity.iter_mut()).enumerate() {
+                let mut dot = 0.0;
+                for (w, k) in weights.row(d).iter().zip(kernels.iter()) {
+                    dot += w * k;
+                }
+                let f = z * dot;
+                let ydd =
+                    (self.alpha_y * (self.beta_y * (goal[d] - *y) - time * *yd) + f) / time_squared;
+                *yd += dt * ydd;
+                *y += dt * *yd;
+            }
+        }
+    }
+
+    /// The open loop from `start` (at rest) toward `goal` for `run_t` seconds (the execution time
+    /// if `None`): movement_primitives' `open_loop(step_function="euler")`.
+    ///
+    /// # Errors
+    /// As [`CompatDmp::times`] and [`CompatDmp::step`].
+    pub fn open_loop(
+        &self,
+        weights: &Weights,
+        start: &[f64],
+        goal: &[f64],
+        run_t: Option<f64>,
+    ) -> Result<CompatRollout> {
+        let dims = goal.len();
+        self.ensure_weights(weights, dims)?;
+        ensure_len("start coordinates", dims, start.len())?;
+        ensure_finite("start", start)?;
+        ensure_finite("goal", goal)?;
+        let times = self.times(run_t.unwrap_or(self.execution_time))?;
+        let mut positions = Vec::with_capacity(times.len() * dims);
+        let mut velocities = Vec::with_capacity(times.len() * dims);
+        let mut y = start.to_vec();
+        let mut yd = vec![0.0; dims];
+        positions.extend_from_slice(&y);
+        velocities.extend_from_slice(&yd);
+        let mut kernels = vec![0.0; self.kernels()];
+        let mut scratch = Scratch::new(self.kernels());
+        for pair in times.windows(2) {
+            self.integrate(
+                weights,
+                pair[0],
+                pair[1],
+                goal,
+                &mut y,
+                &mut yd,
+                &mut kernels,
+                &mut scratch,
+            );
+            positions.extend_from_slice(&y);
+            velocities.extend_from_slice(&yd);
+        }
+        if let Some(index) = positions
+            .iter()
+            .chain(velocities.iter())
+            .position(|v| crate::error::diverged(*v))
+        {
+            return Err(Error::Diverged {
+                step: (index % positions.len()) / dims.max(1),
+                quantity: "position or velocity",
+            });
+        }
+        Ok(CompatRollout {
+            times,
+            positions,
+            velocities,
+        })
+    }
+
+    /// Weights for a demonstration: `times` (`L` increasing values) and `points` (row-major
+    /// `L × D`), by `learner`; the movement then starts at the first point and ends at the last.
+    /// The demonstration's span is mapped onto the execution time (as movement_primitives does).
+    /// `regularization` is the ridge `λ` of [`CompatLearner::Forces`], and for
+    /// [`CompatLearner::RolloutFit`] the same `λ` on `‖W‖²` relative to the problem's scale.
+    ///
+    /// # Errors
+    /// [`Error::SizeMismatch`] for `points` that are not `L × D`; [`Error::NonFinite`];
+    /// [`Error::InvalidParameter`] for fewer than two samples, times that do not increase, or a
+    /// negative `regularization`; [`Error::Degenerate`] when the least squares has no solution.
+    pub fn imitate(
+        &self,
+        times: &[f64],
+        points: &[f64],
+        dims: usize,
+        regularization: f64,
+        learner: CompatLearner,
+    ) -> Result<Weights> {
+        if dims == 0 {
+            return Err(Error::InvalidParameter {
+                name: "dimensions",
+                reason: "must be at least 1",
+            });
+        }
+        ensure_len(
+            "demonstration values (samples × dimensions)",
+            times.len() * dims,
+            points.len(),
+        )?;
+        ensure_finite("times", times)?;
+        ensure_finite("positions", points)?;
+        if times.len() < 2 {
+            return Err(Error::InvalidParameter {
+                name: "T",
+                reason: "a demonstration needs at least two samples",
+            });
+        }
+        if times.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(Error::InvalidParameter {
+                name: "T",
+                reason: "the times must increase strictly",
+            });
+        }
+        if !(regularization >= 0.0 && regularization.is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: "regularization_coefficient",
+                reason: "must be finite and at least 0",
+            });
+        }
+        match learner {
+            CompatLearner::Forces => self.imitate_forces(times, points, dims, regularization),
+            CompatLearner::RolloutFit => self.fit_rollout(times, points, dims, regularization),
+        }
+    }
+
+    /// movement_primitives' `dmp_imitate` (see [`CompatLearner::Forces`]).
+    fn imitate_forces(
+        &self,
+        times: &[f64],
+        points: &[f64],
+        dims: usize,
+        regularization: f64,
+    ) -> Result<Weights> {
+        let l = times.len();
+        let k = self.kernels();
+        let span = times[l - 1] - times[0];
+        let dt = gradient(times);
+        let (start, goal) = (&points[..dims], &points[(l - 1) * dims..]);
+        // F, column-major `L × D`.
+        let mut forces = vec![0.0; l * dims];
+        for d in 0..dims {
+            let y: Vec<f64> = (0..l).map(|j| points[j * dims + d]).collect();
+            let mut yd: Vec<f64> = gradient(&y).iter().zip(&dt).map(|(g, h)| g / h).collect();
+            yd[l - 1] = 0.0;
+            let mut ydd: Vec<f64> = gradient(&yd).iter().zip(&dt).map(|(g, h)| g / h).collect();
+            ydd[l - 1] = 0.0;
+            for j in 0..l {
+                forces[d * l + j] = span * span * ydd[j]
+                    - self.alpha_y * (self.beta_y * (goal[d] - y[j]) - yd[j] * span);
+            }
+        }
+        let _ = start;
+        // X, `K × L`: the kernels at the demonstration's phase, times the phase.
+        let mut x = vec![0.0; k * l];
+        let mut column = vec![0.0; k];
+        for (j, t) in times.iter().enumerate() {
+            let z = math::exp(-self.alpha_z * (t - times[0]) / span);
+            self.normalised_kernels(z, &mut column);
+            for i in 0..k {
+                x[i * l + j] = z * column[i];
+            }
+        }
+        // (X Xᵀ + λ I) W = X F, column-major `K × K` and `K × D`.
+        let mut a = vec![0.0; k * k];
+        for r in 0..k {
+            for c in 0..k {
+                let dot: f64 = (0..l).map(|j| x[r * l + j] * x[c * l + j]).sum();
+                a[c * k + r] = dot + if r == c { regularization } else { 0.0 };
+            }
+        }
+        let mut b = vec![0.0; k * dims];
+        for d in 0..dims {
+            for r in 0..k {
+                b[d * k + r] = (0..l).map(|j| x[r * l + j] * forces[d * l + j]).sum();
+            }
+        }
+        solved_weights(&mut a, &mut b, k, k, dims)
+    }
+
+    /// The rollout fit (see [`CompatLearner::RolloutFit`]).
+    fn fit_rollout(
+        &self,
+        times: &[f64],
+        points: &[f64],
+        dims: usize,
+        regularization: f64,
+    ) -> Result<Weights> {
+        let l = times.len();
+        let k = self.kernels();
+        let samples = self.times(self.execution_time)?;
+        let rows = samples.len() - 1;
+        let (start, goal) = (&points[..dims], &points[(l - 1) * dims..]);
+        // The open loop is linear in the weights: `y = y_free + Σ_i w_i G_i`, with `G_i` the
+        // response to a unit weight on kernel `i` from rest at 0 toward 0 (the same for every
+        // dimension).
+        let mut unit = Weights::zeros(1, k)?;
+        let mut a = vec![0.0; (rows + k) * k];
+        let (mut kernels, mut scratch) = (vec![0.0; k], Scratch::new(k));
+        for i in 0..k {
+            unit.set(0, i, 1.0)?;
+            let (mut y, mut yd) = ([0.0], [0.0]);
+            for (r, pair) in samples.windows(2).enumerate() {
+                self.integrate(
+                    &unit,
+                    pair[0],
+                    pair[1],
+                    &[0.0],
+                    &mut y,
+                    &mut yd,
+                    &mut kernels,
+                    &mut scratch,
+                );
+                a[i * (rows + k) + r] = y[0];
+            }
+            unit.set(0, i, 0.0)?;
+        }
+        let free = Weights::zeros(dims, k)?;
+        let free_run = self.open_loop(&free, start, goal, None)?;
+        let mut b = vec![0.0; (rows + k) * dims];
+        let span = times[l - 1] - times[0];
+        for (r, t) in samples.iter().skip(1).enumerate() {
+            // The demonstration at the same fraction of its span.
+            let s = times[0] + (t / self.execution_time).min(1.0) * span;
+            let j = times.partition_point(|v| *v <= s).clamp(1, l - 1);
+            let u = ((s - times[j - 1]) / (times[j] - times[j - 1])).clamp(0.0, 1.0);
+            for d in 0..dims {
+                let p = points[(j - 1) * dims + d] * (1.0 - u) + points[j * dims + d] * u;
+                b[d * (rows + k) + r] = p - free_run.positions[(r + 1) * dims + d];
+            }
+        }
+        // The ridge rows `√λ s I`, `s` the largest column norm.
+        if regularization > 0.0 {
+            let scale = (0..k)
+                .map(|i| {
+                    math::sqrt(
+                        a[i * (rows + k)..i * (rows + k) + rows]
+                            .iter()
+                            .map(|v| v * v)
+                            .sum::<f64>(),
+                    )
+                })
+                .fold(0.0, f64::max);
+            for i in 0..k {
+                a[i * (rows + k) + rows + i] = math::sqrt(regularization) * scale;
+            }
+        }
+        solved_weights(&mut a, &mut b, rows + k, k, dims)
+    }
+}
+
+/// The phase and normalised kernels of the last sub-step's time, kept so that the unit
+/// responses of a fit and every dimension of a step share them.
+struct Scratch {
+    time: f64,
+    phase: f64,
+    kernels: Vec<f64>,
+}
+
+impl Scratch {
+    fn new(k: usize) -> Self {
+        Self {
+            time: f64::NAN,
+            phase: 0.0,
+            kernels: vec![0.0; k],
+        }
+    }
+
+    /// The phase at `t`, with the normalised kernels there written to `out`.
+    fn kernels_at(&mut self, dmp: &CompatDmp, t: f64, out: &mut [f64]) -> f64 {
+        if t.to_bits() != self.time.to_bits() {
+            self.time = t;
+            self.phase = dmp.phase(t);
+            dmp.normalised_kernels(self.phase, &mut self.kernels);
+        }
+        out.copy_from_slice(&self.kernels);
+        self.phase
+    }
+}
+
+/// numpy's `gradient` with unit spacing: one-sided at the ends, central inside.
+fn gradient(values: &[f64]) -> Vec<f64> {
+    let n = values.len();
+    (0..n)
+        .map(|j| match j {
+            0 => values[1] - values[0],
+            _ if j == n - 1 => values[n - 1] - values[n - 2],
+            _ => (values[j + 1] - values[j - 1]) / 2.0,
+        })
+        .collect()
+}
+
+/// The least squares `A X = B` (column-major `rows × k`, `rows × dims`) as `D × K` weights.
+fn solved_weights(
+    a: &mut [f64],
+    b: &mut [f64],
+    rows: usize,
+    k: usize,
+    dims: usize,
+) -> Result<Weights> {
+    let tolerance = (rows.max(k) as f64) * f64::EPSILON;
+    let solved = least_squares::solve(a, b, rows, k, tolerance).ok_or(Error::Degenerate {
+        reason: "the least-squares solution is not finite",
+    })?;
+    if solved.solution.iter().any(|v| !v.is_finite()) {
+        return Err(Error::Degenerate {
+            reason: "the least-squares solution is not finite",
+        });
+    }
+    let rows_out: Vec<Vec<f64>> = solved
+        .solution
+        .chunks_exact(k)
+        .take(dims)
+        .map(<[f64]>::to_vec)
+        .collect();
+    Weights::from_rows(&rows_out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kernels_are_placed_as_movement_primitives_places_them() {
+        let dmp = CompatDmp::new(10, 1.0, 0.01).expect("valid");
+        assert!((dmp.alpha_z - 4.605_170_185_988_091).abs() < 1e-15);
+        assert_eq!(dmp.centres[0], 1.0);
+        assert!((dmp.centres[9] - 0.01).abs() < 1e-15, "last centre at z(T)");
+        assert!((dmp.widths[0] - 1.391_057_70).abs() < 1e-7, "h_1");
+        assert_eq!(dmp.widths[9], dmp.widths[8]);
+    }
+
+    #[test]
+    fn open_loop_samples_every_dt_up_to_the_execution_time() {
+        let dmp = CompatDmp::new(10, 1.0, 0.01).expect("valid");
+        let w = Weights::zeros(2, 10).expect("valid");
+        let run = dmp
+            .open_loop(&w, &[0.0, 1.0], &[1.0, 0.0], None)
+            .expect("runs");
+        assert_eq!(run.times.len(), 101);
+        assert_eq!(run.positions.len(), 202);
+        let end = &run.positions[200..];
+        assert!(
+            (end[0] - 1.0).abs() < 0.01 && end[1].abs() < 0.01,
+            "{end:?}"
+        );
+    }
+
+    #[test]
+    fn rollout_fit_follows_a_demonstration() {
+        let dmp = CompatDmp::new(10, 1.0, 0.01).expect("valid");
+        let n = 1000;
+        let times: Vec<f64> = (0..n).map(|j| j as f64 / (n - 1) as f64).collect();
+        let points: Vec<f64> = times
+            .iter()
+            .flat_map(|t| {
+                let s = math::sin(core::f64::consts::PI * t);
+                [0.5 * math::cos(2.0 * core::f64::consts::PI * t), s * s]
+            })
+            .collect();
+        for learner in [CompatLearner::RolloutFit, CompatLearner::Forces] {
+            let w = dmp.imitate(&times, &points, 2, 0.0, learner).expect("fits");
+            let run = dmp
+                .open_loop(&w, &points[..2], &points[2 * (n - 1)..], None)
+                .expect("runs");
+            let worst = run
+                .times
+                .iter()
+                .enumerate()
+                .map(|(r, t)| {
+                    let j = math::round(t * (n - 1) as f64) as usize;
+                    let j = j.min(n - 1);
+                    (0..2)
+                        .map(|d| math::abs(run.positions[r * 2 + d] - points[j * 2 + d]))
+                        .fold(0.0, f64::max)
+                })
+                .fold(0.0, f64::max);
+            assert!(worst < 0.02, "{learner:?}: largest error {worst}");
+        }
+    }
+
+    #[test]
+    fn bad_input_is_refused() {
+        assert!(CompatDmp::new(1, 1.0, 0.01).is_err(), "K = 1");
+        assert!(CompatDmp::new(10, -1.0, 0.01).is_err(), "negative time");
+        assert!(CompatDmp::new(10, 1.0, f64::NAN).is_err(), "NaN dt");
+        let dmp = CompatDmp::new(10, 1.0, 0.01).expect("valid");
+        let w = Weights::zeros(2, 10).expect("valid");
+        assert!(
+            dmp.open_loop(&w, &[0.0], &[1.0], None).is_err(),
+            "1-D task, 2-D weights"
+        );
+        assert!(
+            dmp.imitate(&[0.0, 0.0], &[0.0, 1.0], 1, 0.0, CompatLearner::Forces)
+                .is_err(),
+            "times that do not increase"
+        );
+    }
+}
