@@ -22,7 +22,7 @@ use alloc::vec;
 use alloc::vec::Vec;
 
 use crate::error::{Error, Result, ensure_finite, ensure_len, ensure_positive};
-use crate::kernels::least_squares;
+use crate::kernels::{exp, least_squares};
 use crate::math;
 use crate::system::MAX_STEPS;
 use crate::weights::{MAX_KERNELS, Weights};
@@ -181,7 +181,7 @@ impl CompatDmp {
         let mut sum = 0.0;
         for ((o, c), h) in out.iter_mut().zip(&self.centres).zip(&self.widths) {
             let d = z - c;
-            *o = math::exp(-h * (d * d));
+            *o = exp::exp(-h * (d * d));
             sum += *o;
         }
         for o in out.iter_mut() {
@@ -327,6 +327,9 @@ impl CompatDmp {
         ensure_len("start coordinates", dims, start.len())?;
         ensure_finite("start", start)?;
         ensure_finite("goal", goal)?;
+        if let Ok(schedule) = self.schedule(run_t) {
+            return self.open_loop_scheduled(&schedule, weights, start, goal);
+        }
         let times = self.times(run_t.unwrap_or(self.execution_time))?;
         let mut positions = Vec::with_capacity(times.len() * dims);
         let mut velocities = Vec::with_capacity(times.len() * dims);
@@ -486,35 +489,34 @@ impl CompatDmp {
     ) -> Result<Weights> {
         let l = times.len();
         let k = self.kernels();
-        let samples = self.times(self.execution_time)?;
+        let schedule = self.schedule(None)?;
+        let samples = schedule.times.clone();
         let rows = samples.len() - 1;
         let (start, goal) = (&points[..dims], &points[(l - 1) * dims..]);
         // The open loop is linear in the weights: `y = y_free + Σ_i w_i G_i`, with `G_i` the
         // response to a unit weight on kernel `i` from rest at 0 toward 0 (the same for every
         // dimension).
-        let mut unit = Weights::zeros(1, k)?;
         let mut a = vec![0.0; (rows + k) * k];
-        let (mut kernels, mut scratch) = (vec![0.0; k], Scratch::new(k));
+        let time = self.execution_time;
+        let time_squared = time * time;
         for i in 0..k {
-            unit.set(0, i, 1.0)?;
-            let (mut y, mut yd) = ([0.0], [0.0]);
-            for (r, pair) in samples.windows(2).enumerate() {
-                self.integrate(
-                    &unit,
-                    pair[0],
-                    pair[1],
-                    &[0.0],
-                    &mut y,
-                    &mut yd,
-                    &mut kernels,
-                    &mut scratch,
-                );
-                a[i * (rows + k) + r] = y[0];
+            let (mut y, mut yd) = (0.0, 0.0);
+            let mut from = 0;
+            for (r, end) in schedule.ends.iter().enumerate() {
+                for s in from..*end {
+                    let f = schedule.phases[s] * schedule.kernels[s * k + i];
+                    let ydd =
+                        (self.alpha_y * (self.beta_y * (0.0 - y) - time * yd) + f) / time_squared;
+                    let dt = schedule.steps[s];
+                    yd += dt * ydd;
+                    y += dt * yd;
+                }
+                from = *end;
+                a[i * (rows + k) + r] = y;
             }
-            unit.set(0, i, 0.0)?;
         }
         let free = Weights::zeros(dims, k)?;
-        let free_run = self.open_loop(&free, start, goal, None)?;
+        let free_run = self.open_loop_scheduled(&schedule, &free, start, goal)?;
         let mut b = vec![0.0; (rows + k) * dims];
         let span = times[l - 1] - times[0];
         for (r, t) in samples.iter().skip(1).enumerate() {
@@ -544,6 +546,145 @@ impl CompatDmp {
             }
         }
         solved_weights(&mut a, &mut b, rows + k, k, dims)
+    }
+}
+
+/// The Euler sub-steps of a run between given sample times, with the phase and normalised
+/// kernels at the end of each: computed once, they serve every dimension and every unit
+/// response of a fit. The numbers are those of integrating step by step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CompatSchedule {
+    /// The sample times.
+    times: Vec<f64>,
+    /// Where each sample's sub-steps end in `steps` (sample `i + 1`'s are
+    /// `ends[i - 1]..ends[i]`, the first from 0).
+    ends: Vec<usize>,
+    /// Each sub-step's length.
+    steps: Vec<f64>,
+    /// Each sub-step's phase at its end.
+    phases: Vec<f64>,
+    /// The normalised kernels at the end of each sub-step, `K` a sub-step.
+    kernels: Vec<f64>,
+}
+
+impl CompatSchedule {
+    /// The sample times.
+    #[must_use]
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+}
+
+/// The largest schedule kept in memory (values), about 64 MB.
+const MAX_SCHEDULE_VALUES: usize = 8_000_000;
+
+impl CompatDmp {
+    /// The sub-steps of an open loop of `run_t` seconds (the execution time if `None`).
+    ///
+    /// # Errors
+    /// As [`CompatDmp::times`], and [`Error::InvalidParameter`] for a run whose schedule would
+    /// hold more than 8·10⁶ values.
+    pub fn schedule(&self, run_t: Option<f64>) -> Result<CompatSchedule> {
+        let times = self.times(run_t.unwrap_or(self.execution_time))?;
+        let k = self.kernels();
+        let estimate = (times.last().copied().unwrap_or(0.0) / self.int_dt) as usize + times.len();
+        if estimate.saturating_mul(k + 2) > MAX_SCHEDULE_VALUES {
+            return Err(Error::InvalidParameter {
+                name: "run_t",
+                reason: "the run is too long to tabulate: step it instead",
+            });
+        }
+        let mut schedule = CompatSchedule {
+            ends: Vec::with_capacity(times.len()),
+            steps: Vec::with_capacity(estimate),
+            phases: Vec::with_capacity(estimate),
+            kernels: Vec::with_capacity(estimate * k),
+            times,
+        };
+        let mut column = vec![0.0; k];
+        for i in 1..schedule.times.len() {
+            let (last_t, t) = (schedule.times[i - 1], schedule.times[i]);
+            if t > 0.0 {
+                let mut current = last_t;
+                while current < t {
+                    let dt = if t - current < self.int_dt {
+                        t - current
+                    } else {
+                        self.int_dt
+                    };
+                    current += dt;
+                    let z = self.phase(current);
+                    self.normalised_kernels(z, &mut column);
+                    schedule.steps.push(dt);
+                    schedule.phases.push(z);
+                    schedule.kernels.extend_from_slice(&column);
+                }
+            }
+            schedule.ends.push(schedule.steps.len());
+        }
+        Ok(schedule)
+    }
+
+    /// [`CompatDmp::open_loop`] on a precomputed [`CompatDmp::schedule`] (the same numbers).
+    ///
+    /// # Errors
+    /// As [`CompatDmp::open_loop`].
+    pub fn open_loop_scheduled(
+        &self,
+        schedule: &CompatSchedule,
+        weights: &Weights,
+        start: &[f64],
+        goal: &[f64],
+    ) -> Result<CompatRollout> {
+        let dims = goal.len();
+        self.ensure_weights(weights, dims)?;
+        ensure_len("start coordinates", dims, start.len())?;
+        ensure_finite("start", start)?;
+        ensure_finite("goal", goal)?;
+        let samples = schedule.times.len();
+        let mut positions = vec![0.0; samples * dims];
+        let mut velocities = vec![0.0; samples * dims];
+        let k = self.kernels();
+        let time = self.execution_time;
+        let time_squared = time * time;
+        for d in 0..dims {
+            let row = weights.row(d);
+            let (mut y, mut yd) = (start[d], 0.0);
+            positions[d] = y;
+            let mut from = 0;
+            for (i, end) in schedule.ends.iter().enumerate() {
+                for s in from..*end {
+                    let mut dot = 0.0;
+                    for (w, v) in row.iter().zip(&schedule.kernels[s * k..(s + 1) * k]) {
+                        dot += w * v;
+                    }
+                    let f = schedule.phases[s] * dot;
+                    let ydd = (self.alpha_y * (self.beta_y * (goal[d] - y) - time * yd) + f)
+                        / time_squared;
+                    let dt = schedule.steps[s];
+                    yd += dt * ydd;
+                    y += dt * yd;
+                }
+                from = *end;
+                positions[(i + 1) * dims + d] = y;
+                velocities[(i + 1) * dims + d] = yd;
+            }
+        }
+        if let Some(index) = positions
+            .iter()
+            .chain(velocities.iter())
+            .position(|v| crate::error::diverged(*v))
+        {
+            return Err(Error::Diverged {
+                step: (index % positions.len()) / dims.max(1),
+                quantity: "position or velocity",
+            });
+        }
+        Ok(CompatRollout {
+            times: schedule.times.clone(),
+            positions,
+            velocities,
+        })
     }
 }
 
@@ -674,6 +815,33 @@ mod tests {
                 })
                 .fold(0.0, f64::max);
             assert!(worst < 0.02, "{learner:?}: largest error {worst}");
+        }
+    }
+
+    #[test]
+    fn the_tabulated_open_loop_is_the_stepped_one_bit_for_bit() {
+        let dmp = CompatDmp::new(7, 1.3, 0.013).expect("valid");
+        let rows: Vec<Vec<f64>> = (0..2)
+            .map(|d| {
+                (0..7)
+                    .map(|i| (i as f64 - 3.0) * (d as f64 + 1.5) * 40.0)
+                    .collect()
+            })
+            .collect();
+        let w = Weights::from_rows(&rows).expect("valid");
+        let (start, goal) = ([0.2, -0.4], [1.0, 0.5]);
+        let run = dmp.open_loop(&w, &start, &goal, None).expect("runs");
+        let (mut y, mut yd) = (start.to_vec(), vec![0.0; 2]);
+        for (i, pair) in run.times.windows(2).enumerate() {
+            dmp.step(&w, pair[0], pair[1], &goal, &mut y, &mut yd)
+                .expect("steps");
+            for d in 0..2 {
+                assert_eq!(
+                    y[d].to_bits(),
+                    run.positions[(i + 1) * 2 + d].to_bits(),
+                    "sample {i} dimension {d}"
+                );
+            }
         }
     }
 

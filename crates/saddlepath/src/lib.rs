@@ -81,7 +81,7 @@ mod kernels;
 mod math;
 
 pub use activations::Activations;
-pub use compat::{CompatDmp, CompatLearner, CompatRollout};
+pub use compat::{CompatDmp, CompatLearner, CompatRollout, CompatSchedule};
 pub use cost::{CostBreakdown, CostKind};
 pub use dmp::{Dmp, KernelSpacing, KernelWidths};
 pub use error::{Error, Result};
