@@ -86,6 +86,7 @@ pub fn test(root: &Path, long: bool) -> Result {
             "--workspace",
         ])))
     })?;
+    crate::python::test(&mut steps, root)?;
     steps.run("library without default features", || {
         cmd::run(&mut with_test_env(cargo(&[
             "test",

@@ -9,6 +9,7 @@ mod e2e;
 mod json;
 mod lockfile;
 mod performance;
+mod python;
 mod serve;
 mod setup;
 mod site;

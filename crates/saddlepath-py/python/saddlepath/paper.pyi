@@ -1,0 +1,23 @@
+from typing import Literal
+
+import numpy.typing as npt
+
+from ._saddlepath import DMP, SMP, FloatArray
+
+def presets() -> list[str]: ...
+def preset(name: str) -> tuple[FloatArray, FloatArray, FloatArray]: ...
+def script_cost(
+    model: Literal["dmp", "smp"],
+    weights: npt.ArrayLike,
+    preset: str = "circle",
+    seed: int = 1,
+    noise: float = 1e-9,
+) -> dict[str, float]: ...
+def learn_reference(
+    model: Literal["dmp", "smp"], preset: str = "circle", n_weights: int = 10, seed: int = 1
+) -> FloatArray: ...
+def fig4_table(
+    preset: str = "circle", n_weights: int = 10, seed: int = 1, noise: float = 1e-9
+) -> dict[str, dict[str, dict[str, float]]]: ...
+def dmp(n_dims: int = 2, n_weights_per_dim: int = 10) -> DMP: ...
+def smp(n_dims: int = 2, n_saddles: int = 10, seed: int = 1) -> SMP: ...
