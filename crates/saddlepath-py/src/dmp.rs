@@ -15,8 +15,8 @@ use crate::{array1, count, demonstration, matrix, positive, value_error, vector,
 #[derive(Debug, Clone)]
 enum Kind {
     /// movement_primitives' (`saddlepath::compat`), with the sub-steps of its default open
-    /// loop tabulated once (`None` for a run too long to tabulate).
-    Compat(CompatDmp, Option<CompatSchedule>),
+    /// loop tabulated at first use (`Some(None)` for a run too long to tabulate).
+    Compat(CompatDmp, Option<Option<CompatSchedule>>),
     /// The paper's (eqs. 1-4) on the library's transformation system.
     Paper {
         dmp: saddlepath::Dmp,
@@ -58,6 +58,14 @@ pub struct Dmp {
 }
 
 impl Dmp {
+    /// The compat variant's tabulated default run, made at the first call.
+    fn schedule(&mut self) -> Option<&CompatSchedule> {
+        match &mut self.kind {
+            Kind::Compat(c, cached) => cached.get_or_insert_with(|| c.schedule(None).ok()).as_ref(),
+            Kind::Paper { .. } => None,
+        }
+    }
+
     fn kernels(&self) -> usize {
         self.weights.kernels()
     }
@@ -164,8 +172,7 @@ impl Dmp {
                     beta_y.unwrap_or(saddlepath::compat::COMPAT_BETA_Y),
                 )
                 .map_err(value_error)?;
-                let schedule = dmp.schedule(None).ok();
-                (Kind::Compat(dmp, schedule), k)
+                (Kind::Compat(dmp, None), k)
             }
             "paper" => {
                 let k = count(n_weights_per_dim, "n_weights_per_dim", 1)?;
@@ -237,16 +244,27 @@ impl Dmp {
         let l = times.len();
         let start = points[..dims].to_vec();
         let goal = points[(l - 1) * dims..].to_vec();
-        let weights = match &self.kind {
-            Kind::Compat(c, _) => c
-                .imitate(
-                    &times,
-                    &points,
-                    dims,
-                    regularization_coefficient,
-                    self.learner,
-                )
-                .map_err(value_error)?,
+        let learner = self.learner;
+        let weights = match &mut self.kind {
+            Kind::Compat(c, cached) => {
+                let schedule = match learner {
+                    CompatLearner::RolloutFit => {
+                        cached.get_or_insert_with(|| c.schedule(None).ok()).as_ref()
+                    }
+                    CompatLearner::Forces => None,
+                };
+                match schedule {
+                    Some(schedule) => c.imitate_scheduled(
+                        schedule,
+                        &times,
+                        &points,
+                        dims,
+                        regularization_coefficient,
+                    ),
+                    None => c.imitate(&times, &points, dims, regularization_coefficient, learner),
+                }
+                .map_err(value_error)?
+            }
             Kind::Paper { dmp, system } => {
                 let path =
                     Trajectory::new(dims, uniform_in_time(&times, &points, dims), goal.clone())
@@ -318,7 +336,7 @@ impl Dmp {
     /// ``"euler-cython"`` (movement_primitives' names for it).
     #[pyo3(signature = (run_t=None, step_function="euler"))]
     fn open_loop<'py>(
-        &self,
+        &mut self,
         py: Python<'py>,
         run_t: Option<f64>,
         step_function: &str,
@@ -332,9 +350,12 @@ impl Dmp {
             positive(r, "run_t")?;
         }
         let dims = self.n_dims;
+        if run_t.is_none() {
+            self.schedule();
+        }
         let (times, positions) = match &self.kind {
             Kind::Compat(c, schedule) => {
-                let run = match (schedule, run_t) {
+                let run = match (schedule.as_ref().and_then(Option::as_ref), run_t) {
                     (Some(s), None) => {
                         c.open_loop_scheduled(s, &self.weights, &self.start_y, &self.goal_y)
                     }

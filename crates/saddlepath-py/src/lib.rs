@@ -74,14 +74,12 @@ fn type_name(obj: &Bound<'_, PyAny>) -> String {
 
 /// A vector of `len` finite floats (a 1-D array, or anything of that many elements).
 pub(crate) fn vector(obj: &Bound<'_, PyAny>, name: &str, len: usize) -> PyResult<Vec<f64>> {
-    if let Ok(a) = obj.cast::<numpy::PyArray1<f64>>() {
-        let readonly = a.readonly();
-        if let Ok(values) = readonly.as_slice()
-            && values.len() == len
-        {
-            finite(values, name)?;
-            return Ok(values.to_vec());
-        }
+    if let Ok(a) = obj.cast::<numpy::PyArray1<f64>>()
+        && let Ok(values) = a.to_vec()
+        && values.len() == len
+    {
+        finite(&values, name)?;
+        return Ok(values);
     }
     let a = floats(obj, name)?;
     if a.shape.len() > 1 || a.values.len() != len {

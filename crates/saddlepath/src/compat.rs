@@ -173,7 +173,7 @@ impl CompatDmp {
     /// The phase `z(t) = exp(−α_z t / T)`.
     #[must_use]
     pub fn phase(&self, t: f64) -> f64 {
-        math::exp(-self.alpha_z * t / self.execution_time)
+        exp::exp(-self.alpha_z * t / self.execution_time)
     }
 
     /// The normalised Gaussians `ψ_i(z) / Σ_j ψ_j(z)` at phase `z`, into `out` (`K` values).
@@ -244,18 +244,8 @@ impl CompatDmp {
                 reason: "the step would need more than 10000000 sub-steps",
             });
         }
-        let mut kernels = vec![0.0; self.kernels()];
-        let mut scratch = Scratch::new(self.kernels());
-        self.integrate(
-            weights,
-            last_t,
-            t,
-            goal,
-            position,
-            velocity,
-            &mut kernels,
-            &mut scratch,
-        );
+        let schedule = self.tabulate(vec![last_t, t])?;
+        self.advance(&schedule, 0, weights, goal, position, velocity);
         if position
             .iter()
             .chain(velocity.iter())
@@ -388,41 +378,31 @@ impl CompatDmp {
         regularization: f64,
         learner: CompatLearner,
     ) -> Result<Weights> {
-        if dims == 0 {
-            return Err(Error::InvalidParameter {
-                name: "dimensions",
-                reason: "must be at least 1",
-            });
-        }
-        ensure_len(
-            "demonstration values (samples × dimensions)",
-            times.len() * dims,
-            points.len(),
-        )?;
-        ensure_finite("times", times)?;
-        ensure_finite("positions", points)?;
-        if times.len() < 2 {
-            return Err(Error::InvalidParameter {
-                name: "T",
-                reason: "a demonstration needs at least two samples",
-            });
-        }
-        if times.windows(2).any(|w| w[1] <= w[0]) {
-            return Err(Error::InvalidParameter {
-                name: "T",
-                reason: "the times must increase strictly",
-            });
-        }
-        if !(regularization >= 0.0 && regularization.is_finite()) {
-            return Err(Error::InvalidParameter {
-                name: "regularization_coefficient",
-                reason: "must be finite and at least 0",
-            });
-        }
+        check_demonstration(times, points, dims, regularization)?;
         match learner {
             CompatLearner::Forces => self.imitate_forces(times, points, dims, regularization),
-            CompatLearner::RolloutFit => self.fit_rollout(times, points, dims, regularization),
+            CompatLearner::RolloutFit => {
+                let schedule = self.schedule(None)?;
+                self.fit_rollout(&schedule, times, points, dims, regularization)
+            }
         }
+    }
+
+    /// [`CompatDmp::imitate`] with [`CompatLearner::RolloutFit`] on this DMP's precomputed
+    /// [`CompatDmp::schedule`]`(None)` (the same weights).
+    ///
+    /// # Errors
+    /// As [`CompatDmp::imitate`].
+    pub fn imitate_scheduled(
+        &self,
+        schedule: &CompatSchedule,
+        times: &[f64],
+        points: &[f64],
+        dims: usize,
+        regularization: f64,
+    ) -> Result<Weights> {
+        check_demonstration(times, points, dims, regularization)?;
+        self.fit_rollout(schedule, times, points, dims, regularization)
     }
 
     /// movement_primitives' `dmp_imitate` (see [`CompatLearner::Forces`]).
@@ -482,6 +462,7 @@ impl CompatDmp {
     /// The rollout fit (see [`CompatLearner::RolloutFit`]).
     fn fit_rollout(
         &self,
+        schedule: &CompatSchedule,
         times: &[f64],
         points: &[f64],
         dims: usize,
@@ -489,7 +470,6 @@ impl CompatDmp {
     ) -> Result<Weights> {
         let l = times.len();
         let k = self.kernels();
-        let schedule = self.schedule(None)?;
         let samples = schedule.times.clone();
         let rows = samples.len() - 1;
         let (start, goal) = (&points[..dims], &points[(l - 1) * dims..]);
@@ -499,24 +479,28 @@ impl CompatDmp {
         let mut a = vec![0.0; (rows + k) * k];
         let time = self.execution_time;
         let time_squared = time * time;
-        for i in 0..k {
-            let (mut y, mut yd) = (0.0, 0.0);
-            let mut from = 0;
-            for (r, end) in schedule.ends.iter().enumerate() {
-                for s in from..*end {
-                    let f = schedule.phases[s] * schedule.kernels[s * k + i];
+        // All `K` responses advance together: independent chains, so the steps pipeline.
+        let (mut y, mut yd) = (vec![0.0; k], vec![0.0; k]);
+        let mut from = 0;
+        for (r, end) in schedule.ends.iter().enumerate() {
+            for s in from..*end {
+                let (z, dt) = (schedule.phases[s], schedule.steps[s]);
+                let column = &schedule.kernels[s * k..(s + 1) * k];
+                for ((y, yd), v) in y.iter_mut().zip(yd.iter_mut()).zip(column) {
+                    let f = z * v;
                     let ydd =
-                        (self.alpha_y * (self.beta_y * (0.0 - y) - time * yd) + f) / time_squared;
-                    let dt = schedule.steps[s];
-                    yd += dt * ydd;
-                    y += dt * yd;
+                        (self.alpha_y * (self.beta_y * (0.0 - *y) - time * *yd) + f) / time_squared;
+                    *yd += dt * ydd;
+                    *y += dt * *yd;
                 }
-                from = *end;
-                a[i * (rows + k) + r] = y;
+            }
+            from = *end;
+            for (i, v) in y.iter().enumerate() {
+                a[i * (rows + k) + r] = *v;
             }
         }
         let free = Weights::zeros(dims, k)?;
-        let free_run = self.open_loop_scheduled(&schedule, &free, start, goal)?;
+        let free_run = self.open_loop_scheduled(schedule, &free, start, goal)?;
         let mut b = vec![0.0; (rows + k) * dims];
         let span = times[l - 1] - times[0];
         for (r, t) in samples.iter().skip(1).enumerate() {
@@ -586,8 +570,14 @@ impl CompatDmp {
     /// hold more than 8·10⁶ values.
     pub fn schedule(&self, run_t: Option<f64>) -> Result<CompatSchedule> {
         let times = self.times(run_t.unwrap_or(self.execution_time))?;
+        self.tabulate(times)
+    }
+
+    /// The sub-steps between consecutive `times` (see [`CompatDmp::schedule`]).
+    fn tabulate(&self, times: Vec<f64>) -> Result<CompatSchedule> {
         let k = self.kernels();
-        let estimate = (times.last().copied().unwrap_or(0.0) / self.int_dt) as usize + times.len();
+        let span = times.last().copied().unwrap_or(0.0) - times.first().copied().unwrap_or(0.0);
+        let estimate = (span / self.int_dt) as usize + times.len();
         if estimate.saturating_mul(k + 2) > MAX_SCHEDULE_VALUES {
             return Err(Error::InvalidParameter {
                 name: "run_t",
@@ -601,7 +591,8 @@ impl CompatDmp {
             kernels: Vec::with_capacity(estimate * k),
             times,
         };
-        let mut column = vec![0.0; k];
+        // The sub-steps and their end times, as `step` takes them.
+        let mut ends_t = Vec::with_capacity(estimate);
         for i in 1..schedule.times.len() {
             let (last_t, t) = (schedule.times[i - 1], schedule.times[i]);
             if t > 0.0 {
@@ -613,16 +604,71 @@ impl CompatDmp {
                         self.int_dt
                     };
                     current += dt;
-                    let z = self.phase(current);
-                    self.normalised_kernels(z, &mut column);
                     schedule.steps.push(dt);
-                    schedule.phases.push(z);
-                    schedule.kernels.extend_from_slice(&column);
+                    ends_t.push(current);
                 }
             }
             schedule.ends.push(schedule.steps.len());
         }
+        // The phases and the kernels in whole-series passes (one batch `exp` each): the same
+        // operations on each value as `phase` and `normalised_kernels`.
+        schedule.phases = ends_t
+            .iter()
+            .map(|t| -self.alpha_z * t / self.execution_time)
+            .collect();
+        exp::exp_in_place(&mut schedule.phases);
+        for z in &schedule.phases {
+            for (c, h) in self.centres.iter().zip(&self.widths) {
+                let d = z - c;
+                schedule.kernels.push(-h * (d * d));
+            }
+        }
+        exp::exp_in_place(&mut schedule.kernels);
+        for column in schedule.kernels.chunks_exact_mut(k) {
+            let mut sum = 0.0;
+            for v in column.iter() {
+                sum += *v;
+            }
+            for v in column.iter_mut() {
+                *v /= sum;
+            }
+        }
         Ok(schedule)
+    }
+
+    /// Integrates sample `sample`'s sub-steps of `schedule` from the state given.
+    fn advance(
+        &self,
+        schedule: &CompatSchedule,
+        sample: usize,
+        weights: &Weights,
+        goal: &[f64],
+        position: &mut [f64],
+        velocity: &mut [f64],
+    ) {
+        let k = self.kernels();
+        let time = self.execution_time;
+        let time_squared = time * time;
+        let from = match sample {
+            0 => 0,
+            _ => schedule.ends.get(sample - 1).copied().unwrap_or(0),
+        };
+        let end = schedule.ends.get(sample).copied().unwrap_or(from);
+        for s in from..end {
+            let (z, dt) = (schedule.phases[s], schedule.steps[s]);
+            let column = &schedule.kernels[s * k..(s + 1) * k];
+            for (d, (y, yd)) in position.iter_mut().zip(velocity.iter_mut()).enumerate() {
+                let mut dot = 0.0;
+                for (w, v) in weights.row(d).iter().zip(column) {
+                    dot += w * v;
+                }
+                let f = z * dot;
+                let ydd =
+                    (self.alpha_y * (self.beta_y * (goal[d] - *y) - time * *yd) + f) / time_squared;
+                *yd += dt * ydd;
+                *y += dt * *yd;
+            }
+        }
     }
 
     /// [`CompatDmp::open_loop`] on a precomputed [`CompatDmp::schedule`] (the same numbers).
@@ -647,28 +693,28 @@ impl CompatDmp {
         let k = self.kernels();
         let time = self.execution_time;
         let time_squared = time * time;
-        for d in 0..dims {
-            let row = weights.row(d);
-            let (mut y, mut yd) = (start[d], 0.0);
-            positions[d] = y;
-            let mut from = 0;
-            for (i, end) in schedule.ends.iter().enumerate() {
-                for s in from..*end {
+        let (mut y, mut yd) = (start.to_vec(), vec![0.0; dims]);
+        positions[..dims].copy_from_slice(start);
+        let mut from = 0;
+        for (i, end) in schedule.ends.iter().enumerate() {
+            for s in from..*end {
+                let (z, dt) = (schedule.phases[s], schedule.steps[s]);
+                let column = &schedule.kernels[s * k..(s + 1) * k];
+                for (d, (y, yd)) in y.iter_mut().zip(yd.iter_mut()).enumerate() {
                     let mut dot = 0.0;
-                    for (w, v) in row.iter().zip(&schedule.kernels[s * k..(s + 1) * k]) {
+                    for (w, v) in weights.row(d).iter().zip(column) {
                         dot += w * v;
                     }
-                    let f = schedule.phases[s] * dot;
-                    let ydd = (self.alpha_y * (self.beta_y * (goal[d] - y) - time * yd) + f)
+                    let f = z * dot;
+                    let ydd = (self.alpha_y * (self.beta_y * (goal[d] - *y) - time * *yd) + f)
                         / time_squared;
-                    let dt = schedule.steps[s];
-                    yd += dt * ydd;
-                    y += dt * yd;
+                    *yd += dt * ydd;
+                    *y += dt * *yd;
                 }
-                from = *end;
-                positions[(i + 1) * dims + d] = y;
-                velocities[(i + 1) * dims + d] = yd;
             }
+            from = *end;
+            positions[(i + 1) * dims..(i + 2) * dims].copy_from_slice(&y);
+            velocities[(i + 1) * dims..(i + 2) * dims].copy_from_slice(&yd);
         }
         if let Some(index) = positions
             .iter()
@@ -715,6 +761,47 @@ impl Scratch {
         out.copy_from_slice(&self.kernels);
         self.phase
     }
+}
+
+/// The checks of [`CompatDmp::imitate`].
+fn check_demonstration(
+    times: &[f64],
+    points: &[f64],
+    dims: usize,
+    regularization: f64,
+) -> Result<()> {
+    if dims == 0 {
+        return Err(Error::InvalidParameter {
+            name: "dimensions",
+            reason: "must be at least 1",
+        });
+    }
+    ensure_len(
+        "demonstration values (samples × dimensions)",
+        times.len() * dims,
+        points.len(),
+    )?;
+    ensure_finite("times", times)?;
+    ensure_finite("positions", points)?;
+    if times.len() < 2 {
+        return Err(Error::InvalidParameter {
+            name: "T",
+            reason: "a demonstration needs at least two samples",
+        });
+    }
+    if times.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(Error::InvalidParameter {
+            name: "T",
+            reason: "the times must increase strictly",
+        });
+    }
+    if !(regularization >= 0.0 && regularization.is_finite()) {
+        return Err(Error::InvalidParameter {
+            name: "regularization_coefficient",
+            reason: "must be finite and at least 0",
+        });
+    }
+    Ok(())
 }
 
 /// numpy's `gradient` with unit spacing: one-sided at the ends, central inside.
@@ -835,9 +922,9 @@ mod tests {
         for (i, pair) in run.times.windows(2).enumerate() {
             dmp.step(&w, pair[0], pair[1], &goal, &mut y, &mut yd)
                 .expect("steps");
-            for d in 0..2 {
+            for (d, value) in y.iter().enumerate() {
                 assert_eq!(
-                    y[d].to_bits(),
+                    value.to_bits(),
                     run.positions[(i + 1) * 2 + d].to_bits(),
                     "sample {i} dimension {d}"
                 );
