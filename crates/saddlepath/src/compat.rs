@@ -22,10 +22,11 @@ use alloc::vec;
 use alloc::vec::Vec;
 
 use crate::error::{Error, Result, ensure_finite, ensure_len, ensure_positive};
-use crate::kernels::{exp, least_squares};
+use crate::kernels::exp;
 use crate::math;
 use crate::system::MAX_STEPS;
 use crate::weights::{MAX_KERNELS, Weights};
+use saddlepath_linalg::least_squares;
 
 /// movement_primitives' damping `α_y`.
 pub const COMPAT_ALPHA_Y: f64 = 25.0;
