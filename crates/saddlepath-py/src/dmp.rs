@@ -9,6 +9,8 @@ use saddlepath::{
     Trajectory, TransformationSystem, Weights, rollout,
 };
 
+use std::sync::{Arc, Mutex};
+
 use crate::{array1, count, demonstration, matrix, positive, value_error, vector, weights_from};
 
 /// Which DMP.
@@ -16,7 +18,7 @@ use crate::{array1, count, demonstration, matrix, positive, value_error, vector,
 enum Kind {
     /// movement_primitives' (`saddlepath::compat`), with the sub-steps of its default open
     /// loop tabulated at first use (`Some(None)` for a run too long to tabulate).
-    Compat(CompatDmp, Option<Option<CompatSchedule>>),
+    Compat(CompatDmp, Option<Option<Arc<CompatSchedule>>>),
     /// The paper's (eqs. 1-4) on the library's transformation system.
     Paper {
         dmp: saddlepath::Dmp,
@@ -55,13 +57,34 @@ pub struct Dmp {
     initialized: bool,
     /// The paper variant's stepper, made at the first step.
     runner: Option<Runner>,
+    /// The compat variant's storage for a step's sub-steps, reused from step to step.
+    step_table: CompatSchedule,
+}
+
+/// The last tabulated default run and the DMP it is for: DMPs made with the same constants
+/// (a loop that makes one per demonstration) share it. It depends on the constants only.
+static LAST_SCHEDULE: Mutex<Option<(CompatDmp, Arc<CompatSchedule>)>> = Mutex::new(None);
+
+/// `dmp`'s tabulated default run, from [`LAST_SCHEDULE`] when it is for the same constants.
+fn shared_schedule(dmp: &CompatDmp) -> Option<Arc<CompatSchedule>> {
+    if let Ok(last) = LAST_SCHEDULE.lock()
+        && let Some((constants, schedule)) = last.as_ref()
+        && constants == dmp
+    {
+        return Some(Arc::clone(schedule));
+    }
+    let schedule = Arc::new(dmp.schedule(None).ok()?);
+    if let Ok(mut last) = LAST_SCHEDULE.lock() {
+        *last = Some((dmp.clone(), Arc::clone(&schedule)));
+    }
+    Some(schedule)
 }
 
 impl Dmp {
     /// The compat variant's tabulated default run, made at the first call.
     fn schedule(&mut self) -> Option<&CompatSchedule> {
         match &mut self.kind {
-            Kind::Compat(c, cached) => cached.get_or_insert_with(|| c.schedule(None).ok()).as_ref(),
+            Kind::Compat(c, cached) => cached.get_or_insert_with(|| shared_schedule(c)).as_deref(),
             Kind::Paper { .. } => None,
         }
     }
@@ -214,6 +237,7 @@ impl Dmp {
             current_yd: vec![0.0; n_dims],
             initialized: false,
             runner: None,
+            step_table: CompatSchedule::default(),
         })
     }
 
@@ -249,7 +273,7 @@ impl Dmp {
             Kind::Compat(c, cached) => {
                 let schedule = match learner {
                     CompatLearner::RolloutFit => {
-                        cached.get_or_insert_with(|| c.schedule(None).ok()).as_ref()
+                        cached.get_or_insert_with(|| shared_schedule(c)).as_deref()
                     }
                     CompatLearner::Forces => None,
                 };
@@ -355,7 +379,7 @@ impl Dmp {
         }
         let (times, positions) = match &self.kind {
             Kind::Compat(c, schedule) => {
-                let run = match (schedule.as_ref().and_then(Option::as_ref), run_t) {
+                let run = match (schedule.as_ref().and_then(Option::as_deref), run_t) {
                     (Some(s), None) => {
                         c.open_loop_scheduled(s, &self.weights, &self.start_y, &self.goal_y)
                     }
@@ -408,19 +432,17 @@ impl Dmp {
                 }
                 let last = self.t;
                 let next = self.t + c.dt;
-                let (saved_y, saved_yd) = (self.current_y.clone(), self.current_yd.clone());
-                if let Err(e) = c.step(
+                // Bad input changes nothing; after a divergence, `reset()` starts again.
+                c.step_reusing(
+                    &mut self.step_table,
                     &self.weights,
                     last,
                     next,
                     &self.goal_y,
                     &mut self.current_y,
                     &mut self.current_yd,
-                ) {
-                    self.current_y = saved_y;
-                    self.current_yd = saved_yd;
-                    return Err(value_error(e));
-                }
+                )
+                .map_err(value_error)?;
                 self.last_t = Some(last);
                 self.t = next;
                 Ok((array1(py, &self.current_y), array1(py, &self.current_yd)))

@@ -125,3 +125,15 @@ def test_paper_variant_is_one_parameter_away():
     for k in range(1, 1001):
         y, yd = dmp.step(y, yd)
     np.testing.assert_array_equal(y, Y2[-1])
+
+
+def test_dmps_with_other_constants_in_between_give_the_same_run():
+    w = np.linspace(-50.0, 50.0, 20)
+    runs = []
+    for kw in (dict(), dict(execution_time=2.0), dict(n_weights_per_dim=10)):
+        dmp = DMP(n_dims=2, **kw)
+        dmp.set_weights(w)
+        dmp.configure(start_y=np.zeros(2), goal_y=np.ones(2))
+        runs.append(dmp.open_loop()[1])
+    np.testing.assert_array_equal(runs[0], runs[2])
+    assert runs[1].shape == (201, 2)

@@ -231,33 +231,8 @@ impl CompatDmp {
         position: &mut [f64],
         velocity: &mut [f64],
     ) -> Result<()> {
-        let dims = goal.len();
-        self.ensure_weights(weights, dims)?;
-        ensure_len("position coordinates", dims, position.len())?;
-        ensure_len("velocity coordinates", dims, velocity.len())?;
-        ensure_finite("times", &[last_t, t])?;
-        ensure_finite("goal", goal)?;
-        ensure_finite("position", position)?;
-        ensure_finite("velocity", velocity)?;
-        if t - last_t > self.execution_time * MAX_SUB_STEPS * self.int_dt {
-            return Err(Error::InvalidParameter {
-                name: "t",
-                reason: "the step would need more than 10000000 sub-steps",
-            });
-        }
-        let schedule = self.tabulate(vec![last_t, t])?;
-        self.advance(&schedule, 0, weights, goal, position, velocity);
-        if position
-            .iter()
-            .chain(velocity.iter())
-            .any(|v| crate::error::diverged(*v))
-        {
-            return Err(Error::Diverged {
-                step: 0,
-                quantity: "position or velocity",
-            });
-        }
-        Ok(())
+        let mut table = CompatSchedule::default();
+        self.step_reusing(&mut table, weights, last_t, t, goal, position, velocity)
     }
 
     /// [`CompatDmp::step`] without the checks.
@@ -537,7 +512,7 @@ impl CompatDmp {
 /// The Euler sub-steps of a run between given sample times, with the phase and normalised
 /// kernels at the end of each: computed once, they serve every dimension and every unit
 /// response of a fit. The numbers are those of integrating step by step.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct CompatSchedule {
     /// The sample times.
     times: Vec<f64>,
@@ -576,7 +551,18 @@ impl CompatDmp {
 
     /// The sub-steps between consecutive `times` (see [`CompatDmp::schedule`]).
     fn tabulate(&self, times: Vec<f64>) -> Result<CompatSchedule> {
+        let mut schedule = CompatSchedule {
+            times,
+            ..CompatSchedule::default()
+        };
+        self.tabulate_into(&mut schedule)?;
+        Ok(schedule)
+    }
+
+    /// Fills `schedule`'s sub-steps for its `times`, reusing its storage.
+    fn tabulate_into(&self, schedule: &mut CompatSchedule) -> Result<()> {
         let k = self.kernels();
+        let times = &schedule.times;
         let span = times.last().copied().unwrap_or(0.0) - times.first().copied().unwrap_or(0.0);
         let estimate = (span / self.int_dt) as usize + times.len();
         if estimate.saturating_mul(k + 2) > MAX_SCHEDULE_VALUES {
@@ -585,15 +571,11 @@ impl CompatDmp {
                 reason: "the run is too long to tabulate: step it instead",
             });
         }
-        let mut schedule = CompatSchedule {
-            ends: Vec::with_capacity(times.len()),
-            steps: Vec::with_capacity(estimate),
-            phases: Vec::with_capacity(estimate),
-            kernels: Vec::with_capacity(estimate * k),
-            times,
-        };
-        // The sub-steps and their end times, as `step` takes them.
-        let mut ends_t = Vec::with_capacity(estimate);
+        schedule.ends.clear();
+        schedule.steps.clear();
+        schedule.phases.clear();
+        schedule.kernels.clear();
+        // The sub-steps, as `step` takes them, and the exponents of their end phases.
         for i in 1..schedule.times.len() {
             let (last_t, t) = (schedule.times[i - 1], schedule.times[i]);
             if t > 0.0 {
@@ -606,22 +588,21 @@ impl CompatDmp {
                     };
                     current += dt;
                     schedule.steps.push(dt);
-                    ends_t.push(current);
+                    schedule
+                        .phases
+                        .push(-self.alpha_z * current / self.execution_time);
                 }
             }
             schedule.ends.push(schedule.steps.len());
         }
         // The phases and the kernels in whole-series passes (one batch `exp` each): the same
         // operations on each value as `phase` and `normalised_kernels`.
-        schedule.phases = ends_t
-            .iter()
-            .map(|t| -self.alpha_z * t / self.execution_time)
-            .collect();
         exp::exp_in_place(&mut schedule.phases);
-        for z in &schedule.phases {
-            for (c, h) in self.centres.iter().zip(&self.widths) {
+        schedule.kernels.resize(schedule.phases.len() * k, 0.0);
+        for (column, z) in schedule.kernels.chunks_exact_mut(k).zip(&schedule.phases) {
+            for ((v, c), h) in column.iter_mut().zip(&self.centres).zip(&self.widths) {
                 let d = z - c;
-                schedule.kernels.push(-h * (d * d));
+                *v = -h * (d * d);
             }
         }
         exp::exp_in_place(&mut schedule.kernels);
@@ -634,7 +615,48 @@ impl CompatDmp {
                 *v /= sum;
             }
         }
-        Ok(schedule)
+        Ok(())
+    }
+
+    /// [`CompatDmp::step`] with `table`'s storage reused for the step's sub-steps (for a
+    /// control loop: no allocation once the table has grown to a step's size).
+    ///
+    /// # Errors
+    /// As [`CompatDmp::step`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn step_reusing(
+        &self,
+        table: &mut CompatSchedule,
+        weights: &Weights,
+        last_t: f64,
+        t: f64,
+        goal: &[f64],
+        position: &mut [f64],
+        velocity: &mut [f64],
+    ) -> Result<()> {
+        let dims = goal.len();
+        self.ensure_weights(weights, dims)?;
+        ensure_len("position coordinates", dims, position.len())?;
+        ensure_len("velocity coordinates", dims, velocity.len())?;
+        ensure_finite("times", &[last_t, t])?;
+        ensure_finite("goal", goal)?;
+        ensure_finite("position", position)?;
+        ensure_finite("velocity", velocity)?;
+        table.times.clear();
+        table.times.extend_from_slice(&[last_t, t]);
+        self.tabulate_into(table)?;
+        self.advance(table, 0, weights, goal, position, velocity);
+        if position
+            .iter()
+            .chain(velocity.iter())
+            .any(|v| crate::error::diverged(*v))
+        {
+            return Err(Error::Diverged {
+                step: 0,
+                quantity: "position or velocity",
+            });
+        }
+        Ok(())
     }
 
     /// Integrates sample `sample`'s sub-steps of `schedule` from the state given.
