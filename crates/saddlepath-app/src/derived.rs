@@ -11,7 +11,7 @@
 
 use saddlepath::Resumable;
 use saddlepath::learn::Factored;
-use saddlepath::linear::LinearRolloutBuild;
+use saddlepath::linear::LinearRolloutInPieces;
 use saddlepath::{
     Activations, CostBreakdown, CostKind, CostTable, Experiment, LinearRollout, ModelCosts,
     ModelKind, ModelParams, Models, Smp, SmpParams, Task, Trajectory, Weights, cost,
@@ -126,16 +126,18 @@ impl ModelView {
 
 /// A [`ModelView`] being built, for a rebuild that spreads its work over frames: the rollout
 /// and colours when it starts, then the unit responses a group of kernels at a time
-/// ([`LinearRolloutBuild`]: at `K = 1000`, or with a long duration, they are millions of
+/// ([`LinearRolloutInPieces`]: at `K = 1000`, or with a long duration, they are millions of
 /// integration steps), then the cost.
 #[derive(Debug, Clone)]
-pub struct ViewBuild {
+pub struct ViewInPieces {
     kind: ModelKind,
     dominant: Vec<usize>,
-    linear: LinearRolloutBuild,
+    linear: LinearRolloutInPieces,
+    /// The path the view's cost is taken on.
+    trajectory: Trajectory,
 }
 
-impl ViewBuild {
+impl ViewInPieces {
     /// Rolls out `weights` on `activations` for `trajectory` and computes the colours.
     ///
     /// # Errors
@@ -148,7 +150,7 @@ impl ViewBuild {
         trajectory: &Trajectory,
     ) -> AppResult<Self> {
         let dominant = activations.dominant_all();
-        let linear = LinearRolloutBuild::start(
+        let linear = LinearRolloutInPieces::start(
             params.system,
             activations,
             weights.clone(),
@@ -158,27 +160,31 @@ impl ViewBuild {
             kind,
             dominant,
             linear,
+            trajectory: trajectory.clone(),
         })
     }
+}
+
+impl Resumable for ViewInPieces {
+    type Output = ModelView;
+    type Error = crate::error::AppError;
 
     /// Runs the next piece; `true` once the unit responses are done.
-    pub fn advance(&mut self) -> bool {
+    fn advance(&mut self) -> bool {
         self.linear.advance()
     }
 
-    /// The fraction done, in `[0, 1]`.
-    #[must_use]
-    pub fn progress(&self) -> f32 {
+    fn progress(&self) -> f32 {
         self.linear.progress()
     }
 
-    /// The view, with its cost on `trajectory` (running what is left first).
+    /// The view, with its cost on the path it was started with (running what is left first).
     ///
     /// # Errors
     /// When a unit response diverges or the cost cannot be computed.
-    pub fn finish(self, trajectory: &Trajectory) -> AppResult<ModelView> {
+    fn finish(self) -> AppResult<ModelView> {
         let linear = self.linear.finish()?;
-        let cost = cost::script_cost(linear.rollout(), trajectory)?;
+        let cost = cost::script_cost(linear.rollout(), &self.trajectory)?;
         Ok(ModelView {
             kind: self.kind,
             linear,

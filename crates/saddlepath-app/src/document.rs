@@ -138,7 +138,7 @@ impl Params {
         self.check_limits()?;
         self.model.dmp()?;
         if let (base, Some(request)) = self.model.smp_to_design()? {
-            saddlepath::smp::Designing::start(&base, &request, &self.model.system)?;
+            saddlepath::smp::DesignInPieces::start(&base, &request, &self.model.system)?;
         }
         Ok(())
     }

@@ -88,7 +88,7 @@ pub fn learn_weights(
     trajectory: &Trajectory,
 ) -> AppResult<Weights> {
     Ok(
-        Learning::start(model, activations, params, trajectory, None)?
+        WeightsInPieces::start(model, activations, params, trajectory, None)?
             .finish()?
             .weights,
     )
@@ -103,7 +103,7 @@ pub struct Learnt {
     pub weights: Weights,
     /// The design matrix's factors, if any.
     pub factored: Option<Factored>,
-    /// Whether the factors given to [`Learning::start`] were used (no factorisation ran).
+    /// Whether the factors given to [`WeightsInPieces::start`] were used (no factorisation ran).
     pub reused: bool,
     /// The numerical rank of the learning problem's design matrix: below `K`, some kernels
     /// add nothing the others do not, and the minimum-norm weights were taken.
@@ -112,21 +112,21 @@ pub struct Learnt {
 
 /// A model's learning in progress, for a rebuild that spreads its work over frames: the
 /// script's learners (and the DMP's ridge learner) in pieces of bounded work
-/// (`saddlepath::learn::BatchLearning`: at `K = 1000` with the paper's widths, or on a long
+/// (`saddlepath::learn::LearningInPieces`: at `K = 1000` with the paper's widths, or on a long
 /// duration's step grid, the whole learning is far longer than a frame), the rollout fit in
 /// one piece when it starts.
 #[derive(Debug, Clone)]
-pub enum Learning {
+pub enum WeightsInPieces {
     /// The batch learning, piece by piece.
-    Batch(Box<learn::BatchLearning>),
+    Batch(Box<learn::LearningInPieces>),
     /// Learned already.
     Done(Box<learn::Learned>),
 }
 
-impl Learning {
+impl WeightsInPieces {
     /// Starts learning `model` with the document's learner (see [`learn_weights`]), on
     /// `earlier`'s factors when they are of this learning problem (the batch learners: see
-    /// `saddlepath::learn::BatchLearning::reusing`; the same weights either way).
+    /// `saddlepath::learn::LearningInPieces::reusing`; the same weights either way).
     ///
     /// # Errors
     /// When the library refuses the parameters or the path, or (for a learner that runs in one
@@ -146,17 +146,17 @@ impl Learning {
                 let grid = m.learning_path(trajectory)?;
                 let samples = &grid;
                 let learning = match (params.learner, model) {
-                    (Learner::Ridge, Model::Dmp(dmp)) => learn::BatchLearning::dmp_ridge(
+                    (Learner::Ridge, Model::Dmp(dmp)) => learn::LearningInPieces::dmp_ridge(
                         &m.system,
                         dmp,
                         samples,
                         learn::DEFAULT_RIDGE,
                     )?,
                     (_, Model::Dmp(dmp)) => {
-                        learn::BatchLearning::dmp_reference(&m.system, dmp, samples)?
+                        learn::LearningInPieces::dmp_reference(&m.system, dmp, samples)?
                     }
                     (_, Model::Smp(smp)) => {
-                        learn::BatchLearning::smp_reference(&m.system, smp, samples, m.seed)?
+                        learn::LearningInPieces::smp_reference(&m.system, smp, samples, m.seed)?
                     }
                 };
                 let learning = match earlier {
@@ -173,9 +173,14 @@ impl Learning {
             )?)),
         })
     }
+}
+
+impl Resumable for WeightsInPieces {
+    type Output = Learnt;
+    type Error = crate::error::AppError;
 
     /// Runs the next piece; `true` once the weights are ready.
-    pub fn advance(&mut self) -> bool {
+    fn advance(&mut self) -> bool {
         match self {
             Self::Batch(learning) => learning.advance(),
             Self::Done(_) => true,
@@ -183,8 +188,7 @@ impl Learning {
     }
 
     /// The fraction done, in `[0, 1]`.
-    #[must_use]
-    pub fn progress(&self) -> f32 {
+    fn progress(&self) -> f32 {
         match self {
             Self::Batch(learning) => learning.progress(),
             Self::Done(_) => 1.0,
@@ -195,7 +199,7 @@ impl Learning {
     ///
     /// # Errors
     /// When the learning problem is degenerate.
-    pub fn finish(self) -> AppResult<Learnt> {
+    fn finish(self) -> AppResult<Learnt> {
         Ok(match self {
             Self::Batch(mut learning) => {
                 while !learning.advance() {}

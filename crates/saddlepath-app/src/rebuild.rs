@@ -7,23 +7,23 @@
 //! its activations; learning runs only for the models a command re-learns; a rollout keeps its
 //! unit responses when the activations and the path are unchanged, and a model none of whose
 //! inputs, weights or path changed runs no stage at all. Each stage is one library call, except the DMP's batch learning
-//! (`saddlepath::learn::BatchLearning`) and a new view's unit responses
-//! (`saddlepath::linear::LinearRolloutBuild`), which run in pieces of bounded work, so that at
+//! (`saddlepath::learn::LearningInPieces`) and a new view's unit responses
+//! (`saddlepath::linear::LinearRolloutInPieces`), which run in pieces of bounded work, so that at
 //! `K = 1000` or with a long duration no piece holds a frame for long; a slice lasts at least
 //! one stage or piece.
 
 use saddlepath::Resumable;
 use saddlepath::learn::Factored;
 use saddlepath::noise::{Stream, seeded};
-use saddlepath::smp::{ActivationsBuild, Designing};
+use saddlepath::smp::{ActivationsInPieces, DesignInPieces};
 use saddlepath::{Activations, Model, ModelKind, Models, TimingChoice, Trajectory};
 
 use crate::clock::now_ms;
 use crate::command::Edit;
-use crate::derived::{Derived, Designs, ModelView, ViewBuild, same_inputs};
+use crate::derived::{Derived, Designs, ModelView, ViewInPieces, same_inputs};
 use crate::document::Document;
 use crate::error::AppResult;
-use crate::fit::Learning;
+use crate::fit::WeightsInPieces;
 
 /// Derives everything for `doc` from scratch, at once.
 ///
@@ -58,7 +58,7 @@ pub struct BuildCounts {
 /// One stage of a rebuild: one library call.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Stage {
-    /// The SMP's timing designed for the document's choice ([`Designing`]).
+    /// The SMP's timing designed for the document's choice ([`DesignInPieces`]).
     Design,
     /// The model's rollout activations (eq. 3-4 or eqs. 6-7).
     Activations(ModelKind),
@@ -103,7 +103,7 @@ pub struct Rebuild {
     /// The models; the SMP is the untimed one until its design (the first stage) is done.
     models: Models,
     /// The SMP's design in progress, between its simulations.
-    designing: Option<Designing>,
+    designing: Option<DesignInPieces>,
     /// The designs computed so far (the current state's, and this rebuild's).
     designs: Designs,
     /// A design that fails falls back to the paper's parameters ([`Edit::timing_fallback`]).
@@ -115,9 +115,9 @@ pub struct Rebuild {
     reusable: [Option<ModelView>; 2],
     views: [Option<ModelView>; 2],
     /// The SMP's activations in progress, between their pieces.
-    activating: Option<ActivationsBuild>,
+    activating: Option<ActivationsInPieces>,
     /// The learning stage in progress, between its pieces.
-    learning: Option<Learning>,
+    learning: Option<WeightsInPieces>,
     /// Each model's learning problem's factors: the current ones until a learning replaces
     /// them.
     factored: [Option<Factored>; 2],
@@ -125,7 +125,7 @@ pub struct Rebuild {
     /// learned.
     ranks: [Option<usize>; 2],
     /// The view stage in progress, between its pieces.
-    viewing: Option<ViewBuild>,
+    viewing: Option<ViewInPieces>,
     spent_ms: f64,
     /// The longest single stage or piece so far, in milliseconds, and its stage.
     longest_piece_ms: f64,
@@ -177,7 +177,8 @@ impl Rebuild {
                         }
                         Some(Err(e)) => return Err(e.clone().into()),
                         None => {
-                            designing = Some(Designing::start(&base, &request, &model.system)?);
+                            designing =
+                                Some(DesignInPieces::start(&base, &request, &model.system)?);
                             base
                         }
                     },
@@ -279,10 +280,10 @@ impl Rebuild {
             return 1.0;
         }
         let partial = [
-            self.designing.as_ref().map(Designing::progress),
-            self.activating.as_ref().map(ActivationsBuild::progress),
-            self.learning.as_ref().map(Learning::progress),
-            self.viewing.as_ref().map(ViewBuild::progress),
+            self.designing.as_ref().map(DesignInPieces::progress),
+            self.activating.as_ref().map(ActivationsInPieces::progress),
+            self.learning.as_ref().map(WeightsInPieces::progress),
+            self.viewing.as_ref().map(ViewInPieces::progress),
         ]
         .into_iter()
         .flatten()
@@ -374,7 +375,7 @@ impl Rebuild {
             (None, Model::Smp(smp)) => {
                 counts.activations += 1;
                 let rng = &mut seeded(params.model.seed, Stream::RolloutNoise);
-                ActivationsBuild::start(&smp, &params.model.system, rng)?
+                ActivationsInPieces::start(&smp, &params.model.system, rng)?
             }
             (None, dmp @ Model::Dmp(_)) => {
                 counts.activations += 1;
@@ -396,7 +397,7 @@ impl Rebuild {
     fn learn(&mut self, kind: ModelKind, counts: &mut BuildCounts) -> AppResult<bool> {
         let mut learning = match self.learning.take() {
             Some(learning) => learning,
-            None => Learning::start(
+            None => WeightsInPieces::start(
                 &self.model(kind),
                 self.activations_of(kind)?,
                 &self.doc.params,
@@ -436,7 +437,7 @@ impl Rebuild {
                     .take()
                     .ok_or_else(|| missing(kind))?;
                 // The rollout and colours are a piece of their own.
-                self.viewing = Some(ViewBuild::start(
+                self.viewing = Some(ViewInPieces::start(
                     kind,
                     &self.doc.params.model,
                     act,
@@ -450,7 +451,7 @@ impl Rebuild {
             self.viewing = Some(viewing);
             return Ok(false);
         }
-        self.views[slot(kind)] = Some(viewing.finish(&self.doc.trajectory)?);
+        self.views[slot(kind)] = Some(viewing.finish()?);
         Ok(true)
     }
 
@@ -463,7 +464,7 @@ impl Rebuild {
         if !designing.advance() {
             return Ok(false);
         }
-        let designed = self.designing.take().map(Designing::finish);
+        let designed = self.designing.take().map(DesignInPieces::finish);
         let Some(designed) = designed else {
             return Ok(true);
         };

@@ -1296,8 +1296,8 @@ mod tests {
         [ModelKind::Dmp, ModelKind::Smp].map(|kind| {
             let model = s.derived().models().model(kind);
             let act = s.derived().model(kind).activations();
-            crate::fit::Learning::start(&model, act, &doc.params, &doc.trajectory, None)
-                .and_then(crate::fit::Learning::finish)
+            crate::fit::WeightsInPieces::start(&model, act, &doc.params, &doc.trajectory, None)
+                .and_then(saddlepath::Resumable::finish)
                 .expect("learns")
                 .rank
         })

@@ -57,7 +57,7 @@ pub enum CaseKind {
     #[value(name = "pipeline_local")]
     PipelineLocal,
     /// The learning of `pipeline` again with the goal moved (alternately two goals), on the
-    /// last learning's factors (`saddlepath::learn::BatchLearning::reusing`: the design matrix
+    /// last learning's factors (`saddlepath::learn::LearningInPieces::reusing`: the design matrix
     /// has not changed), then a rollout on the kept activations: what a goal drag or a change of
     /// the gains redoes in the app. Where the learner keeps no factors (`K ≤ 64`), it learns
     /// from scratch.
@@ -280,13 +280,13 @@ impl Relearn {
         model: &Model,
         ridge: bool,
         path: &Trajectory,
-    ) -> saddlepath::Result<learn::BatchLearning> {
+    ) -> saddlepath::Result<learn::LearningInPieces> {
         match model {
             Model::Dmp(dmp) if ridge => {
-                learn::BatchLearning::dmp_ridge(system, dmp, path, learn::DEFAULT_RIDGE)
+                learn::LearningInPieces::dmp_ridge(system, dmp, path, learn::DEFAULT_RIDGE)
             }
-            Model::Dmp(dmp) => learn::BatchLearning::dmp_reference(system, dmp, path),
-            Model::Smp(smp) => learn::BatchLearning::smp_reference(system, smp, path, SEED),
+            Model::Dmp(dmp) => learn::LearningInPieces::dmp_reference(system, dmp, path),
+            Model::Smp(smp) => learn::LearningInPieces::smp_reference(system, smp, path, SEED),
         }
     }
 

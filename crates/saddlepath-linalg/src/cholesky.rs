@@ -1,6 +1,6 @@
 //! The Cholesky factorisation `G = L Lᵀ` of a symmetric positive definite matrix: the crate's one,
 //! for the semi-normal equations' `AᵀA` ([`crate::least_squares::solve`] on small tall problems)
-//! and the ridge's `M Mᵀ + λ I` ([`crate::least_squares::Solving`] with a ridge).
+//! and the ridge's `M Mᵀ + λ I` ([`crate::least_squares::SolveInPieces`] with a ridge).
 //!
 //! Column by column (Golub and Van Loan §4.2.5, the dot-product form): for `j = 0, 1, …`,
 //! `L_jj = √(G_jj − Σ_{k<j} L_jk²)`, then `L_ij = (G_ij − Σ_{k<j} L_ik L_jk) / L_jj` for `i > j`,

@@ -1,5 +1,5 @@
 //! Least squares for the problems of batch learning (`docs/reference.md` §2.7): [`solve`] for a
-//! dense `A`, [`Solving`] for it (or its ridge) in pieces with the factors kept, [`banded`] for a
+//! dense `A`, [`SolveInPieces`] for it (or its ridge) in pieces with the factors kept, [`banded`] for a
 //! banded `A`.
 //!
 //! The learning problems are `L × K` with `L` samples (1000 for the script) and few kernels
@@ -118,11 +118,11 @@ pub fn solve(
 
 /// The dense problem of [`solve`] (`ridge: None`) or its ridge (`ridge: Some(λ)`) in progress,
 /// owning the problem, with `A`'s factors kept for new right-hand sides
-/// ([`Solving::finish_factored`]); for a caller that must not hold its thread for the whole
+/// ([`SolveInPieces::finish_factored`]); for a caller that must not hold its thread for the whole
 /// solve (the app draws a frame between pieces).
 ///
 /// Without a ridge: [`solve`]'s results bit for bit, in pieces of bounded work
-/// ([`Solving::advance`]). Problems [`solve`] gives to Householder or the semi-normal equations
+/// ([`SolveInPieces::advance`]). Problems [`solve`] gives to Householder or the semi-normal equations
 /// (at most 64 columns) are one piece; the pivoted QR's are its steps: the pivoting among a
 /// sample of columns, the catch-up of the others a block of columns at a time, the rest of the
 /// pivoting, the solution.
@@ -135,10 +135,10 @@ pub fn solve(
 /// (their merged weight pays the same penalty). `docs/reference.md` §7.3 is the learner that
 /// uses it.
 #[derive(Clone)]
-pub struct Solving(SolvingState);
+pub struct SolveInPieces(SolveState);
 
 #[derive(Clone)]
-enum SolvingState {
+enum SolveState {
     /// Not started: the first piece looks at the problem (its repeated columns, its norms).
     Start {
         a: Vec<f64>,
@@ -148,12 +148,12 @@ enum SolvingState {
         tolerance: f64,
         ridge: Option<f64>,
     },
-    Pivoted(Box<rank_revealing::InSteps>),
+    Pivoted(Box<rank_revealing::PivotedQrInPieces>),
     /// The solution, with the factors when the pivoted QR found it.
     Done(Option<Solved>, Option<Box<Factors>>),
 }
 
-impl Solving {
+impl SolveInPieces {
     /// The solve of `A` (`rows × cols`) and `B` (`rows × D`), column-major, with the rank
     /// tolerance and, for the ridge, `λ`; nothing is computed yet. Bad shapes, or a negative or
     /// non-finite `λ`, give no solution when it is finished.
@@ -166,7 +166,7 @@ impl Solving {
         tolerance: f64,
         ridge: Option<f64>,
     ) -> Self {
-        Self(SolvingState::Start {
+        Self(SolveState::Start {
             a,
             b,
             rows,
@@ -178,9 +178,9 @@ impl Solving {
 
     /// Runs the next piece; `true` once the solve is done.
     pub fn advance(&mut self) -> bool {
-        let state = core::mem::replace(&mut self.0, SolvingState::Done(None, None));
+        let state = core::mem::replace(&mut self.0, SolveState::Done(None, None));
         self.0 = match state {
-            SolvingState::Start {
+            SolveState::Start {
                 mut a,
                 mut b,
                 rows,
@@ -188,39 +188,39 @@ impl Solving {
                 tolerance,
                 ridge: None,
             } if cols <= HOUSEHOLDER_FIRST_COLUMNS => {
-                SolvingState::Done(solve(&mut a, &mut b, rows, cols, tolerance), None)
+                SolveState::Done(solve(&mut a, &mut b, rows, cols, tolerance), None)
             }
-            SolvingState::Start {
+            SolveState::Start {
                 a,
                 b,
                 rows,
                 cols,
                 tolerance,
                 ridge,
-            } => match rank_revealing::InSteps::new(a, b, rows, cols, tolerance, ridge) {
-                Some(pivoted) => SolvingState::Pivoted(Box::new(pivoted)),
-                None => SolvingState::Done(None, None),
+            } => match rank_revealing::PivotedQrInPieces::new(a, b, rows, cols, tolerance, ridge) {
+                Some(pivoted) => SolveState::Pivoted(Box::new(pivoted)),
+                None => SolveState::Done(None, None),
             },
-            SolvingState::Pivoted(mut pivoted) => {
+            SolveState::Pivoted(mut pivoted) => {
                 if pivoted.advance() {
                     let (solved, factors) = pivoted.finish_factored();
-                    SolvingState::Done(solved, factors.map(Box::new))
+                    SolveState::Done(solved, factors.map(Box::new))
                 } else {
-                    SolvingState::Pivoted(pivoted)
+                    SolveState::Pivoted(pivoted)
                 }
             }
-            done @ SolvingState::Done(..) => done,
+            done @ SolveState::Done(..) => done,
         };
-        matches!(self.0, SolvingState::Done(..))
+        matches!(self.0, SolveState::Done(..))
     }
 
     /// The fraction done, in `[0, 1]`.
     #[must_use]
     pub fn progress(&self) -> f32 {
         match &self.0 {
-            SolvingState::Start { .. } => 0.0,
-            SolvingState::Pivoted(pivoted) => pivoted.progress(),
-            SolvingState::Done(..) => 1.0,
+            SolveState::Start { .. } => 0.0,
+            SolveState::Pivoted(pivoted) => pivoted.progress(),
+            SolveState::Done(..) => 1.0,
         }
     }
 
@@ -233,7 +233,7 @@ impl Solving {
     pub fn finish_factored(mut self) -> (Option<Solved>, Option<Box<Factors>>) {
         while !self.advance() {}
         match self.0 {
-            SolvingState::Done(solved, factors) => (solved, factors),
+            SolveState::Done(solved, factors) => (solved, factors),
             _ => (None, None),
         }
     }

@@ -1,5 +1,5 @@
 //! Each entry point of the crate, through its public API, held to the problem its documentation
-//! names: the dense solve to nalgebra's SVD, its pieces ([`least_squares::Solving`]) to the solve in
+//! names: the dense solve to nalgebra's SVD, its pieces ([`least_squares::SolveInPieces`]) to the solve in
 //! one go and its kept factors to a fresh solve (bit for bit, which the learners' staged and
 //! refitted learnings rely on), the ridge and the banded problem to their normal equations, the
 //! Cholesky to nalgebra's; and bad input to `None`.
@@ -8,7 +8,7 @@ mod support;
 
 use nalgebra::DMatrix;
 use saddlepath_linalg::cholesky::cholesky;
-use saddlepath_linalg::least_squares::{self, Solved, Solving, banded};
+use saddlepath_linalg::least_squares::{self, SolveInPieces, Solved, banded};
 use support::{assert_close, low_rank, normal_equations_ridge, sample, svd_minimum_norm};
 
 /// The bits of a solution, its residual and its rank.
@@ -25,7 +25,7 @@ fn solve(a: &[f64], b: &[f64], rows: usize, cols: usize, tolerance: f64) -> Opti
     least_squares::solve(&mut a, &mut b, rows, cols, tolerance)
 }
 
-/// [`Solving`] run piece by piece to its end.
+/// [`SolveInPieces`] run piece by piece to its end.
 fn in_pieces(
     a: &[f64],
     b: &[f64],
@@ -34,7 +34,7 @@ fn in_pieces(
     tolerance: f64,
     ridge: Option<f64>,
 ) -> (Option<Solved>, Option<Box<least_squares::Factors>>) {
-    let mut solving = Solving::new(a.to_vec(), b.to_vec(), rows, cols, tolerance, ridge);
+    let mut solving = SolveInPieces::new(a.to_vec(), b.to_vec(), rows, cols, tolerance, ridge);
     let mut progress = solving.progress();
     while !solving.advance() {
         assert!(solving.progress() >= progress, "progress goes back");

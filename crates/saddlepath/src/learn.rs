@@ -25,7 +25,7 @@ use crate::work::Resumable;
 mod in_steps;
 mod refit;
 
-pub use in_steps::BatchLearning;
+pub use in_steps::LearningInPieces;
 pub use refit::Factored;
 
 /// A learner's least squares gave no finite solution.
@@ -131,7 +131,7 @@ pub fn reference_dmp(
     dmp: &Dmp,
     trajectory: &Trajectory,
 ) -> Result<Learned> {
-    BatchLearning::dmp_reference(system, dmp, trajectory)?.finish()
+    LearningInPieces::dmp_reference(system, dmp, trajectory)?.finish()
 }
 
 /// The script's DMP learning problem with a ridge term: `min ‖A W − b‖² + λ ‖W‖²` with
@@ -151,7 +151,7 @@ pub fn ridge_dmp(
     trajectory: &Trajectory,
     ridge: f64,
 ) -> Result<Learned> {
-    BatchLearning::dmp_ridge(system, dmp, trajectory, ridge)?.finish()
+    LearningInPieces::dmp_ridge(system, dmp, trajectory, ridge)?.finish()
 }
 
 /// The relative ridge the app, the command line and the benchmarks use with [`ridge_dmp`]:
@@ -456,7 +456,7 @@ fn smp_problem<R: rand::Rng + ?Sized>(
     trajectory: &Trajectory,
     rng: &mut R,
 ) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
-    let mut problem = SmpProblem::start(system, smp, trajectory, rng)?;
+    let mut problem = SmpProblemInPieces::start(system, smp, trajectory, rng)?;
     while !problem.advance()? {}
     Ok(problem.finish())
 }
@@ -464,7 +464,7 @@ fn smp_problem<R: rand::Rng + ?Sized>(
 /// [`smp_problem`] in pieces: `E`'s rows filled as the learning channel runs, a bounded number
 /// of saddle-steps a piece ([`crate::kernels::smp::ChannelInPieces`]).
 #[derive(Clone)]
-pub(super) struct SmpProblem {
+pub(super) struct SmpProblemInPieces {
     e: DMatrix<f64>,
     b: DMatrix<f64>,
     samples: Vec<usize>,
@@ -473,7 +473,7 @@ pub(super) struct SmpProblem {
     run: ChannelInPieces,
 }
 
-impl SmpProblem {
+impl SmpProblemInPieces {
     /// The problem's start: `F_d`, the rows at `a_0`, and the channel seeded from `rng` (run
     /// whole here when a vector kernel takes it).
     pub(super) fn start<R: rand::Rng + ?Sized>(

@@ -34,7 +34,7 @@ pub struct LinearRollout {
 
 impl LinearRollout {
     /// Caches the unit responses (`K` scalar rollouts) and rolls out `weights`: a
-    /// [`LinearRolloutBuild`] run to its end.
+    /// [`LinearRolloutInPieces`] run to its end.
     ///
     /// # Errors
     /// As [`rollout`].
@@ -44,7 +44,7 @@ impl LinearRollout {
         weights: Weights,
         task: Task,
     ) -> Result<Self> {
-        LinearRolloutBuild::start(system, activations, weights, task)?.finish()
+        LinearRolloutInPieces::start(system, activations, weights, task)?.finish()
     }
 
     /// The current rollout.
@@ -159,7 +159,7 @@ impl LinearRollout {
 }
 
 /// About how many kernel-steps (unit responses times steps) one piece of a
-/// [`LinearRolloutBuild`] integrates: a few milliseconds, whatever `K` and the duration.
+/// [`LinearRolloutInPieces`] integrates: a few milliseconds, whatever `K` and the duration.
 pub const PIECE_KERNEL_STEPS: usize = 1 << 18;
 
 /// A [`LinearRollout`] being built in pieces of bounded work, for a caller that must keep its
@@ -169,7 +169,7 @@ pub const PIECE_KERNEL_STEPS: usize = 1 << 18;
 /// the pieces give its result bit for bit.
 ///
 /// ```
-/// use saddlepath::linear::LinearRolloutBuild;
+/// use saddlepath::linear::LinearRolloutInPieces;
 /// use saddlepath::{Dmp, LinearRollout, Model, Preset, Resumable, Task, TransformationSystem, Weights};
 ///
 /// let system = TransformationSystem::default();
@@ -177,7 +177,7 @@ pub const PIECE_KERNEL_STEPS: usize = 1 << 18;
 /// let weights = Weights::zeros(2, 10).unwrap();
 /// let task = Task::reference(&Preset::Circle.trajectory());
 /// let mut build =
-///     LinearRolloutBuild::start(system, activations.clone(), weights.clone(), task.clone())
+///     LinearRolloutInPieces::start(system, activations.clone(), weights.clone(), task.clone())
 ///         .unwrap();
 /// while !build.advance() {
 ///     // draw a frame, handle input...
@@ -187,7 +187,7 @@ pub const PIECE_KERNEL_STEPS: usize = 1 << 18;
 /// assert_eq!(built.rollout(), one_go.rollout());
 /// ```
 #[derive(Debug, Clone)]
-pub struct LinearRolloutBuild {
+pub struct LinearRolloutInPieces {
     system: TransformationSystem,
     task: Task,
     activations: Activations,
@@ -201,7 +201,7 @@ pub struct LinearRolloutBuild {
     diverged: Option<usize>,
 }
 
-impl LinearRolloutBuild {
+impl LinearRolloutInPieces {
     /// Rolls out `weights` (checking everything, as [`rollout`]) and prepares the unit responses.
     ///
     /// # Errors
@@ -236,7 +236,7 @@ impl LinearRolloutBuild {
     }
 }
 
-impl Resumable for LinearRolloutBuild {
+impl Resumable for LinearRolloutInPieces {
     type Output = LinearRollout;
     type Error = Error;
 

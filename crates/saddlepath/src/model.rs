@@ -117,7 +117,7 @@ impl Model {
         match self {
             Self::Dmp(m) => learn::reference_dmp(system, m, trajectory),
             Self::Smp(m) => {
-                learn::BatchLearning::smp_reference(system, m, trajectory, seed)?.finish()
+                learn::LearningInPieces::smp_reference(system, m, trajectory, seed)?.finish()
             }
         }
     }

@@ -305,7 +305,7 @@ impl ModelParams {
     /// The SMP before its design, and the dwell request to design it for: the uniform one and
     /// the request of a dwell choice, or the finished SMP (uniform, or with the given
     /// per-saddle values) and `None`. For front ends that run the design in pieces
-    /// ([`crate::smp::Designing`]) or remember designs.
+    /// ([`crate::smp::DesignInPieces`]) or remember designs.
     ///
     /// # Errors
     /// As [`ModelParams::uniform_smp`], and for per-saddle values the SMP refuses.

@@ -213,7 +213,7 @@ fn a_linear_rollout_built_in_pieces_has_each_kernels_own_unit_response() {
     let mut rng = SeededRng::seed_from_u64(9);
     let weights = Weights::random_uniform(2, kernels, (-5.0, 5.0), &mut rng).expect("weights");
     let task = Task::reference(&path);
-    let mut build = saddlepath::linear::LinearRolloutBuild::start(
+    let mut build = saddlepath::linear::LinearRolloutInPieces::start(
         system,
         act.clone(),
         weights.clone(),
@@ -286,7 +286,7 @@ fn an_smps_activations_in_pieces_are_the_one_go_run() {
         (8, Topology::Chain),
     ] {
         let smp = random_smp(&mut rng, kernels, topology);
-        let mut build = saddlepath::smp::ActivationsBuild::start(
+        let mut build = saddlepath::smp::ActivationsInPieces::start(
             &smp,
             &system,
             &mut seeded(4, Stream::RolloutNoise),

@@ -1,9 +1,9 @@
-//! `learn::BatchLearning`: batch learning in pieces, for callers that must stay responsive.
+//! `learn::LearningInPieces`: batch learning in pieces, for callers that must stay responsive.
 //! The pieces give `reference_dmp`'s, `ridge_dmp`'s and the SMP's `reference_smp_run`'s
 //! results, and no piece does the whole work when the problem is large.
 
 use saddlepath::Resumable;
-use saddlepath::learn::{self, BatchLearning};
+use saddlepath::learn::{self, LearningInPieces};
 use saddlepath::noise::{Stream, seeded};
 use saddlepath::{
     Dmp, DwellRequest, Error, KernelSpacing, KernelWidths, Model, Preset, Smp, Trajectory,
@@ -38,7 +38,7 @@ fn bits(learned: &learn::Learned) -> Vec<u64> {
 }
 
 /// Advances to the end, counting pieces and checking the progress only grows.
-fn run(mut learning: BatchLearning) -> (usize, learn::Learned) {
+fn run(mut learning: LearningInPieces) -> (usize, learn::Learned) {
     let mut pieces = 1;
     let mut progress = learning.progress();
     while !learning.advance() {
@@ -76,11 +76,11 @@ fn pieces_give_the_learners_results_and_large_problems_take_many() {
         let what = format!("K = {k}, {widths:?} widths, ridge {ridge:?}");
         let (learning, whole) = match ridge {
             None => (
-                BatchLearning::dmp_reference(&system, &dmp, &path),
+                LearningInPieces::dmp_reference(&system, &dmp, &path),
                 learn::reference_dmp(&system, &dmp, &path),
             ),
             Some(r) => (
-                BatchLearning::dmp_ridge(&system, &dmp, &path, r),
+                LearningInPieces::dmp_ridge(&system, &dmp, &path, r),
                 learn::ridge_dmp(&system, &dmp, &path, r),
             ),
         };
@@ -125,7 +125,7 @@ fn the_smps_pieces_give_its_learners_results_and_a_long_step_grid_takes_many() {
     for (system, smp, samples, at_least, what) in cases {
         let seed = 5;
         let (pieces, staged) =
-            run(BatchLearning::smp_reference(&system, &smp, samples, seed).expect("starts"));
+            run(LearningInPieces::smp_reference(&system, &smp, samples, seed).expect("starts"));
         assert!(pieces >= at_least, "{what}: {pieces} pieces");
         let streamed = learn::reference_smp_run(
             &system,
@@ -155,7 +155,7 @@ fn bad_input_is_an_error_from_the_start_or_at_the_end() {
     let path = Preset::Circle.trajectory();
     for bad in [-1.0, f64::NAN, f64::INFINITY] {
         assert!(matches!(
-            BatchLearning::dmp_ridge(&system, &dmp, &path, bad),
+            LearningInPieces::dmp_ridge(&system, &dmp, &path, bad),
             Err(Error::InvalidParameter { name: "ridge", .. })
         ));
     }
@@ -163,12 +163,12 @@ fn bad_input_is_an_error_from_the_start_or_at_the_end() {
         dt_secs: -1.0,
         ..system
     };
-    assert!(BatchLearning::dmp_reference(&bad_system, &dmp, &path).is_err());
+    assert!(LearningInPieces::dmp_reference(&bad_system, &dmp, &path).is_err());
     let smp = Smp::paper(10).expect("smp");
-    assert!(BatchLearning::smp_reference(&bad_system, &smp, &path, 0).is_err());
+    assert!(LearningInPieces::smp_reference(&bad_system, &smp, &path, 0).is_err());
     let mut bad_smp = smp.clone();
     bad_smp.alpha[3] = f64::NAN;
-    assert!(BatchLearning::smp_reference(&system, &bad_smp, &path, 0).is_err());
+    assert!(LearningInPieces::smp_reference(&system, &bad_smp, &path, 0).is_err());
     // A path far too fast for the step (its accelerations overflow): found when the problem is
     // built, as `reference_dmp` finds it.
     let fast = Trajectory::new(1, vec![0.0, 1e12, -1e12, 1e12], vec![1e12]).expect("path");
@@ -176,7 +176,7 @@ fn bad_input_is_an_error_from_the_start_or_at_the_end() {
         dt_secs: 1e-300,
         ..system
     };
-    let staged = BatchLearning::dmp_reference(&tiny_steps, &dmp, &fast)
+    let staged = LearningInPieces::dmp_reference(&tiny_steps, &dmp, &fast)
         .expect("starts")
         .finish();
     let whole = learn::reference_dmp(&tiny_steps, &dmp, &fast);

@@ -4,7 +4,7 @@
 //! scratch; any other change learns from scratch.
 
 use saddlepath::Resumable;
-use saddlepath::learn::{self, BatchLearning, Factored};
+use saddlepath::learn::{self, Factored, LearningInPieces};
 use saddlepath::{
     Dmp, DwellRequest, KernelSpacing, KernelWidths, Smp, Trajectory, TransformationSystem,
 };
@@ -33,7 +33,7 @@ fn bits(learned: &learn::Learned) -> Vec<u64> {
 }
 
 /// Runs to the end: the pieces it took and the result with its factors.
-fn run(mut learning: BatchLearning) -> (usize, learn::Learned, Option<Factored>) {
+fn run(mut learning: LearningInPieces) -> (usize, learn::Learned, Option<Factored>) {
     let mut pieces = 1;
     while !learning.advance() {
         pieces += 1;
@@ -43,7 +43,7 @@ fn run(mut learning: BatchLearning) -> (usize, learn::Learned, Option<Factored>)
 }
 
 /// Runs to the end: whether it learned on the factors it was given.
-fn reused(mut learning: BatchLearning) -> bool {
+fn reused(mut learning: LearningInPieces) -> bool {
     assert!(!learning.reused(), "not before it has run");
     while !learning.advance() {}
     learning.reused()
@@ -57,11 +57,11 @@ enum Learner {
 }
 
 impl Learner {
-    fn start(&self, system: &TransformationSystem, path: &Trajectory) -> BatchLearning {
+    fn start(&self, system: &TransformationSystem, path: &Trajectory) -> LearningInPieces {
         match self {
-            Self::Dmp(dmp, None) => BatchLearning::dmp_reference(system, dmp, path),
-            Self::Dmp(dmp, Some(ridge)) => BatchLearning::dmp_ridge(system, dmp, path, *ridge),
-            Self::Smp(smp, seed) => BatchLearning::smp_reference(system, smp, path, *seed),
+            Self::Dmp(dmp, None) => LearningInPieces::dmp_reference(system, dmp, path),
+            Self::Dmp(dmp, Some(ridge)) => LearningInPieces::dmp_ridge(system, dmp, path, *ridge),
+            Self::Smp(smp, seed) => LearningInPieces::smp_reference(system, smp, path, *seed),
         }
         .expect("starts")
     }
@@ -181,7 +181,8 @@ fn another_design_matrix_learns_from_scratch() {
     let system = TransformationSystem::default();
     let path = demonstration(1000, 0.3, [1.0, 0.5]);
     let dmp = Dmp::paper(100).expect("dmp");
-    let (_, _, factored) = run(BatchLearning::dmp_reference(&system, &dmp, &path).expect("starts"));
+    let (_, _, factored) =
+        run(LearningInPieces::dmp_reference(&system, &dmp, &path).expect("starts"));
     let factored = factored.expect("factors");
     let slower = TransformationSystem { tau: 1.5, ..system };
     let longer = TransformationSystem {
@@ -194,30 +195,30 @@ fn another_design_matrix_learns_from_scratch() {
         ..dmp.clone()
     };
     let smp = Smp::paper(100).expect("smp");
-    let changes: [(&str, BatchLearning); 6] = [
+    let changes: [(&str, LearningInPieces); 6] = [
         (
             "τ",
-            BatchLearning::dmp_reference(&slower, &dmp, &path).expect("starts"),
+            LearningInPieces::dmp_reference(&slower, &dmp, &path).expect("starts"),
         ),
         (
             "steps",
-            BatchLearning::dmp_reference(&longer, &dmp, &path).expect("starts"),
+            LearningInPieces::dmp_reference(&longer, &dmp, &path).expect("starts"),
         ),
         (
             "samples",
-            BatchLearning::dmp_reference(&system, &dmp, &fewer).expect("starts"),
+            LearningInPieces::dmp_reference(&system, &dmp, &fewer).expect("starts"),
         ),
         (
             "α_x",
-            BatchLearning::dmp_reference(&system, &other_dmp, &path).expect("starts"),
+            LearningInPieces::dmp_reference(&system, &other_dmp, &path).expect("starts"),
         ),
         (
             "ridge",
-            BatchLearning::dmp_ridge(&system, &dmp, &path, 1e-3).expect("starts"),
+            LearningInPieces::dmp_ridge(&system, &dmp, &path, 1e-3).expect("starts"),
         ),
         (
             "model",
-            BatchLearning::smp_reference(&system, &smp, &path, 0).expect("starts"),
+            LearningInPieces::smp_reference(&system, &smp, &path, 0).expect("starts"),
         ),
     ];
     for (what, learning) in changes {
@@ -229,9 +230,9 @@ fn another_design_matrix_learns_from_scratch() {
     }
     // The SMP's factors are its learning channel's: another seed is another matrix.
     let (_, _, smp_factored) =
-        run(BatchLearning::smp_reference(&system, &smp, &path, 0).expect("starts"));
+        run(LearningInPieces::smp_reference(&system, &smp, &path, 0).expect("starts"));
     let smp_factored = smp_factored.expect("factors");
-    let (pieces, _, _) = run(BatchLearning::smp_reference(&system, &smp, &path, 1)
+    let (pieces, _, _) = run(LearningInPieces::smp_reference(&system, &smp, &path, 1)
         .expect("starts")
         .reusing(&smp_factored));
     assert!(pieces > 1, "seed: learned from scratch");
@@ -243,7 +244,7 @@ fn small_dense_problems_keep_no_factors() {
     let path = demonstration(1000, 0.3, [1.0, 0.5]);
     for k in [10, 50] {
         let dmp = Dmp::paper(k).expect("dmp");
-        let learning = BatchLearning::dmp_reference(&system, &dmp, &path).expect("starts");
+        let learning = LearningInPieces::dmp_reference(&system, &dmp, &path).expect("starts");
         let (_, factored) = learning.finish_factored().expect("learns");
         assert!(factored.is_none(), "K = {k}");
     }
@@ -273,8 +274,8 @@ fn targets_that_are_not_finite_are_the_same_error_as_from_scratch() {
         ("local widths, ridge", &local, Some(learn::DEFAULT_RIDGE)),
     ] {
         let start = |system: &TransformationSystem| match ridge {
-            None => BatchLearning::dmp_reference(system, dmp, &path),
-            Some(ridge) => BatchLearning::dmp_ridge(system, dmp, &path, ridge),
+            None => LearningInPieces::dmp_reference(system, dmp, &path),
+            Some(ridge) => LearningInPieces::dmp_ridge(system, dmp, &path, ridge),
         };
         let (_, _, factored) = run(start(&system).expect("starts"));
         let factored = factored.expect("factors");

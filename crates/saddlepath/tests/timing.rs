@@ -114,7 +114,7 @@ fn auto_fills_the_duration_with_every_saddle() {
 
 #[test]
 fn the_reference_parameters_stay_the_paper_s() {
-    // Designing is opt-in: the paper's SMP is untouched (α = 10 everywhere, the script's a_0).
+    // DesignInPieces is opt-in: the paper's SMP is untouched (α = 10 everywhere, the script's a_0).
     let smp = Smp::paper(10).expect("valid");
     assert!(smp.alpha.iter().all(|a| *a == 10.0), "paper α");
     assert_eq!(smp.a0, saddlepath::smp::reference_a0(10), "paper a_0");

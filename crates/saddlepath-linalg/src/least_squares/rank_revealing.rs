@@ -59,7 +59,7 @@ pub fn solve(a: &[f64], b: &[f64], rows: usize, cols: usize, tolerance: f64) -> 
     solve_with(a, b, rows, cols, tolerance, None)
 }
 
-/// [`solve`] (`ridge: None`) or the ridge's solve of [`super::Solving`] (`ridge: Some(λ)`), in
+/// [`solve`] (`ridge: None`) or the ridge's solve of [`super::SolveInPieces`] (`ridge: Some(λ)`), in
 /// one go.
 fn solve_with(
     a: &[f64],
@@ -70,7 +70,7 @@ fn solve_with(
     ridge: Option<f64>,
 ) -> Option<Solved> {
     let mut work = Work::start(a.to_vec(), b.to_vec(), rows, cols, tolerance, ridge)?;
-    // The pieces of `InSteps`, one after another.
+    // The pieces of `PivotedQrInPieces`, one after another.
     crate::vector_width::widest(
         #[inline(always)]
         || {
@@ -105,7 +105,7 @@ const PIVOT_PIECE: usize = 1 << 21;
 /// of the pivoting, the solution with its residual. `A` is factored where it lies (its
 /// distinct columns gathered in place), so a solve holds one copy of it, not two.
 #[derive(Clone)]
-pub(crate) struct InSteps {
+pub(crate) struct PivotedQrInPieces {
     work: Work,
     phase: Phase,
 }
@@ -124,7 +124,7 @@ enum Phase {
     Done(Option<Solved>),
 }
 
-impl InSteps {
+impl PivotedQrInPieces {
     /// The solve of `min ‖A X − B‖_F` (with `ridge`, the ridge's problem) for `A`
     /// (`rows × cols`) and `B`, column-major, as [`solve`] takes them; `None` where [`solve`]
     /// or [`solve_with`] would give `None` for the shapes or the ridge.
@@ -179,7 +179,7 @@ impl InSteps {
         }
     }
 
-    /// The solution once [`InSteps::advance`] said it is done (running what is left first
+    /// The solution once [`PivotedQrInPieces::advance`] said it is done (running what is left first
     /// otherwise), as [`solve_with`] would give it, with the factors of `A` to solve
     /// for other right-hand sides ([`Factors::solve`]); no factors when there is no solution.
     pub(crate) fn finish_factored(mut self) -> (Option<Solved>, Option<Factors>) {
@@ -208,7 +208,7 @@ impl InSteps {
 }
 
 /// The factors of a finished pivoted-QR solve
-/// ([`Solving::finish_factored`](super::Solving::finish_factored)): the factored matrix (the
+/// ([`SolveInPieces::finish_factored`](super::SolveInPieces::finish_factored)): the factored matrix (the
 /// reflections' vectors, `R` and the remainder `R₂₂`), the pivot order, the repeated columns
 /// and the factors of the solution's last step (the reduced trapezoid, or the ridge's Cholesky
 /// factor), all of which depend on `A` alone. [`Factors::solve`] is the solve of `A` with
@@ -266,7 +266,7 @@ impl Factors {
     }
 }
 
-/// The factorisation of [`solve_with`] and [`InSteps`], step by step.
+/// The factorisation of [`solve_with`] and [`PivotedQrInPieces`], step by step.
 #[derive(Clone)]
 struct Work {
     repeated: Repeated,
@@ -850,7 +850,7 @@ mod tests {
     /// solve after the `O(L K r)` factorisation, where the ridge's own normal equations are `K × K`.
     /// Repeated columns merge exactly here too (their merged weight pays the same penalty).
     /// `None` for a negative or non-finite `λ`, as [`solve`] otherwise. A solver for the tests:
-    /// the learners take it in pieces ([`InSteps`]); this is it in one go.
+    /// the learners take it in pieces ([`PivotedQrInPieces`]); this is it in one go.
     fn solve_ridge(
         a: &[f64],
         b: &[f64],
@@ -1104,8 +1104,8 @@ mod tests {
         ] {
             let cols = a.len() / rows;
             let one_go = solve_with(a, &b, rows, cols, 1e-12, ridge).expect("solves");
-            let mut staged =
-                InSteps::new(a.clone(), b.clone(), rows, cols, 1e-12, ridge).expect("starts");
+            let mut staged = PivotedQrInPieces::new(a.clone(), b.clone(), rows, cols, 1e-12, ridge)
+                .expect("starts");
             let (mut pieces, mut progress) = (1, staged.progress());
             assert_eq!(progress, 0.0, "{what}");
             while !staged.advance() {
@@ -1126,8 +1126,10 @@ mod tests {
             assert_eq!(bits(&again), bits(&scratch), "{what}, another B");
             assert!(factors.solve(&other[1..]).is_none(), "{what}: B's shape");
         }
-        assert!(InSteps::new(low.clone(), b.clone(), rows, 5, 1e-12, None).is_none());
-        assert!(InSteps::new(low, b, rows, 5 * CATCH_UP_PIECE, 1e-12, Some(-1.0)).is_none());
+        assert!(PivotedQrInPieces::new(low.clone(), b.clone(), rows, 5, 1e-12, None).is_none());
+        assert!(
+            PivotedQrInPieces::new(low, b, rows, 5 * CATCH_UP_PIECE, 1e-12, Some(-1.0)).is_none()
+        );
     }
 
     /// `‖A X − B‖²_F` from `A` itself.
@@ -1182,8 +1184,8 @@ mod tests {
                 "{what}: {} vs {direct} (‖b‖² {scale})",
                 solved.residual
             );
-            let mut staged =
-                InSteps::new(a.clone(), b.clone(), rows, cols, 1e-12, ridge).expect("starts");
+            let mut staged = PivotedQrInPieces::new(a.clone(), b.clone(), rows, cols, 1e-12, ridge)
+                .expect("starts");
             while !staged.advance() {}
             let other = sample(rows, 3, 85);
             let again = staged

@@ -10,8 +10,8 @@ use saddlepath_linalg::least_squares;
 
 use super::refit::{Design, Factored, Factors, Learner};
 use super::{
-    BANDED_FROM_KERNELS, Learned, NOT_FINITE, SmpProblem, column_norms, dmp_band, dmp_design,
-    dmp_targets, ensure_usable, learned, rank_tolerance,
+    BANDED_FROM_KERNELS, Learned, NOT_FINITE, SmpProblemInPieces, column_norms, dmp_band,
+    dmp_design, dmp_targets, ensure_usable, learned, rank_tolerance,
 };
 use crate::dmp::Dmp;
 use crate::error::{Error, Result};
@@ -22,7 +22,7 @@ use crate::trajectory::Trajectory;
 use crate::work::Resumable;
 
 /// A batch learning in progress: the learning problem is built in the first piece
-/// ([`BatchLearning::advance`]; for the SMP, with its learning channel's run), then solved a
+/// ([`LearningInPieces::advance`]; for the SMP, with its learning channel's run), then solved a
 /// piece at a time (the pivoted QR a bounded number of reflections' work at a time, its
 /// catch-up a block of columns at a time), so no piece holds the thread for long whatever `K`
 /// and the number of samples are (at the paper's widths and `K = 1000`, the DMP's whole
@@ -30,26 +30,26 @@ use crate::work::Resumable;
 /// 20 000 samples at `K = 100`, either model's is about 400 million).
 ///
 /// ```
-/// use saddlepath::learn::{BatchLearning, reference_dmp};
+/// use saddlepath::learn::{LearningInPieces, reference_dmp};
 /// use saddlepath::{Dmp, Preset, Resumable, TransformationSystem};
 ///
 /// let system = TransformationSystem::default();
 /// let dmp = Dmp::paper(10).unwrap();
 /// let path = Preset::Circle.trajectory();
-/// let mut learning = BatchLearning::dmp_reference(&system, &dmp, &path).unwrap();
+/// let mut learning = LearningInPieces::dmp_reference(&system, &dmp, &path).unwrap();
 /// while !learning.advance() {
 ///     // draw a frame, handle input...
 /// }
 /// assert_eq!(learning.finish().unwrap(), reference_dmp(&system, &dmp, &path).unwrap());
 /// ```
 #[derive(Debug, Clone)]
-pub struct BatchLearning {
+pub struct LearningInPieces {
     kernels: usize,
     dimensions: usize,
     /// What the problem's design matrix is a function of.
     design: Design,
     state: State,
-    /// Whether the learning ran on earlier factors ([`BatchLearning::reused`]).
+    /// Whether the learning ran on earlier factors ([`LearningInPieces::reused`]).
     reused: bool,
 }
 
@@ -59,16 +59,16 @@ enum State {
     Start {
         trajectory: Trajectory,
     },
-    /// The design matrix factored before ([`BatchLearning::reusing`]): one piece.
+    /// The design matrix factored before ([`LearningInPieces::reusing`]): one piece.
     Refit {
         trajectory: Trajectory,
         factored: Factored,
     },
     /// The SMP's problem, filled as its learning channel runs.
-    SmpProblem(Box<SmpProblem>),
+    SmpProblemInPieces(Box<SmpProblemInPieces>),
     Solving {
-        solving: Box<least_squares::Solving>,
-        /// Whether a factored solve is kept ([`BatchLearning::finish_factored`]): not after a
+        solving: Box<least_squares::SolveInPieces>,
+        /// Whether a factored solve is kept ([`LearningInPieces::finish_factored`]): not after a
         /// banded try, whose outcome may depend on the targets.
         keep: bool,
         /// The DMP's `Σ_i ψ_i` at each sample, for its targets.
@@ -82,14 +82,14 @@ impl core::fmt::Debug for State {
         f.write_str(match self {
             Self::Start { .. } => "Start",
             Self::Refit { .. } => "Refit",
-            Self::SmpProblem(_) => "SmpProblem",
+            Self::SmpProblemInPieces(_) => "SmpProblemInPieces",
             Self::Solving { .. } => "Solving",
             Self::Done(..) => "Done",
         })
     }
 }
 
-impl BatchLearning {
+impl LearningInPieces {
     /// [`super::reference_dmp`] of `dmp` on `trajectory`, not started.
     ///
     /// # Errors
@@ -202,7 +202,7 @@ impl BatchLearning {
         self
     }
 
-    /// Whether the learning was done on the factors given to [`BatchLearning::reusing`]
+    /// Whether the learning was done on the factors given to [`LearningInPieces::reusing`]
     /// (without a factorisation): `false` while it runs, and where those factors were not of
     /// this problem or learning from scratch had to decide.
     #[must_use]
@@ -210,12 +210,12 @@ impl BatchLearning {
         self.reused
     }
 
-    /// [`BatchLearning::finish`] with the factors of the design matrix, for a later learning
-    /// of the same problem with other targets ([`BatchLearning::reusing`]); `None` where the
+    /// [`LearningInPieces::finish`] with the factors of the design matrix, for a later learning
+    /// of the same problem with other targets ([`LearningInPieces::reusing`]); `None` where the
     /// solver keeps none (see [`Factored`]).
     ///
     /// # Errors
-    /// As [`BatchLearning::finish`].
+    /// As [`LearningInPieces::finish`].
     pub fn finish_factored(mut self) -> Result<(Learned, Option<Factored>)> {
         while !self.advance() {}
         match self.state {
@@ -233,16 +233,16 @@ impl BatchLearning {
         seed: u64,
     ) -> State {
         let rng = &mut seeded(seed, Stream::LearningNoise);
-        match SmpProblem::start(system, smp, trajectory, rng) {
-            Ok(problem) => State::SmpProblem(Box::new(problem)),
+        match SmpProblemInPieces::start(system, smp, trajectory, rng) {
+            Ok(problem) => State::SmpProblemInPieces(Box::new(problem)),
             Err(error) => State::Done(Err(error), None),
         }
     }
 
     /// The SMP's channel's next steps; once it has run, the problem handed to the staged solver.
-    fn continue_smp(&self, mut problem: Box<SmpProblem>) -> State {
+    fn continue_smp(&self, mut problem: Box<SmpProblemInPieces>) -> State {
         match problem.advance() {
-            Ok(false) => return State::SmpProblem(problem),
+            Ok(false) => return State::SmpProblemInPieces(problem),
             Ok(true) => {}
             Err(error) => return State::Done(Err(error), None),
         }
@@ -329,11 +329,11 @@ impl BatchLearning {
     }
 }
 
-impl Resumable for BatchLearning {
+impl Resumable for LearningInPieces {
     type Output = Learned;
     type Error = Error;
 
-    /// Runs the next piece; `true` once the learning is done (then [`BatchLearning::finish`]
+    /// Runs the next piece; `true` once the learning is done (then [`LearningInPieces::finish`]
     /// returns at once).
     fn advance(&mut self) -> bool {
         let state = core::mem::replace(&mut self.state, State::Done(Err(NOT_FINITE), None));
@@ -357,7 +357,7 @@ impl Resumable for BatchLearning {
                 // Not on these factors after all: from scratch, in pieces.
                 None => State::Start { trajectory },
             },
-            State::SmpProblem(problem) => self.continue_smp(problem),
+            State::SmpProblemInPieces(problem) => self.continue_smp(problem),
             State::Solving {
                 mut solving,
                 keep,
@@ -395,7 +395,7 @@ impl Resumable for BatchLearning {
     fn progress(&self) -> f32 {
         match &self.state {
             State::Start { .. } | State::Refit { .. } => 0.0,
-            State::SmpProblem(problem) => 0.1 * problem.progress(),
+            State::SmpProblemInPieces(problem) => 0.1 * problem.progress(),
             State::Solving { solving, .. } => 0.1 + 0.9 * solving.progress(),
             State::Done(..) => 1.0,
         }
@@ -415,9 +415,9 @@ fn staged_solve(
     a: nalgebra::DMatrix<f64>,
     b: nalgebra::DMatrix<f64>,
     ridge: Option<f64>,
-) -> Box<least_squares::Solving> {
+) -> Box<least_squares::SolveInPieces> {
     let (rows, k) = a.shape();
-    Box::new(least_squares::Solving::new(
+    Box::new(least_squares::SolveInPieces::new(
         a.data.into(),
         b.data.into(),
         rows,

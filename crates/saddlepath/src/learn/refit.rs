@@ -23,8 +23,8 @@ use crate::system::TransformationSystem;
 use crate::trajectory::Trajectory;
 
 /// The factors of a batch learning's design matrix, kept by
-/// [`super::BatchLearning::finish_factored`] so that a later learning of the same problem
-/// with other targets ([`super::BatchLearning::reusing`]) skips the factorisation. Such a
+/// [`super::LearningInPieces::finish_factored`] so that a later learning of the same problem
+/// with other targets ([`super::LearningInPieces::reusing`]) skips the factorisation. Such a
 /// learning gives the same bits as learning from scratch. The pivoted QR's solves (more than 64
 /// kernels, or the ridge learner) and the banded solver's (local widths) have factors; a dense
 /// problem of at most 64 kernels has none (its learning is cheap anyway). Cloning shares the

@@ -1,10 +1,10 @@
-//! Designing dwells (`docs/reference.md` §6): the `α_i` whose *measured* dwells match a request,
+//! DesignInPieces dwells (`docs/reference.md` §6): the `α_i` whose *measured* dwells match a request,
 //! found by simulating the channel with the system's own step. At fixed `ν` a dwell scales as
 //! `1/α` (both of [`super::timing`]'s formulas do), so each simulation rescales every `α_i` by
 //! its measured-over-requested ratio, starting from the formulas inverted, until all agree.
 //!
 //! Each simulation is a run of the whole channel over the requested time, so a design with many
-//! saddles over a long time is long work: [`Designing`] does it one simulation at a time, for a
+//! saddles over a long time is long work: [`DesignInPieces`] does it one simulation at a time, for a
 //! caller that must keep its thread responsive, and [`Smp::designed`] is it run to the end.
 
 use alloc::vec::Vec;
@@ -17,6 +17,7 @@ use crate::kernels::smp::run_channel;
 use crate::math;
 use crate::noise::{Stream, seeded};
 use crate::system::TransformationSystem;
+use crate::work::Resumable;
 
 /// The largest `α dt` a design may reach: the step's logistic part stays stable up to 2, and
 /// its decays stop changing sign near 1.
@@ -48,25 +49,25 @@ impl Smp {
     /// Found by simulation (see the module documentation), with the noise off when a clamp
     /// floor sets the timing, and with seed 0's noise otherwise. The last saddle of a chain
     /// never hands over: it leads from its entry to the end of the run, so only its entry is
-    /// designed. A [`Designing`] run to its end.
+    /// designed. A [`DesignInPieces`] run to its end.
     ///
     /// # Errors
     /// Validation errors; [`Error::UnreachableDwell`] naming the first saddle whose dwell the
     /// system cannot produce within 5 % (too short for the step `dt`, for one).
     pub fn designed(&self, request: &DwellRequest, system: &TransformationSystem) -> Result<Smp> {
-        Designing::start(self, request, system)?.finish()
+        DesignInPieces::start(self, request, system)?.finish()
     }
 }
 
 /// A design ([`Smp::designed`]) in progress, one simulation of the channel a piece.
 ///
 /// ```
-/// use saddlepath::smp::Designing;
+/// use saddlepath::smp::DesignInPieces;
 /// use saddlepath::{DwellRequest, Smp, TransformationSystem};
 ///
 /// let system = TransformationSystem::default();
 /// let smp = Smp::paper(10).unwrap();
-/// let mut design = Designing::start(&smp, &DwellRequest::Auto, &system).unwrap();
+/// let mut design = DesignInPieces::start(&smp, &DwellRequest::Auto, &system).unwrap();
 /// while !design.advance() {
 ///     // draw a frame, handle input...
 /// }
@@ -74,7 +75,7 @@ impl Smp {
 /// assert_eq!(designed, smp.designed(&DwellRequest::Auto, &system).unwrap());
 /// ```
 #[derive(Debug, Clone)]
-pub struct Designing {
+pub struct DesignInPieces {
     /// The channel being designed.
     smp: Smp,
     /// Its copy that is simulated (noise off when a clamp floor sets the timing).
@@ -94,7 +95,7 @@ pub struct Designing {
     ended: Option<Result<()>>,
 }
 
-impl Designing {
+impl DesignInPieces {
     /// Checks the request and prepares the design (the formulas' starting point); no
     /// simulation runs yet.
     ///
@@ -162,11 +163,15 @@ impl Designing {
     pub fn simulations(&self) -> usize {
         self.simulations
     }
+}
+
+impl Resumable for DesignInPieces {
+    type Output = Smp;
+    type Error = Error;
 
     /// About how far the design is, in `[0, 1]`: the designs that succeed take 3 to 10
     /// simulations, so each counts a tenth until the end.
-    #[must_use]
-    pub fn progress(&self) -> f32 {
+    fn progress(&self) -> f32 {
         if self.ended.is_some() {
             1.0
         } else {
@@ -175,8 +180,8 @@ impl Designing {
     }
 
     /// Runs the next simulation and rescales the `α_i`; `true` once the design has ended
-    /// (then [`Designing::finish`] returns at once).
-    pub fn advance(&mut self) -> bool {
+    /// (then [`DesignInPieces::finish`] returns at once).
+    fn advance(&mut self) -> bool {
         if self.ended.is_none() {
             self.ended = self.simulate().err().map(Err);
             if self.ended.is_none() && self.stop() {
@@ -190,7 +195,7 @@ impl Designing {
     ///
     /// # Errors
     /// As [`Smp::designed`].
-    pub fn finish(mut self) -> Result<Smp> {
+    fn finish(mut self) -> Result<Smp> {
         while !self.advance() {}
         if let Some(Err(e)) = self.ended {
             return Err(e);
@@ -225,7 +230,9 @@ impl Designing {
         smp.validate()?;
         Ok(smp)
     }
+}
 
+impl DesignInPieces {
     /// One simulation: measures every designed dwell and rescales its `α_i`.
     fn simulate(&mut self) -> Result<()> {
         let (smp, probe, dwells) = (&mut self.smp, &mut self.probe, &self.dwells);

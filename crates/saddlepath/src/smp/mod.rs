@@ -22,7 +22,7 @@ mod input;
 pub mod model;
 pub mod timing;
 
-pub use design::Designing;
+pub use design::DesignInPieces;
 pub use input::{HOLD_GAIN, Hold};
 pub(crate) use input::{add_hold, ensure_input, ensure_saddle};
 pub use timing::{DwellRequest, SaddleTiming, Timing, measure_dwells};
@@ -282,13 +282,13 @@ impl Smp {
 /// ```
 /// use saddlepath::noise::{Stream, seeded};
 /// use saddlepath::Resumable;
-/// use saddlepath::smp::ActivationsBuild;
+/// use saddlepath::smp::ActivationsInPieces;
 /// use saddlepath::{Smp, TransformationSystem};
 ///
 /// let system = TransformationSystem::default();
 /// let smp = Smp::paper(40).unwrap();
 /// let mut build =
-///     ActivationsBuild::start(&smp, &system, &mut seeded(1, Stream::RolloutNoise)).unwrap();
+///     ActivationsInPieces::start(&smp, &system, &mut seeded(1, Stream::RolloutNoise)).unwrap();
 /// while !build.advance() {
 ///     // draw a frame, handle input...
 /// }
@@ -296,22 +296,22 @@ impl Smp {
 /// assert_eq!(build.finish().unwrap(), one_go);
 /// ```
 #[derive(Clone)]
-pub struct ActivationsBuild {
+pub struct ActivationsInPieces {
     activations: Activations,
     run: ChannelInPieces,
     /// The error that ended the run, if one did.
     failed: Option<Error>,
 }
 
-impl core::fmt::Debug for ActivationsBuild {
+impl core::fmt::Debug for ActivationsInPieces {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        f.debug_struct("ActivationsBuild")
+        f.debug_struct("ActivationsInPieces")
             .field("progress", &self.run.progress())
             .finish_non_exhaustive()
     }
 }
 
-impl ActivationsBuild {
+impl ActivationsInPieces {
     /// Checks `smp` and `system` and seeds the channel's noise from `rng`, as
     /// [`Smp::activations`] does.
     ///
@@ -336,7 +336,7 @@ impl ActivationsBuild {
     }
 }
 
-impl Resumable for ActivationsBuild {
+impl Resumable for ActivationsInPieces {
     type Output = Activations;
     type Error = Error;
 
@@ -379,7 +379,7 @@ impl Resumable for ActivationsBuild {
 
 impl Smp {
     /// The fast kernels' run of this channel over `system`'s steps, in pieces
-    /// ([`ActivationsBuild`] and the SMP's learning use it; validates first).
+    /// ([`ActivationsInPieces`] and the SMP's learning use it; validates first).
     pub(crate) fn channel_in_pieces<R: Rng + ?Sized>(
         &self,
         system: &TransformationSystem,
@@ -434,7 +434,7 @@ mod tests {
         let system = TransformationSystem::default();
         let rng = || crate::noise::seeded(1, crate::noise::Stream::RolloutNoise);
         let one_go = smp.activations(&system, &mut rng()).expect_err("diverges");
-        let mut build = ActivationsBuild::start(&smp, &system, &mut rng()).expect("starts");
+        let mut build = ActivationsInPieces::start(&smp, &system, &mut rng()).expect("starts");
         while !build.advance() {}
         assert_eq!(build.progress(), 1.0, "an ended build is done");
         assert_eq!(build.finish().expect_err("diverges"), one_go);
