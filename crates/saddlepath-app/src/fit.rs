@@ -94,7 +94,7 @@ pub fn learn_weights(
     )
 }
 
-/// A finished [`Learning`]: the weights, and the factors of the learning problem's design
+/// A finished [`WeightsInPieces`]: the weights, and the factors of the learning problem's design
 /// matrix when the learner keeps them (`saddlepath::learn::Factored`: the next learning of
 /// the same problem with other targets, after a change of the gains or the goal, reuses them).
 #[derive(Debug, Clone)]

@@ -1,5 +1,6 @@
 //! Every parameter of both models and of their shared system, in one value that front ends keep,
-//! persist and turn into models in one place ([`ModelParams::models`]).
+//! persist and turn into models in one place ([`ModelParams::models`], or one model at a time by
+//! [`ModelParams::dmp`] and [`ModelParams::smp`]).
 
 use alloc::vec::Vec;
 
