@@ -63,7 +63,7 @@ impl Smp {
 ///
 /// ```
 /// use saddlepath::smp::DesignInPieces;
-/// use saddlepath::{DwellRequest, Smp, TransformationSystem};
+/// use saddlepath::{DwellRequest, Resumable, Smp, TransformationSystem};
 ///
 /// let system = TransformationSystem::default();
 /// let smp = Smp::paper(10).unwrap();
