@@ -320,13 +320,37 @@ impl Dmp {
     }
 
     /// Sets the start and the goal (and the current time ``t``); ``None`` keeps a value.
-    #[pyo3(signature = (t=None, start_y=None, goal_y=None))]
+    /// movement_primitives' ``start_yd``, ``start_ydd``, ``goal_yd`` and ``goal_ydd`` are taken
+    /// when they are zero (the movement starts and ends at rest); other values are refused.
+    #[pyo3(signature = (
+        t=None, start_y=None, start_yd=None, start_ydd=None, goal_y=None, goal_yd=None,
+        goal_ydd=None
+    ))]
+    #[allow(clippy::too_many_arguments)]
     fn configure(
         &mut self,
         t: Option<f64>,
         start_y: Option<&Bound<'_, PyAny>>,
+        start_yd: Option<&Bound<'_, PyAny>>,
+        start_ydd: Option<&Bound<'_, PyAny>>,
         goal_y: Option<&Bound<'_, PyAny>>,
+        goal_yd: Option<&Bound<'_, PyAny>>,
+        goal_ydd: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
+        for (name, value) in [
+            ("start_yd", start_yd),
+            ("start_ydd", start_ydd),
+            ("goal_yd", goal_yd),
+            ("goal_ydd", goal_ydd),
+        ] {
+            if let Some(value) = value
+                && vector(value, name, self.n_dims)?.iter().any(|v| *v != 0.0)
+            {
+                return Err(PyValueError::new_err(format!(
+                    "{name} must be zero: saddlepath.DMP starts and ends at rest"
+                )));
+            }
+        }
         let start = start_y
             .map(|s| vector(s, "start_y", self.n_dims))
             .transpose()?;

@@ -35,7 +35,11 @@ class DMP:
         self,
         t: Optional[float] = None,
         start_y: Optional[ArrayLike] = None,
+        start_yd: Optional[ArrayLike] = None,
+        start_ydd: Optional[ArrayLike] = None,
         goal_y: Optional[ArrayLike] = None,
+        goal_yd: Optional[ArrayLike] = None,
+        goal_ydd: Optional[ArrayLike] = None,
     ) -> None: ...
     def open_loop(
         self,
