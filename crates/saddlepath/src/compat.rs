@@ -251,8 +251,6 @@ impl CompatDmp {
         if t <= 0.0 {
             return;
         }
-        let time = self.execution_time;
-        let time_squared = time * time;
         let mut current = last_t;
         while current < t {
             let dt = if t - current < self.int_dt {
@@ -262,17 +260,7 @@ impl CompatDmp {
             };
             current += dt;
             let z = scratch.kernels_at(self, current, kernels);
-            for (d, (y, yd)) in position.iter_mut().zip(velocity.iter_mut()).enumerate() {
-                let mut dot = 0.0;
-                for (w, k) in weights.row(d).iter().zip(kernels.iter()) {
-                    dot += w * k;
-                }
-                let f = z * dot;
-                let ydd =
-                    (self.alpha_y * (self.beta_y * (goal[d] - *y) - time * *yd) + f) / time_squared;
-                *yd += dt * ydd;
-                *y += dt * *yd;
-            }
+            self.euler_substep(weights, z, kernels, dt, goal, position, velocity);
         }
     }
 
@@ -659,6 +647,36 @@ impl CompatDmp {
         Ok(())
     }
 
+    /// One Euler sub-step of `dt` of movement_primitives' transformation system, every
+    /// dimension: `T² ÿ = α_y (β_y (g − y) − T ẏ) + z Σ_i w_i ψ_i` with the phase `z` and the
+    /// kernel values `kernels` at the sub-step's end, then `ẏ += dt ÿ`, `y += dt ẏ`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn euler_substep(
+        &self,
+        weights: &Weights,
+        z: f64,
+        kernels: &[f64],
+        dt: f64,
+        goal: &[f64],
+        position: &mut [f64],
+        velocity: &mut [f64],
+    ) {
+        let time = self.execution_time;
+        let time_squared = time * time;
+        for (d, (y, yd)) in position.iter_mut().zip(velocity.iter_mut()).enumerate() {
+            let mut dot = 0.0;
+            for (w, k) in weights.row(d).iter().zip(kernels) {
+                dot += w * k;
+            }
+            let f = z * dot;
+            let ydd =
+                (self.alpha_y * (self.beta_y * (goal[d] - *y) - time * *yd) + f) / time_squared;
+            *yd += dt * ydd;
+            *y += dt * *yd;
+        }
+    }
+
     /// Integrates sample `sample`'s sub-steps of `schedule` from the state given.
     fn advance(
         &self,
@@ -670,8 +688,6 @@ impl CompatDmp {
         velocity: &mut [f64],
     ) {
         let k = self.kernels();
-        let time = self.execution_time;
-        let time_squared = time * time;
         let from = match sample {
             0 => 0,
             _ => schedule.ends.get(sample - 1).copied().unwrap_or(0),
@@ -680,17 +696,7 @@ impl CompatDmp {
         for s in from..end {
             let (z, dt) = (schedule.phases[s], schedule.steps[s]);
             let column = &schedule.kernels[s * k..(s + 1) * k];
-            for (d, (y, yd)) in position.iter_mut().zip(velocity.iter_mut()).enumerate() {
-                let mut dot = 0.0;
-                for (w, v) in weights.row(d).iter().zip(column) {
-                    dot += w * v;
-                }
-                let f = z * dot;
-                let ydd =
-                    (self.alpha_y * (self.beta_y * (goal[d] - *y) - time * *yd) + f) / time_squared;
-                *yd += dt * ydd;
-                *y += dt * *yd;
-            }
+            self.euler_substep(weights, z, column, dt, goal, position, velocity);
         }
     }
 
