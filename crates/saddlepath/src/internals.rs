@@ -90,3 +90,25 @@ pub fn dmp_learning_problem(
     let (a, b) = crate::learn::dmp_problem(system, dmp, trajectory)?;
     Ok((a.as_slice().to_vec(), b.as_slice().to_vec()))
 }
+
+/// A random branching network of `kernels` saddles (at least 4) for the kernels' tests: a chain
+/// with extra edges drawn from `rng` (branches, merges and a way back to saddle 0), per-saddle
+/// rates as [`random_network`]'s.
+///
+/// # Panics
+/// For `kernels` below 4 or beyond the library's range.
+pub fn random_graph<R: Rng + ?Sized>(rng: &mut R, kernels: usize, case: usize) -> Smp {
+    let k = kernels;
+    let mut smp = random_network(rng, k, case);
+    let mut edges: alloc::vec::Vec<(usize, usize)> = (1..k).map(|i| (i - 1, i)).collect();
+    for _ in 0..(k / 3).max(1) {
+        let from = rng.random_range(0..k);
+        let to = rng.random_range(0..k);
+        if from != to && !edges.contains(&(from, to)) {
+            edges.push((from, to));
+        }
+    }
+    smp.graph = Some(crate::smp::Graph::new(k, edges).expect("a chain with extra edges"));
+    smp.raise_saddle_values();
+    smp
+}

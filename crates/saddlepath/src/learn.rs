@@ -24,9 +24,11 @@ use crate::work::Resumable;
 
 mod in_steps;
 mod refit;
+mod routes;
 
 pub use in_steps::LearningInPieces;
 pub use refit::Factored;
+pub use routes::{RouteDemo, RoutesLearned, routes_fit};
 
 /// A learner's least squares gave no finite solution.
 const NOT_FINITE: Error = Error::Degenerate {
@@ -569,6 +571,17 @@ pub fn rollout_fit(
     task: &Task,
     trajectory: &Trajectory,
 ) -> Result<Learned> {
+    let (a, b) = rollout_fit_problem(system, activations, task, trajectory)?;
+    solve(a, b)
+}
+
+/// [`rollout_fit`]'s least-squares problem `(A, B)`: `N + 1` rows, the last the goal's.
+pub(crate) fn rollout_fit_problem(
+    system: &TransformationSystem,
+    activations: &Activations,
+    task: &Task,
+    trajectory: &Trajectory,
+) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
     let (k, dims, n) = (activations.kernels(), trajectory.dimensions(), system.steps);
     ensure_len("task dimensions", dims, task.dimensions())?;
     let free = LinearRollout::new(
@@ -595,7 +608,7 @@ pub fn rollout_fit(
         }
         b[(n, d)] = ROLLOUT_FIT_GOAL_WEIGHT * (trajectory.goal()[d] - y[n]);
     }
-    solve(a, b)
+    Ok((a, b))
 }
 
 /// Least squares `A X = B` (`L × K`, `L × D`): the semi-normal equations or Householder QR for
@@ -606,7 +619,7 @@ pub fn rollout_fit(
 /// tolerance (the paper's DMP from about `K = 90` on 1000 samples), the pivoted QR truncates a
 /// slightly different part of the spectrum than an SVD would: the fit is the same to within the
 /// tolerance, the weights are not (`docs/performance.md` has the comparison).
-fn solve(mut a: DMatrix<f64>, mut b: DMatrix<f64>) -> Result<Learned> {
+pub(crate) fn solve(mut a: DMatrix<f64>, mut b: DMatrix<f64>) -> Result<Learned> {
     ensure_usable(a.as_slice(), b.as_slice())?;
     let ((rows, k), dims) = (a.shape(), b.ncols());
     let solved = least_squares::solve(

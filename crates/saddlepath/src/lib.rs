@@ -93,7 +93,10 @@ pub use paper::presets::Preset;
 pub use params::{DmpParams, LearningGrid, ModelParams, Models, SmpParams, TimingChoice};
 pub use rollout::{REFERENCE_START_OFFSET, Rollout, Task, rollout};
 pub use runner::{Input, Runner};
-pub use smp::{Clamp, DwellRequest, Hold, SaddleTiming, Smp, StepRule, Timing, Topology};
+pub use smp::{
+    Bias, Clamp, Decision, DwellRequest, Graph, Hold, Route, SaddleTiming, Smp, StepRule, Timing,
+    Topology,
+};
 pub use system::TransformationSystem;
 pub use trajectory::Trajectory;
 pub use weights::Weights;

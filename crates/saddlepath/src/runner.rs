@@ -16,14 +16,14 @@
 use alloc::vec;
 use alloc::vec::Vec;
 
-use crate::activations::forcing_at;
+use crate::activations::{forcing_at, largest};
 use crate::dmp::Dmp;
 use crate::error::{Error, Result, ensure_finite, ensure_len};
 use crate::kernels::smp::{Channel, SaddleNetwork};
 use crate::model::Model;
 use crate::noise::{Stream, seeded};
 use crate::rollout::Task;
-use crate::smp::{Smp, add_hold, ensure_input, ensure_saddle};
+use crate::smp::{Bias, Route, Smp, add_hold, ensure_input, ensure_saddle, ensure_successor};
 use crate::system::TransformationSystem;
 use crate::weights::Weights;
 
@@ -70,6 +70,10 @@ enum Kernels {
         channel: Channel,
         /// Scratch for the inputs of a step.
         inputs: Vec<f64>,
+        /// A live bias for the next step ([`Runner::bias`]).
+        bias: Option<Bias>,
+        /// The saddles passed so far.
+        route: Route,
     },
 }
 
@@ -147,6 +151,8 @@ impl Runner {
                     Channel::new(&network, &smp.a0, &mut seeded(seed, Stream::RolloutNoise));
                 Kernels::Smp {
                     inputs: vec![0.0; smp.kernels()],
+                    bias: None,
+                    route: Route::default(),
                     smp: smp.clone(),
                     network,
                     channel,
@@ -170,8 +176,12 @@ impl Runner {
                 smp,
                 network,
                 channel,
+                bias,
+                route,
                 ..
             } => {
+                *bias = None;
+                *route = Route::default();
                 *channel = Channel::new(
                     network,
                     &smp.a0,
@@ -234,6 +244,8 @@ impl Runner {
                 network,
                 channel,
                 inputs,
+                bias,
+                route,
             } => {
                 let k = smp.kernels();
                 if !input.drive.is_empty() {
@@ -243,7 +255,8 @@ impl Runner {
                     ensure_saddle(k, saddle)?;
                 }
                 let dt = dt_secs * inverse_tau;
-                if input.hold.is_none() && input.drive.is_empty() {
+                let biased = bias.take();
+                if input.hold.is_none() && input.drive.is_empty() && biased.is_none() {
                     channel.step(network, dt, step)?;
                 } else {
                     inputs.fill(0.0);
@@ -253,8 +266,12 @@ impl Runner {
                     if let Some(saddle) = input.hold {
                         add_hold(smp, channel.state(), saddle, inputs);
                     }
+                    if let Some(b) = biased {
+                        inputs[b.saddle] += b.bias;
+                    }
                     channel.step_driven(network, dt, step, inputs)?;
                 }
+                route.visit(step, largest(channel.state().iter().copied()));
                 self.activations.copy_from_slice(channel.state());
             }
         }
@@ -284,6 +301,47 @@ impl Runner {
             });
         }
         Ok(())
+    }
+
+    /// Decides a branch live: the next step gives `saddle` the input `bias` (eq. 6, per
+    /// second, `docs/reference.md` §8.2). Call it every step to hold the bias.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a DMP or a bias that is not finite;
+    /// [`Error::InvalidSaddle`] when `saddle` is not a successor of the active saddle (the
+    /// largest activation now). Nothing changes then.
+    pub fn bias(&mut self, saddle: usize, bias: f64) -> Result<()> {
+        let Kernels::Smp {
+            smp,
+            channel,
+            bias: pending,
+            ..
+        } = &mut self.kernels
+        else {
+            return Err(Error::InvalidParameter {
+                name: "input",
+                reason: "a DMP has no saddles to bias",
+            });
+        };
+        if !bias.is_finite() {
+            return Err(Error::InvalidParameter {
+                name: "bias",
+                reason: "must be finite",
+            });
+        }
+        let active = largest(channel.state().iter().copied());
+        ensure_successor(smp, active, saddle)?;
+        *pending = Some(Bias { saddle, bias });
+        Ok(())
+    }
+
+    /// The SMP's route so far: the saddles that led, in order ([`Route`]); `None` for a DMP.
+    #[must_use]
+    pub fn route(&self) -> Option<&Route> {
+        match &self.kernels {
+            Kernels::Smp { route, .. } => Some(route),
+            Kernels::Dmp { .. } => None,
+        }
     }
 
     /// The time stepped so far (s).

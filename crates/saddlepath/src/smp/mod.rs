@@ -17,12 +17,17 @@ use crate::system::TransformationSystem;
 use crate::weights::ensure_kernel_count;
 use crate::work::Resumable;
 
+mod decision;
 mod design;
+mod graph;
 mod input;
 pub mod model;
 pub mod timing;
 
+pub(crate) use decision::ensure_successor;
+pub use decision::{Bias, Decision, ROUTE_BIAS, Route};
 pub use design::DesignInPieces;
+pub use graph::{Graph, GraphData};
 pub use input::{HOLD_GAIN, Hold};
 pub(crate) use input::{add_hold, ensure_input, ensure_saddle};
 pub use timing::{DwellRequest, SaddleTiming, Timing, measure_dwells};
@@ -83,6 +88,14 @@ pub struct Smp {
     pub epsilon: Vec<f64>,
     /// Chain (the paper's) or cycle.
     pub topology: Topology,
+    /// A graph of saddles with branches and merges ([`Graph`], `docs/reference.md` §8), which
+    /// takes `topology`'s place when set; `None` (the default) for the chain or cycle of
+    /// `topology`.
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
+    pub graph: Option<Graph>,
     /// Bounds applied after each step, or `None` for none.
     pub clamp: Option<Clamp>,
     /// Initial activations (script: `[1, 0.1, 1e-9, …]`, not clamped).
@@ -111,6 +124,7 @@ impl Smp {
             nu: vec![nu; kernels],
             epsilon: vec![epsilon; kernels],
             topology: Topology::Chain,
+            graph: None,
             clamp: Some(Clamp::default()),
             a0: reference_a0(kernels),
         };
@@ -125,10 +139,17 @@ impl Smp {
     }
 
     /// The saddle that saddle `i` hands over to: `i + 1`, or 0 after the last in a cycle; none
-    /// after the last saddle of a chain (a sink) or for `i ≥ K`.
+    /// after the last saddle of a chain (a sink) or for `i ≥ K`. On a graph, its one successor
+    /// (none for a sink or a branch: see [`Smp::successors`]).
     #[must_use]
     pub fn successor(&self, i: usize) -> Option<usize> {
         let k = self.kernels();
+        if let Some(graph) = &self.graph {
+            return match graph.successors(i) {
+                [one] => Some(*one),
+                _ => None,
+            };
+        }
         match self.topology {
             _ if i >= k => None,
             Topology::Chain => (i + 1 < k).then_some(i + 1),
@@ -136,11 +157,29 @@ impl Smp {
         }
     }
 
-    /// Raises each `ν_i` just enough that its successor's `α` is at least `α_i / ν_i`, the
+    /// Every saddle that saddle `i` hands over to, in order (the graph's successors, or
+    /// [`Smp::successor`] on a chain or cycle).
+    pub fn successors(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
+        let (listed, single): (&[usize], _) = match &self.graph {
+            Some(graph) => (graph.successors(i), None),
+            None => (&[], self.successor(i)),
+        };
+        listed.iter().copied().chain(single)
+    }
+
+    /// Whether `from` hands over to `to`.
+    #[must_use]
+    pub fn hands_over(&self, from: usize, to: usize) -> bool {
+        self.successors(from).any(|s| s == to)
+    }
+
+    /// Raises each `ν_i` just enough that its successors' `α` are at least `α_i / ν_i`, the
     /// condition [`Smp::validate`] checks (for parameters set by hand or drawn at random).
     pub fn raise_saddle_values(&mut self) {
-        for i in 0..self.kernels() {
-            let Some(j) = self.successor(i) else { continue };
+        let edges: Vec<(usize, usize)> = (0..self.kernels())
+            .flat_map(|i| self.successors(i).map(move |j| (i, j)))
+            .collect();
+        for (i, j) in edges {
             let (alpha_i, alpha_j) = (self.alpha[i], self.alpha[j]);
             if alpha_j > 0.0 && alpha_j < alpha_i / self.nu[i] {
                 let mut nu = alpha_i / alpha_j;
@@ -158,7 +197,8 @@ impl Smp {
     /// [`Error::InvalidParameter`] unless `α, β, ν > 0`, `ε ≥ 0`, `0 ≤ lower < upper` and all are
     /// finite; [`Error::SizeMismatch`] when the vectors differ in length;
     /// [`Error::InvalidSaddle`] naming the first saddle `i` whose successor `j` has
-    /// `α_j < α_i / ν_i`; a cycle of fewer than 3 saddles.
+    /// `α_j < α_i / ν_i` (for every edge of a graph); a cycle of fewer than 3 saddles;
+    /// [`Error::SizeMismatch`] for a graph of another `K`.
     pub fn validate(&self) -> Result<()> {
         let k = self.alpha.len();
         ensure_kernel_count(k)?;
@@ -182,7 +222,9 @@ impl Smp {
             });
         }
         ensure_finite("initial activations (a0)", &self.a0)?;
-        if self.topology == Topology::Cycle && k < 3 {
+        if let Some(graph) = &self.graph {
+            ensure_len("saddles of the graph", k, graph.kernels())?;
+        } else if self.topology == Topology::Cycle && k < 3 {
             // With two saddles each one's way out is the other's way in: no heteroclinic
             // cycle exists, and the channel would stall at the second saddle.
             return Err(Error::InvalidParameter {
@@ -191,7 +233,7 @@ impl Smp {
             });
         }
         for saddle in 0..k {
-            if let Some(next) = self.successor(saddle) {
+            for next in self.successors(saddle) {
                 // SHCTools' `shc_lv_params` condition (`docs/reference.md` §6.6): below it the
                 // band entry would be negative (the chain) or clipped to 0 (the cycle), and the
                 // successor would no longer grow at α_i/ν_i near saddle i.
@@ -229,6 +271,7 @@ impl Smp {
             nu: &self.nu,
             epsilon: &self.epsilon,
             cycle: self.topology == Topology::Cycle,
+            graph: self.graph.as_ref().map(Graph::edges),
             bounds: self
                 .clamp
                 .map_or((f64::NEG_INFINITY, f64::INFINITY), |c| (c.lower, c.upper)),

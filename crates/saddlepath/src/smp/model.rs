@@ -13,6 +13,9 @@
 //!   ([`rho_entry`]): `ρ_ii = α_i/β_i`; for the saddle `j` that hands over to `i`,
 //!   `ρ_ij = (α_i − α_j/ν_j)/β_j` (SHCTools' indexing, `docs/reference.md` §3.5 and §5.3);
 //!   `(α_i + α_j)/β_j` for every other pair in a cycle, `(α_i + α_j)/β_i` in the script's chain.
+//!   A graph ([`super::Graph`], `docs/reference.md` §8.1) generalises the cycle: every
+//!   predecessor `j` of `i` gets the hand-over entry (clipped at 0), every other pair (rivals on
+//!   a branch among them) the cycle's `(α_i + α_j)/β_j`.
 //!
 //! `ρ` here is the matrix of the usual form `Σ_j ρ_ij a_j` (row `i` acts on saddle `i`). The
 //! script multiplies the row vector `a ρ`, so its chain matrix is this one's transpose
@@ -38,6 +41,15 @@ use crate::system::TransformationSystem;
 pub fn rho_entry(smp: &Smp, i: usize, j: usize) -> f64 {
     let (alpha, beta, nu) = (&smp.alpha, &smp.beta, &smp.nu);
     let k = smp.kernels();
+    if let Some(graph) = &smp.graph {
+        return if i == j {
+            alpha[i] / beta[i]
+        } else if graph.hands_over(j, i) {
+            ((alpha[i] - alpha[j] / nu[j]) / beta[j]).max(0.0)
+        } else {
+            (alpha[i] + alpha[j]) / beta[j]
+        };
+    }
     let hands_over = match smp.topology {
         Topology::Chain => j + 1 == i,
         Topology::Cycle => k > 1 && (j + 1) % k == i,
@@ -210,6 +222,74 @@ mod tests {
             chains > 10 && cycles > 10,
             "{chains} chains, {cycles} cycles"
         );
+    }
+
+    #[test]
+    fn the_fast_network_is_the_printed_rho_on_branching_graphs() {
+        let mut rng = seeded(78, Stream::Weights);
+        let mut sparse = 0;
+        for case in 0..40 {
+            let k = [4, 5, 9, 17, 40, 150][case % 6];
+            let smp = crate::internals::random_graph(&mut rng, k, case);
+            let network = smp.network().expect("valid random graph");
+            sparse += usize::from(network.sparse());
+            let error = worst_product_error(&smp, &network, 6);
+            assert!(error < 1e-13, "relative error {error:e} for {smp:?}");
+        }
+        assert!(sparse > 30, "{sparse} graphs with edges beyond the band");
+    }
+
+    #[test]
+    fn the_decision_networks_rho_is_the_scripts() {
+        // 0 → {1, 2} → 3 → 0 with α = β = ν = 1: the hand-overs 0, everything else 2 (rivals
+        // included), the diagonal 1 (`docs/reference.md` §8.4).
+        let mut smp = Smp::uniform(4, 1.0, 1.0, 1.0, 0.0).expect("valid");
+        let edges = alloc::vec![(0, 1), (0, 2), (1, 3), (2, 3), (3, 0)];
+        smp.graph = Some(super::super::Graph::new(4, edges.clone()).expect("valid"));
+        let m = rho(&smp);
+        for i in 0..4 {
+            for j in 0..4 {
+                let expected = if i == j {
+                    1.0
+                } else if edges.contains(&(j, i)) {
+                    0.0
+                } else {
+                    2.0
+                };
+                assert_eq!(m[i * 4 + j], expected, "ρ[{i}][{j}]");
+            }
+        }
+    }
+
+    #[test]
+    fn whole_runs_on_branching_graphs_follow_the_definition() {
+        let system = TransformationSystem::default();
+        let mut rng = seeded(79, Stream::Weights);
+        for case in 0..12 {
+            let k = [4, 9, 17, 40][case % 4];
+            let smp = crate::internals::random_graph(&mut rng, k, case);
+            let fast = smp.activations_with(
+                &system,
+                &mut seeded(case as u64, Stream::RolloutNoise),
+                super::super::StepRule::Fast,
+            );
+            let printed = smp.activations_with(
+                &system,
+                &mut seeded(case as u64, Stream::RolloutNoise),
+                super::super::StepRule::Definition,
+            );
+            match (fast, printed) {
+                (Ok(fast), Ok(printed)) => {
+                    for i in 0..k {
+                        for (f, p) in fast.kernel(i).iter().zip(printed.kernel(i)) {
+                            assert!((f - p).abs() < 1e-12, "case {case}, saddle {i}: {f} vs {p}");
+                        }
+                    }
+                }
+                (Err(a), Err(b)) => assert_eq!(a, b, "case {case}"),
+                (a, b) => panic!("case {case}: fast {:?}, definition {:?}", a.err(), b.err()),
+            }
+        }
     }
 
     #[test]

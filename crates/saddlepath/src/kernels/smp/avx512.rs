@@ -451,6 +451,7 @@ mod tests {
             nu: &vec![1.2; k],
             epsilon: &vec![1e-3; k],
             cycle: false,
+            graph: None,
             bounds: (0.0005, 1.0),
         });
         let a0 = (0..k)
@@ -473,8 +474,8 @@ mod tests {
         let mut bits = Vec::new();
         for _ in 0..steps {
             normals.fill(&mut z);
-            assert!(!super::super::step::advance::<true, false>(
-                &network, dt, &a, &z, &z, &mut next
+            assert!(!super::super::step::advance::<true, false, false>(
+                &network, dt, &a, &z, &z, &z, &mut next
             ));
             core::mem::swap(&mut a, &mut next);
             bits.extend(a.iter().map(|v| v.to_bits()));

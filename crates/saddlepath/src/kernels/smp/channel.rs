@@ -75,6 +75,8 @@ pub(crate) struct Channel {
     a: Vec<f64>,
     /// The next state, written while `a` is read; the two swap after each step.
     next: Vec<f64>,
+    /// A graph's extra edges' terms for this step (empty for a chain or cycle).
+    extra: Vec<f64>,
     draws: Draws,
 }
 
@@ -87,6 +89,11 @@ impl Channel {
         Self {
             a: a0.to_vec(),
             next: vec![0.0; k],
+            extra: if network.sparse() {
+                vec![0.0; k]
+            } else {
+                Vec::new()
+            },
             draws: Draws::new(k, network.noisy, rng),
         }
     }
@@ -135,10 +142,18 @@ impl Channel {
         let z = self.draws.next_step(k);
         let u = if DRIVEN { u } else { z };
         let (a, next) = (&self.a, &mut self.next);
-        let bad = if noisy {
-            fast_step::advance::<true, DRIVEN>(network, dt, a, z, u, next)
+        let bad = if network.sparse() {
+            network.extra_terms(a, &mut self.extra);
+            let e = &self.extra;
+            if noisy {
+                fast_step::advance::<true, DRIVEN, true>(network, dt, a, z, u, e, next)
+            } else {
+                fast_step::advance::<false, DRIVEN, true>(network, dt, a, z, u, e, next)
+            }
+        } else if noisy {
+            fast_step::advance::<true, DRIVEN, false>(network, dt, a, z, u, z, next)
         } else {
-            fast_step::advance::<false, DRIVEN>(network, dt, a, z, u, next)
+            fast_step::advance::<false, DRIVEN, false>(network, dt, a, z, u, z, next)
         };
         core::mem::swap(&mut self.a, &mut self.next);
         if bad {

@@ -41,8 +41,8 @@ pub(crate) struct Span {
 }
 
 /// Runs the channel from `a0` through every step of `span` with the fast product, handing each
-/// state `a_{k+1}` to `sink(k, a)`. With `K ≤ 16` on a processor with AVX-512F the vector kernel
-/// (`avx512`) runs it; in the browser with `K ≤ 16` the WebAssembly one; otherwise a [`Channel`]
+/// state `a_{k+1}` to `sink(k, a)`. With `K ≤ 16` (and no edges beyond the band: a chain or
+/// cycle) on a processor with AVX-512F the vector kernel (`avx512`) runs it; in the browser with `K ≤ 16` the WebAssembly one; otherwise a [`Channel`]
 /// in the widest vector unit. All give the same bits.
 ///
 /// # Errors
@@ -57,7 +57,7 @@ pub(crate) fn run_channel<R: Rng + ?Sized>(
     // The kernels own the run's source of draws, seeded as a `Channel` seeds its own.
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
     {
-        let small = network.kernels() <= avx512::MAX_KERNELS;
+        let small = network.kernels() <= avx512::MAX_KERNELS && !network.sparse();
         if small && std::is_x86_feature_detected!("avx512f") {
             let Span { dt, steps } = span;
             let normals = network.noisy.then(|| NormalSource::from_rng(rng));
@@ -83,7 +83,7 @@ pub(crate) fn run_channel<R: Rng + ?Sized>(
         }
     }
     #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
-    if network.kernels() <= simd128::MAX_KERNELS {
+    if network.kernels() <= simd128::MAX_KERNELS && !network.sparse() {
         let normals = network.noisy.then(|| NormalSource::from_rng(rng));
         return simd128::run(network, a0, span.dt, span.steps, normals, sink);
     }
@@ -170,11 +170,14 @@ impl ChannelInPieces {
 #[allow(clippy::missing_const_for_fn, unused_variables)]
 fn takes_a_vector_kernel(network: &SaddleNetwork) -> bool {
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
-    if network.kernels() <= avx512::MAX_KERNELS && std::is_x86_feature_detected!("avx512f") {
+    if network.kernels() <= avx512::MAX_KERNELS
+        && !network.sparse()
+        && std::is_x86_feature_detected!("avx512f")
+    {
         return true;
     }
     #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
-    if network.kernels() <= simd128::MAX_KERNELS {
+    if network.kernels() <= simd128::MAX_KERNELS && !network.sparse() {
         return true;
     }
     false

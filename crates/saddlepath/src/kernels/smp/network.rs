@@ -19,6 +19,10 @@ pub struct Coefficients<'a> {
     pub epsilon: &'a [f64],
     /// Whether the last saddle hands over to the first (a cycle) or is a sink (a chain).
     pub cycle: bool,
+    /// A graph's edges `(from, to)` (then `cycle` is not read: the generic entries are the
+    /// cycle's, `(α_i + α_j)/β_j`, and every edge's entry is clipped at 0), or `None` for the
+    /// chain or cycle.
+    pub graph: Option<&'a [(usize, usize)]>,
     /// The bounds put on every activation after each step (infinite for none).
     pub bounds: (f64, f64),
 }
@@ -42,6 +46,10 @@ pub struct SaddleNetwork {
     /// `α_j s_j`.
     pub(crate) weighted_scale: Vec<f64>,
     pub(crate) noise: Vec<f64>,
+    /// A graph's edges that the band does not hold (`j → i` with `j ≠ i − 1 mod K`), as
+    /// corrections `(row i, column j, value)` to the generic entry, sorted by row (stable in
+    /// the edges' order): empty for a chain or cycle. `O(edges)` a step.
+    pub(crate) extra: Vec<(usize, usize, f64)>,
     /// Whether any `ε_i` is non-zero (no draws at all otherwise).
     pub(crate) noisy: bool,
     bounds: (f64, f64),
@@ -53,12 +61,20 @@ impl SaddleNetwork {
     pub fn new(c: &Coefficients<'_>) -> Self {
         let k = c.alpha.len();
         let (alpha, beta, nu) = (c.alpha, c.beta, c.nu);
-        let (row_scale, column_scale): (Vec<f64>, Vec<f64>) = if c.cycle {
+        let cycle_like = c.cycle || c.graph.is_some();
+        let (row_scale, column_scale): (Vec<f64>, Vec<f64>) = if cycle_like {
             (vec![1.0; k], beta.iter().map(|b| 1.0 / b).collect())
         } else {
             (beta.iter().map(|b| 1.0 / b).collect(), vec![1.0; k])
         };
         let generic = |i: usize, j: usize| row_scale[i] * (alpha[i] + alpha[j]) * column_scale[j];
+        // Which rows' band entry is an edge of the graph (`i − 1 mod K → i`).
+        let mut band_edge = vec![false; k];
+        for &(j, i) in c.graph.unwrap_or(&[]) {
+            if k > 1 && j == (i + k - 1) % k {
+                band_edge[i] = true;
+            }
+        }
         let mut diagonal = Vec::with_capacity(k);
         let mut band = Vec::with_capacity(k);
         for i in 0..k {
@@ -67,14 +83,26 @@ impl SaddleNetwork {
             // `(α_i − α_j/ν_j)/β_j`, clipped at 0 on a cycle (as `crate::smp::model::rho`).
             let j = (i + k - 1) % k;
             let value = (alpha[i] - alpha[j] / nu[j]) / beta[j];
-            let value = match (c.cycle, i) {
-                (false, 0) => None,
-                (false, _) => Some(value),
-                (true, _) if k > 1 => Some(value.max(0.0)),
-                (true, _) => None,
+            let value = match (c.graph, c.cycle, i) {
+                (Some(_), _, _) => band_edge[i].then(|| value.max(0.0)),
+                (None, false, 0) => None,
+                (None, false, _) => Some(value),
+                (None, true, _) if k > 1 => Some(value.max(0.0)),
+                (None, true, _) => None,
             };
             band.push(value.map_or(0.0, |v| v - generic(i, j)));
         }
+        let mut extra: Vec<(usize, usize, f64)> = c
+            .graph
+            .unwrap_or(&[])
+            .iter()
+            .filter(|&&(j, i)| j != (i + k - 1) % k)
+            .map(|&(j, i)| {
+                let value = ((alpha[i] - alpha[j] / nu[j]) / beta[j]).max(0.0);
+                (i, j, value - generic(i, j))
+            })
+            .collect();
+        extra.sort_by_key(|&(i, _, _)| i);
         Self {
             alpha: alpha.to_vec(),
             row_alpha: row_scale.iter().zip(alpha).map(|(r, a)| r * a).collect(),
@@ -88,6 +116,7 @@ impl SaddleNetwork {
             diagonal,
             band,
             noise: c.epsilon.to_vec(),
+            extra,
             noisy: c.epsilon.iter().any(|e| *e != 0.0),
             bounds: c.bounds,
         }
@@ -108,6 +137,28 @@ impl SaddleNetwork {
             *o = self.row_scale[i] * (self.alpha[i] * sum + weighted)
                 + self.diagonal[i] * a[i]
                 + self.band[i] * before;
+        }
+        for &(i, j, value) in &self.extra {
+            out[i] += value * a[j];
+        }
+    }
+
+    /// Whether the network has edges beyond the band (a graph with a branch or merge): then
+    /// only the portable step takes it.
+    #[must_use]
+    pub fn sparse(&self) -> bool {
+        !self.extra.is_empty()
+    }
+
+    /// The extra edges' terms `Σ_j extra_ij a_j` per row into `out` (`K` values), in the
+    /// fixed order of [`SaddleNetwork::extra`].
+    #[inline(always)]
+    pub(crate) fn extra_terms(&self, a: &[f64], out: &mut [f64]) {
+        out.fill(0.0);
+        for &(i, j, value) in &self.extra {
+            if let (Some(o), Some(x)) = (out.get_mut(i), a.get(j)) {
+                *o += value * x;
+            }
         }
     }
 

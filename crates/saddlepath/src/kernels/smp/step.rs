@@ -93,21 +93,25 @@ struct Shared {
     upper: f64,
 }
 
-/// A saddle's next activation from its own `a`, the preceding saddle's `before`, its draw `z`
-/// and its input `u` (eq. 6's input term, added as `u dt`). `NOISY = false` leaves the noise out
-/// entirely and `DRIVEN = false` the input. The clamp is `f64::clamp`, which keeps a NaN (so the
+/// A saddle's next activation from its own `a`, the preceding saddle's `before`, its draw `z`,
+/// its input `u` (eq. 6's input term, added as `u dt`) and a graph's extra edges' term `e`
+/// (added to the diagonal and band terms). `NOISY = false` leaves the noise out entirely,
+/// `DRIVEN = false` the input and `SPARSE = false` the extra term. The clamp is `f64::clamp`, which keeps a NaN (so the
 /// divergence check sees it); the bounds are validated, so it cannot panic.
 #[inline(always)]
-fn next_activation<const NOISY: bool, const DRIVEN: bool>(
+fn next_activation<const NOISY: bool, const DRIVEN: bool, const SPARSE: bool>(
     row: Row,
     shared: Shared,
     a: f64,
     before: f64,
     z: f64,
     u: f64,
+    e: f64,
 ) -> f64 {
     let h = a * shared.dt;
-    let local = (a + h * row.alpha) - h * (row.diagonal * a + row.band * before);
+    let near = row.diagonal * a + row.band * before;
+    let near = if SPARSE { near + e } else { near };
+    let local = (a + h * row.alpha) - h * near;
     let local = if NOISY {
         local + row.noise_scale * z
     } else {
@@ -118,15 +122,17 @@ fn next_activation<const NOISY: bool, const DRIVEN: bool>(
     (local - coupled).clamp(shared.lower, shared.upper)
 }
 
-/// The fast step from `a` into `next` (all `K` long, the draws `z` and the inputs `u` too; `u`
-/// is read only when `DRIVEN`); returns whether any new activation diverged.
+/// The fast step from `a` into `next` (all `K` long, the draws `z`, the inputs `u` and the
+/// extra edges' terms `e` too; `u` is read only when `DRIVEN`, `e` only when `SPARSE`);
+/// returns whether any new activation diverged.
 #[inline(always)]
-pub(crate) fn advance<const NOISY: bool, const DRIVEN: bool>(
+pub(crate) fn advance<const NOISY: bool, const DRIVEN: bool, const SPARSE: bool>(
     network: &SaddleNetwork,
     dt: f64,
     a: &[f64],
     z: &[f64],
     u: &[f64],
+    e: &[f64],
     next: &mut [f64],
 ) -> bool {
     let (sum, weighted) = sums(network, a);
@@ -151,7 +157,8 @@ pub(crate) fn advance<const NOISY: bool, const DRIVEN: bool>(
         band: n.band[i],
         noise_scale: n.noise[i] * sqrt_dt,
     };
-    *first_next = next_activation::<NOISY, DRIVEN>(row(0), shared, a[0], *last, z[0], u[0]);
+    *first_next =
+        next_activation::<NOISY, DRIVEN, SPARSE>(row(0), shared, a[0], *last, z[0], u[0], e[0]);
     let mut bad = diverged(*first_next);
     // Rows 1 … K − 1 read a_{i−1} from `a` shifted by one: a plain pass over arrays.
     let coefficients = n.alpha[1..]
@@ -163,10 +170,10 @@ pub(crate) fn advance<const NOISY: bool, const DRIVEN: bool>(
         .iter_mut()
         .zip(a[1..].iter().zip(a))
         .zip(z[1..].iter().zip(coefficients))
-        .zip(&u[1..]);
+        .zip(u[1..].iter().zip(&e[1..]));
     for (
-        ((next, (ai, before)), (z, (((alpha, row_alpha), (row_scale, diagonal)), (band, e)))),
-        u,
+        ((next, (ai, before)), (z, (((alpha, row_alpha), (row_scale, diagonal)), (band, eps)))),
+        (u, extra),
     ) in rows
     {
         let row = Row {
@@ -175,9 +182,9 @@ pub(crate) fn advance<const NOISY: bool, const DRIVEN: bool>(
             row_scale: *row_scale,
             diagonal: *diagonal,
             band: *band,
-            noise_scale: e * sqrt_dt,
+            noise_scale: eps * sqrt_dt,
         };
-        *next = next_activation::<NOISY, DRIVEN>(row, shared, *ai, *before, *z, *u);
+        *next = next_activation::<NOISY, DRIVEN, SPARSE>(row, shared, *ai, *before, *z, *u, *extra);
         bad |= diverged(*next);
     }
     bad
