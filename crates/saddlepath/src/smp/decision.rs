@@ -17,7 +17,8 @@ use crate::system::TransformationSystem;
 pub const ROUTE_BIAS: f64 = 0.5;
 
 /// A decision at a branch: from the step at which the active saddle is a predecessor of
-/// `saddle` and its activation is at least `threshold`, `saddle` gets the input `bias` for
+/// `saddle` and its activation is at least `threshold` (or has peaked below it: a threshold
+/// above the saddle's peak counts as reached at the peak), `saddle` gets the input `bias` for
 /// `steps` steps (or, with `None`, for as long as that branch saddle stays the active one). It
 /// is given once.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -138,6 +139,8 @@ pub(crate) struct Deciding {
     decision: Decision,
     /// The branch saddle and the step the bias started at, once it has.
     started: Option<(usize, usize)>,
+    /// The active saddle and its activation at the step before (to see a peak).
+    before: Option<(usize, f64)>,
     over: bool,
 }
 
@@ -146,6 +149,7 @@ impl Deciding {
         Self {
             decision,
             started: None,
+            before: None,
             over: false,
         }
     }
@@ -160,7 +164,12 @@ impl Deciding {
         let (branch, from) = match self.started {
             Some(started) => started,
             None => {
-                let ready = smp.hands_over(active, d.saddle) && a[active] >= d.threshold;
+                let peaked = self
+                    .before
+                    .is_some_and(|(saddle, value)| saddle == active && a[active] < value);
+                self.before = Some((active, a[active]));
+                let ready =
+                    smp.hands_over(active, d.saddle) && (a[active] >= d.threshold || peaked);
                 if !ready {
                     return false;
                 }
