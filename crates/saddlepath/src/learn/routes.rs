@@ -3,6 +3,12 @@
 //! with the channel steered along its route ([`Smp::route_decisions`]) and its own task (so each
 //! branch end has its own goal); the rows are stacked, so a saddle shared by several routes is
 //! fitted to every demonstration that passes it.
+//!
+//! What the routes share is not the weights but the points the saddles pull toward: eq. (1)
+//! with eq. (5) is `τ ÿ = α_y β_y (Σ_i a_i h_i − y) − α_y ẏ + α_y β_y g (1 − Σ_i a_i)` for the
+//! handles `h_i = g + w_i/(α_y β_y)`, which do not depend on the goal where one saddle leads
+//! (`Σ a_i ≈ 1`). So the unknowns are `q = w + α_y β_y g` (the same for every route), and
+//! route `r`'s weights are `q − α_y β_y g_r`. With one route this is `rollout_fit` itself.
 
 use alloc::vec::Vec;
 
@@ -16,6 +22,7 @@ use crate::rollout::Task;
 use crate::smp::{Route, Smp};
 use crate::system::TransformationSystem;
 use crate::trajectory::Trajectory;
+use crate::weights::Weights;
 
 /// One demonstration and the route it shows.
 #[derive(Debug, Clone, Copy)]
@@ -31,8 +38,12 @@ pub struct RouteDemo<'a> {
 /// Weights learned from several routes, and the channel's run for each.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RoutesLearned {
-    /// The weights (`D × K`) and the residual of the one least-squares problem.
+    /// The shared unknowns `q = w + α_y β_y g` (`D × K`, see the module documentation), the
+    /// residual of the one least-squares problem and its rank.
     pub learned: Learned,
+    /// Each demonstration's weights, `q − α_y β_y g_r` with its goal `g_r` (to be rolled out
+    /// with that goal).
+    pub weights: Vec<Weights>,
     /// Each demonstration's activations (the channel steered along its route).
     pub activations: Vec<Activations>,
     /// The route each run took (it starts with the demonstration's route).
@@ -74,6 +85,7 @@ pub fn routes_fit(
             });
         }
     }
+    let c = system.alpha_y * system.beta_y;
     let mut problems = Vec::with_capacity(demos.len());
     let (mut activations, mut routes) = (Vec::new(), Vec::new());
     for demo in demos {
@@ -87,12 +99,15 @@ pub fn routes_fit(
                          (its saddles run out before the route ends)",
             });
         }
-        problems.push(rollout_fit_problem(
-            system,
-            &act,
-            demo.task,
-            demo.trajectory,
-        )?);
+        let (a, mut b) = rollout_fit_problem(system, &act, demo.task, demo.trajectory)?;
+        // `A w = B` with `w = q − c g 1ᵀ` is `A q = B + c (A 1) gᵀ`.
+        let row_sums: Vec<f64> = a.row_iter().map(|row| row.iter().sum()).collect();
+        for (d, g) in demo.task.goal.iter().enumerate() {
+            for (row, sum) in row_sums.iter().enumerate() {
+                b[(row, d)] += c * g * sum;
+            }
+        }
+        problems.push((a, b));
         activations.push(act);
         routes.push(taken);
     }
@@ -106,8 +121,22 @@ pub fn routes_fit(
         b.rows_mut(at, pb.nrows()).copy_from(pb);
         at += pa.nrows();
     }
+    let learned = solve(a, b)?;
+    let weights = demos
+        .iter()
+        .map(|demo| {
+            let mut w = learned.weights.clone();
+            for (d, g) in demo.task.goal.iter().enumerate() {
+                for i in 0..k {
+                    w.set(d, i, learned.weights.get(d, i) - c * g)?;
+                }
+            }
+            Ok(w)
+        })
+        .collect::<Result<Vec<_>>>()?;
     Ok(RoutesLearned {
-        learned: solve(a, b)?,
+        learned,
+        weights,
         activations,
         routes,
     })

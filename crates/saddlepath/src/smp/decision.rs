@@ -12,9 +12,15 @@ use crate::error::{Error, Result};
 use crate::kernels::smp::Channel;
 use crate::system::TransformationSystem;
 
-/// The bias a demonstration's route is steered with while learning ([`Smp::route_decisions`]):
-/// eq. (6)'s input on the route's successor, per second, held while the branch saddle is active.
+/// How strongly a demonstration's route is steered while learning ([`Smp::route_decisions`]):
+/// the bias on the route's successor is this fraction of its natural growth at the clamp's
+/// floor, `(α_b/ν_b) · lower` for branch saddle `b`: enough to decide the rivals (the favoured
+/// one starts as if from a floor this much higher), little enough to leave the hand-over's
+/// timing about a chain's (the dwell shortens by `ln(1 + 0.5)/(α_b/ν_b)`).
 pub const ROUTE_BIAS: f64 = 0.5;
+
+/// The floor a channel without a clamp is taken to grow from, for [`ROUTE_BIAS`].
+const UNCLAMPED_FLOOR: f64 = 1e-9;
 
 /// A decision at a branch: from the step at which the active saddle is a predecessor of
 /// `saddle` and its activation is at least `threshold` (or has peaked below it: a threshold
@@ -245,8 +251,8 @@ impl Smp {
     }
 
     /// The decisions that steer the channel along `route` (a walk from saddle 0): at each
-    /// saddle of it with more than one successor, [`ROUTE_BIAS`] on the route's next saddle
-    /// while that saddle is active.
+    /// saddle `b` of it with more than one successor, a bias of [`ROUTE_BIAS`] `· (α_b/ν_b) ·
+    /// lower` on the route's next saddle while `b` is active.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] when `route` is not a walk along the network's edges from
@@ -260,6 +266,9 @@ impl Smp {
                 reason: "a route must start at saddle 0 and follow the network's edges",
             });
         }
+        let floor = self
+            .clamp
+            .map_or(UNCLAMPED_FLOOR, |c| c.lower.max(UNCLAMPED_FLOOR));
         Ok(route
             .windows(2)
             .filter(|w| self.successors(w[0]).count() > 1)
@@ -267,7 +276,7 @@ impl Smp {
                 saddle: w[1],
                 threshold: 0.0,
                 steps: None,
-                bias: ROUTE_BIAS,
+                bias: ROUTE_BIAS * (self.alpha[w[0]] / self.nu[w[0]]) * floor,
             })
             .collect())
     }
