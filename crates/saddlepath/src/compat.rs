@@ -307,21 +307,7 @@ impl CompatDmp {
             positions.extend_from_slice(&y);
             velocities.extend_from_slice(&yd);
         }
-        if let Some(index) = positions
-            .iter()
-            .chain(velocities.iter())
-            .position(|v| crate::error::diverged(*v))
-        {
-            return Err(Error::Diverged {
-                step: (index % positions.len()) / dims.max(1),
-                quantity: "position or velocity",
-            });
-        }
-        Ok(CompatRollout {
-            times,
-            positions,
-            velocities,
-        })
+        checked_rollout(times, positions, velocities, dims)
     }
 
     /// Weights for a demonstration: `times` (`L` increasing values) and `points` (row-major
@@ -717,50 +703,43 @@ impl CompatDmp {
         ensure_finite("start", start)?;
         ensure_finite("goal", goal)?;
         let samples = schedule.times.len();
-        let mut positions = vec![0.0; samples * dims];
-        let mut velocities = vec![0.0; samples * dims];
-        let k = self.kernels();
-        let time = self.execution_time;
-        let time_squared = time * time;
+        let mut positions = Vec::with_capacity(samples * dims);
+        let mut velocities = Vec::with_capacity(samples * dims);
         let (mut y, mut yd) = (start.to_vec(), vec![0.0; dims]);
-        positions[..dims].copy_from_slice(start);
-        let mut from = 0;
-        for (i, end) in schedule.ends.iter().enumerate() {
-            for s in from..*end {
-                let (z, dt) = (schedule.phases[s], schedule.steps[s]);
-                let column = &schedule.kernels[s * k..(s + 1) * k];
-                for (d, (y, yd)) in y.iter_mut().zip(yd.iter_mut()).enumerate() {
-                    let mut dot = 0.0;
-                    for (w, v) in weights.row(d).iter().zip(column) {
-                        dot += w * v;
-                    }
-                    let f = z * dot;
-                    let ydd = (self.alpha_y * (self.beta_y * (goal[d] - *y) - time * *yd) + f)
-                        / time_squared;
-                    *yd += dt * ydd;
-                    *y += dt * *yd;
-                }
-            }
-            from = *end;
-            positions[(i + 1) * dims..(i + 2) * dims].copy_from_slice(&y);
-            velocities[(i + 1) * dims..(i + 2) * dims].copy_from_slice(&yd);
+        positions.extend_from_slice(&y);
+        velocities.extend_from_slice(&yd);
+        for sample in 0..schedule.ends.len() {
+            self.advance(schedule, sample, weights, goal, &mut y, &mut yd);
+            positions.extend_from_slice(&y);
+            velocities.extend_from_slice(&yd);
         }
-        if let Some(index) = positions
-            .iter()
-            .chain(velocities.iter())
-            .position(|v| crate::error::diverged(*v))
-        {
-            return Err(Error::Diverged {
-                step: (index % positions.len()) / dims.max(1),
-                quantity: "position or velocity",
-            });
-        }
-        Ok(CompatRollout {
-            times: schedule.times.clone(),
-            positions,
-            velocities,
-        })
+        checked_rollout(schedule.times.clone(), positions, velocities, dims)
     }
+}
+
+/// A rollout of `times` with its positions and velocities (row-major, `dims` a row), or the
+/// first sample where either diverged.
+fn checked_rollout(
+    times: Vec<f64>,
+    positions: Vec<f64>,
+    velocities: Vec<f64>,
+    dims: usize,
+) -> Result<CompatRollout> {
+    if let Some(index) = positions
+        .iter()
+        .chain(velocities.iter())
+        .position(|v| crate::error::diverged(*v))
+    {
+        return Err(Error::Diverged {
+            step: (index % positions.len()) / dims.max(1),
+            quantity: "position or velocity",
+        });
+    }
+    Ok(CompatRollout {
+        times,
+        positions,
+        velocities,
+    })
 }
 
 /// The phase and normalised kernels of the last sub-step's time, kept so that the unit
