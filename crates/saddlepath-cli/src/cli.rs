@@ -34,6 +34,9 @@ pub enum Command {
     Rollout(RolloutArgs),
     /// Each SMP saddle's parameters, and its predicted and measured dwell.
     Timing(TimingCommandArgs),
+    /// The decision experiment of a branching network: how often a bias on one successor
+    /// decides the branch, over biases, thresholds and durations.
+    Decide(DecideArgs),
     /// Times the library's primitives in-process (the same cases as the criterion benches).
     Bench(BenchArgs),
 }
@@ -365,6 +368,31 @@ pub struct TimingCommandArgs {
     /// SMP timing.
     #[command(flatten)]
     pub timing: TimingArgs,
+}
+
+/// `decide --mode`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum DecideMode {
+    /// As the authors' script computes: threshold on the successors, the bias at the first
+    /// step and at the crossing, a match when the favoured saddle reaches 0.8.
+    Script,
+    /// As the experiment intends: threshold on the branch saddle, the bias held for the
+    /// duration, a match when the favoured successor leads first.
+    Intended,
+}
+
+/// `decide`.
+#[derive(Debug, Clone, Args)]
+pub struct DecideArgs {
+    /// Which reading of the experiment.
+    #[arg(long, value_enum, default_value_t = DecideMode::Script)]
+    pub mode: DecideMode,
+    /// Trials per successor and cell (the script's: 50).
+    #[arg(long, default_value_t = 50)]
+    pub trials: usize,
+    /// Seed of the noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
 }
 
 /// `bench`.

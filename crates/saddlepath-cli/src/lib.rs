@@ -44,6 +44,7 @@ pub fn run(cli: &Cli) -> CliResult<String> {
         Command::Eval(args) => commands::eval::run(args, cli.format),
         Command::Rollout(args) => commands::rollout::run(args, cli.format),
         Command::Timing(args) => commands::timing::run(args, cli.format),
+        Command::Decide(args) => commands::decide::run(args, cli.format),
         Command::Bench(args) => commands::bench::run(args, cli.format),
     }
 }

@@ -1,6 +1,7 @@
 //! The subcommands; each returns its whole output, so nothing reaches stdout on error.
 
 pub mod bench;
+pub mod decide;
 pub mod eval;
 pub mod learn;
 pub mod reproduce;
