@@ -247,9 +247,10 @@ pub struct Source {
     /// A preset path.
     #[arg(long, value_enum)]
     pub trajectory: Option<PresetArg>,
-    /// A CSV file: one point per line (any number of columns), an optional header line.
+    /// A CSV file: one point per line (any number of columns), an optional header line. With
+    /// --network, one per route (in the network's order).
     #[arg(long, value_name = "FILE.csv")]
-    pub input: Option<PathBuf>,
+    pub input: Vec<PathBuf>,
 }
 
 /// `reproduce`.
@@ -295,6 +296,10 @@ pub struct LearnArgs {
     /// How to learn.
     #[arg(long, value_enum, default_value_t = MethodArg::Reference)]
     pub method: MethodArg,
+    /// A branching SMP from a network file (JSON: saddles, edges, optional routes and weights;
+    /// `docs/reference.md` §8.5) instead of --topology.
+    #[arg(long, value_name = "FILE.json")]
+    pub network: Option<PathBuf>,
     /// Model parameters.
     #[command(flatten)]
     pub params: Params,
@@ -318,6 +323,10 @@ pub struct EvalArgs {
     /// Which cost.
     #[arg(long, value_enum, default_value_t = CostArg::Script)]
     pub cost: CostArg,
+    /// A branching SMP from a network file (JSON: saddles, edges, optional routes and weights;
+    /// `docs/reference.md` §8.5) instead of --topology.
+    #[arg(long, value_name = "FILE.json")]
+    pub network: Option<PathBuf>,
     /// Model parameters.
     #[command(flatten)]
     pub params: Params,
@@ -348,6 +357,23 @@ pub struct RolloutArgs {
     /// "activations" (the SMP's a_i, the DMP's normalised kernels).
     #[arg(long)]
     pub activations: bool,
+    /// A branching SMP from a network file (JSON: saddles, edges, optional routes and weights;
+    /// `docs/reference.md` §8.5) instead of --topology.
+    #[arg(long, value_name = "FILE.json")]
+    pub network: Option<PathBuf>,
+    /// Decide a branch (with --network): bias saddle SADDLE from the step its predecessor,
+    /// the active saddle, reaches THRESHOLD (default 0), for STEPS steps (default: while it
+    /// stays active). Repeat for several branches, in order.
+    #[arg(long, value_name = "SADDLE[@THRESHOLD][:STEPS]", requires = "network")]
+    pub decide: Vec<String>,
+    /// The bias of --decide: eq. (6)'s input on the chosen saddle, per second.
+    #[arg(
+        long,
+        default_value_t = 1.0,
+        allow_negative_numbers = true,
+        requires = "decide"
+    )]
+    pub bias: f64,
     /// Model parameters.
     #[command(flatten)]
     pub params: Params,
@@ -362,6 +388,10 @@ pub struct TimingCommandArgs {
     /// Number of saddles K.
     #[arg(long, short = 'k', default_value_t = 10)]
     pub kernels: usize,
+    /// A branching SMP from a network file (JSON: saddles, edges, optional routes and weights;
+    /// `docs/reference.md` §8.5) instead of --topology.
+    #[arg(long, value_name = "FILE.json")]
+    pub network: Option<PathBuf>,
     /// Model parameters.
     #[command(flatten)]
     pub params: Params,

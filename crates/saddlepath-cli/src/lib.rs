@@ -25,6 +25,7 @@ pub mod csv;
 pub mod error;
 pub mod input;
 pub mod machine;
+pub mod network_file;
 pub mod output;
 pub mod params;
 pub mod timing;

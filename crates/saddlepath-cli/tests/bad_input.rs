@@ -58,13 +58,37 @@ const BAD_FIXTURES: &[(&str, &str)] = &[
     ("weights-nan.csv", "line 2: \"NaN\" is not a finite number"),
     ("weights-out-of-range.json", "number out of range"),
     ("weights-diverging.json", "diverged"),
+    (
+        "network-self-edge.json",
+        "saddle 1: an edge from a saddle to itself",
+    ),
+    (
+        "network-unreachable.json",
+        "saddle 3: no route from the start",
+    ),
+    ("network-bad-route.json", "route 1 is not a walk"),
+    ("network-unknown-field.json", "unknown field `links`"),
+    ("network-edge-out-of-range.json", "beyond the network's K"),
+    (
+        "network-slow-successor.json",
+        "saddle 0: the next saddle's alpha",
+    ),
 ];
 
 /// The command a bad fixture is run with.
 fn bad_command(file: &Path) -> Vec<String> {
     let name = file.file_name().and_then(OsStr::to_str).unwrap_or_default();
     let file = file.display().to_string();
-    let args: &[&str] = if name.starts_with("weights-") {
+    let args: &[&str] = if name.starts_with("network-") {
+        &[
+            "rollout",
+            "--model",
+            "smp",
+            "--trajectory",
+            "convex",
+            "--network",
+        ]
+    } else if name.starts_with("weights-") {
         &[
             "eval",
             "--model",

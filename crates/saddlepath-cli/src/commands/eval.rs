@@ -41,6 +41,17 @@ pub fn evaluate(
 /// For bad flags or input, or a failure of the library.
 pub fn run(args: &EvalArgs, format: Format) -> CliResult<String> {
     output::no_csv(format, "eval")?;
+    if let Some(path) = &args.network {
+        return super::network::eval(
+            path,
+            &args.task.source,
+            args.task.goal.as_deref(),
+            args.task.model,
+            &args.weights,
+            &args.params,
+            format,
+        );
+    }
     if let Some(k) = args.kernels {
         params::kernels(k)?;
     }

@@ -60,6 +60,16 @@ pub fn method_name(method: MethodArg) -> &'static str {
 /// # Errors
 /// For bad flags or input, or a failure of the library.
 pub fn run(args: &LearnArgs, format: Format) -> CliResult<String> {
+    if let Some(path) = &args.network {
+        return super::network::learn(
+            path,
+            &args.task.source,
+            args.task.goal.as_deref(),
+            args.task.model,
+            &args.params,
+            format,
+        );
+    }
     let kernels = params::kernels(args.kernels)?;
     let system = args.params.system()?;
     let desired = load(&args.task.source, args.task.goal.as_deref())?;

@@ -4,6 +4,7 @@ pub mod bench;
 pub mod decide;
 pub mod eval;
 pub mod learn;
+pub mod network;
 pub mod reproduce;
 pub mod rollout;
 pub mod timing;
@@ -50,7 +51,12 @@ pub fn blame(file: Option<&Path>, e: impl Into<CliError>) -> CliError {
 /// # Errors
 /// A [`CliError`] naming the file or flag.
 pub fn load(source: &Source, goal: Option<&str>) -> CliResult<Desired> {
-    match (&source.trajectory, &source.input) {
+    if source.input.len() > 1 {
+        return Err(CliError::new(
+            "--input: give one path (several only with --network, one per route)",
+        ));
+    }
+    match (&source.trajectory, source.input.first()) {
         (Some(preset), _) => {
             let preset = Preset::from(*preset);
             let mut trajectory = preset.trajectory();
@@ -67,7 +73,7 @@ pub fn load(source: &Source, goal: Option<&str>) -> CliResult<Desired> {
         (None, Some(path)) => Ok(Desired {
             trajectory: input::read_trajectory(path, goal)?,
             label: path.display().to_string(),
-            file: Some(path.clone()),
+            file: Some(path.to_path_buf()),
         }),
         (None, None) => Err(CliError::new(
             "give a path with --trajectory NAME or --input FILE.csv",

@@ -59,7 +59,8 @@ pub struct KernelColumns<'a> {
 
 impl KernelColumns<'_> {
     /// The active saddle at every step, if asked for.
-    fn active(&self) -> Option<Vec<usize>> {
+    #[must_use]
+    pub fn active_series(&self) -> Option<Vec<usize>> {
         self.active.then(|| self.activations.dominant_all())
     }
 
@@ -78,6 +79,21 @@ impl KernelColumns<'_> {
 /// # Errors
 /// For bad flags or input, or a failure of the library.
 pub fn run(args: &RolloutArgs, format: Format) -> CliResult<String> {
+    if let Some(path) = &args.network {
+        let request = super::network::RolloutRequest {
+            path,
+            source: &args.task.source,
+            goal: args.task.goal.as_deref(),
+            model: args.task.model,
+            weights: args.weights.as_ref(),
+            learn: args.learn,
+            decide: &args.decide,
+            bias: args.bias,
+            values: args.activations,
+            params: &args.params,
+        };
+        return super::network::rollout_network(&request, format);
+    }
     if let Some(k) = args.kernels {
         params::kernels(k)?;
     }
@@ -129,31 +145,49 @@ pub fn run(args: &RolloutArgs, format: Format) -> CliResult<String> {
     })?;
     match format {
         Format::Csv => Ok(csv(&run, &columns)),
-        Format::Json => output::json(&RolloutJson {
-            model: model.kind().name(),
-            kernels,
-            dt: run_system.dt_secs,
-            steps: run_system.steps,
-            weights: weights.rows().map(<[f64]>::to_vec).collect(),
-            t: (0..=run.steps()).map(|k| time(&run, k)).collect(),
-            position: series(&run, Rollout::position),
-            velocity: series(&run, Rollout::velocity),
-            forcing: series(&run, Rollout::forcing),
-            acceleration: series(&run, Rollout::acceleration),
-            active: columns.active(),
-            activations: columns.values(),
-        }),
+        Format::Json => output::json(&json_form(
+            &run,
+            &columns,
+            model.kind().name(),
+            &weights,
+            &run_system,
+        )),
         Format::Text => {
             let c = cost::script_cost(&run, &desired.trajectory).map_err(CliError::from)?;
             Ok(text(
                 &run,
-                columns.active().as_deref(),
+                columns.active_series().as_deref(),
                 &desired.label,
                 model.kind().name(),
                 kernels,
                 c.total,
             ))
         }
+    }
+}
+
+/// The JSON form of a rollout.
+#[must_use]
+pub fn json_form(
+    run: &Rollout,
+    columns: &KernelColumns<'_>,
+    model: &'static str,
+    weights: &Weights,
+    system: &saddlepath::TransformationSystem,
+) -> RolloutJson {
+    RolloutJson {
+        model,
+        kernels: weights.kernels(),
+        dt: system.dt_secs,
+        steps: system.steps,
+        weights: weights.rows().map(<[f64]>::to_vec).collect(),
+        t: (0..=run.steps()).map(|k| time(run, k)).collect(),
+        position: series(run, Rollout::position),
+        velocity: series(run, Rollout::velocity),
+        forcing: series(run, Rollout::forcing),
+        acceleration: series(run, Rollout::acceleration),
+        active: columns.active_series(),
+        activations: columns.values(),
     }
 }
 
@@ -174,7 +208,7 @@ fn series(run: &Rollout, get: fn(&Rollout, usize) -> &[f64]) -> Vec<Vec<f64>> {
 pub fn csv(run: &Rollout, columns: &KernelColumns<'_>) -> String {
     let dims = run.dimensions();
     let names = |prefix: char, n: usize| (0..n).map(move |d| format!("{prefix}{d}"));
-    let active = columns.active();
+    let active = columns.active_series();
     let values = columns.values();
     let header: Vec<String> = std::iter::once("t".to_owned())
         .chain(names('y', dims))
@@ -211,7 +245,8 @@ pub fn csv(run: &Rollout, columns: &KernelColumns<'_>) -> String {
 }
 
 /// The readable form: the end state and cost, then about ten rows (with an SMP's active saddle).
-fn text(
+#[must_use]
+pub fn text(
     run: &Rollout,
     active: Option<&[usize]>,
     label: &str,

@@ -15,6 +15,9 @@ use crate::timing::Plan;
 /// For bad flags, or a dwell the system cannot produce.
 pub fn run(args: &TimingCommandArgs, format: Format) -> CliResult<String> {
     output::no_csv(format, "timing")?;
+    if let Some(path) = &args.network {
+        return super::network::timing(path, &args.params, format);
+    }
     let kernels = params::kernels(args.kernels)?;
     let system = args.params.system()?;
     let mut plan = args.timing.plan(

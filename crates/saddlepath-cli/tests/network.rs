@@ -1,0 +1,233 @@
+//! `--network`, `--decide` and `decide`: branching SMPs from the command line
+//! (`docs/reference.md` §8).
+
+mod support;
+
+use support::*;
+
+fn example(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples/networks")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+/// Learns the Y from both arms into a weights file; returns its path.
+fn learned_y() -> String {
+    let out = run(&[
+        "learn",
+        "--model",
+        "smp",
+        "--network",
+        &example("y.json"),
+        "--input",
+        &example("y-up.csv"),
+        "--input",
+        &example("y-down.csv"),
+        "--format",
+        "json",
+    ]);
+    let v = json(&out, "learn --network");
+    assert_eq!(v["weights"].as_array().map(Vec::len), Some(2), "two rows");
+    let path = temp_path("y-weights.json");
+    std::fs::write(&path, &out.stdout).expect("writes");
+    path.display().to_string()
+}
+
+#[test]
+fn a_decision_picks_the_arm_and_the_route_is_reported() {
+    let weights = learned_y();
+    for (saddle, arm) in [("5", 5), ("10", 10)] {
+        let spec = format!("{saddle}@0.5:20");
+        let out = run(&[
+            "rollout",
+            "--model",
+            "smp",
+            "--network",
+            &example("y.json"),
+            "--input",
+            &example("y-up.csv"),
+            "--weights",
+            &weights,
+            "--decide",
+            &spec,
+            "--bias",
+            "0.5",
+            "--format",
+            "json",
+        ]);
+        let v = json(&out, "rollout --decide");
+        let route: Vec<u64> = v["route"]
+            .as_array()
+            .expect("a route")
+            .iter()
+            .filter_map(Value::as_u64)
+            .collect();
+        assert_eq!(route[..6], [0, 1, 2, 3, 4, arm], "decided for {saddle}");
+        let active = v["active"].as_array().expect("the active column");
+        assert_eq!(active.len(), 1000);
+        assert_eq!(active.last().and_then(Value::as_u64), route.last().copied());
+        // The arm taken sets where it ends: up for 5, down for 10.
+        let y_end = v["position"][1]
+            .as_array()
+            .and_then(|y| y.last())
+            .and_then(Value::as_f64);
+        let y_end = y_end.expect("an end");
+        assert!(
+            if arm == 5 { y_end > 0.5 } else { y_end < -0.5 },
+            "{saddle}: ends at {y_end}"
+        );
+    }
+}
+
+#[test]
+fn the_learned_routes_cost_about_what_two_chains_cost() {
+    let weights = learned_y();
+    let out = run(&[
+        "eval",
+        "--model",
+        "smp",
+        "--network",
+        &example("y.json"),
+        "--input",
+        &example("y-up.csv"),
+        "--input",
+        &example("y-down.csv"),
+        "--weights",
+        &weights,
+        "--format",
+        "json",
+    ]);
+    let v = json(&out, "eval --network");
+    let total = number(&v, &["total"]);
+    let mut chains = 0.0;
+    for path in ["y-up.csv", "y-down.csv"] {
+        let w = temp_path(&format!("chain-{path}.json"));
+        let learn = run(&[
+            "learn",
+            "--model",
+            "smp",
+            "--kernels",
+            "10",
+            "--method",
+            "rollout-fit",
+            "--input",
+            &example(path),
+            "--format",
+            "json",
+        ]);
+        std::fs::write(&w, &learn.stdout).expect("writes");
+        let out = run(&[
+            "eval",
+            "--model",
+            "smp",
+            "--input",
+            &example(path),
+            "--weights",
+            &w.display().to_string(),
+            "--format",
+            "json",
+        ]);
+        chains += number(&json(&out, "eval chain"), &["cost", "total"]);
+    }
+    assert!(total <= 1.1 * chains, "network {total}, chains {chains}");
+}
+
+#[test]
+fn timing_of_a_network_follows_its_plain_route() {
+    let out = run(&[
+        "timing",
+        "--network",
+        &example("decision.json"),
+        "--dt",
+        "0.1",
+        "--steps",
+        "199",
+        "--format",
+        "json",
+    ]);
+    let v = json(&out, "timing --network");
+    let route: Vec<u64> = v["route"]
+        .as_array()
+        .expect("route")
+        .iter()
+        .filter_map(Value::as_u64)
+        .collect();
+    assert_eq!(route[0], 0);
+    assert!(route[1] == 1 || route[1] == 2, "{route:?}");
+    assert_eq!(route[2], 3, "{route:?}");
+}
+
+#[test]
+fn decide_prints_the_grid_in_json() {
+    let out = run(&["decide", "--trials", "5", "--seed", "2", "--format", "json"]);
+    let v = json(&out, "decide");
+    assert_eq!(v["mode"], "script");
+    let matches = v["matches"].as_array().expect("matches");
+    assert_eq!(matches.len(), 6, "durations");
+    assert_eq!(matches[0].as_array().map(Vec::len), Some(5), "biases");
+    assert_eq!(
+        matches[0][0].as_array().map(Vec::len),
+        Some(9),
+        "thresholds"
+    );
+    let intended = json(
+        &run(&[
+            "decide", "--mode", "intended", "--trials", "5", "--format", "json",
+        ]),
+        "intended",
+    );
+    // The largest bias held 50 steps decides every trial.
+    assert_eq!(intended["matches"][5][4][0], 10);
+}
+
+#[test]
+fn bad_network_runs_are_one_line_errors() {
+    let y = example("y.json");
+    let up = example("y-up.csv");
+    let not_a_successor = run(&[
+        "rollout",
+        "--model",
+        "smp",
+        "--network",
+        &y,
+        "--input",
+        &up,
+        "--decide",
+        "0",
+    ]);
+    assert_bad(
+        &not_a_successor,
+        "--decide 0",
+        &["saddle 0", "no saddle hands over"],
+    );
+    let one_demo = run(&["learn", "--model", "smp", "--network", &y, "--input", &up]);
+    assert_bad(
+        &one_demo,
+        "one path for two routes",
+        &["one --input per route", "has 2"],
+    );
+    let dmp = run(&["rollout", "--model", "dmp", "--network", &y, "--input", &up]);
+    assert_bad(&dmp, "a DMP network", &["--model smp"]);
+    let spec = run(&[
+        "rollout",
+        "--model",
+        "smp",
+        "--network",
+        &y,
+        "--input",
+        &up,
+        "--decide",
+        "5@x",
+    ]);
+    assert_bad(&spec, "--decide 5@x", &["--decide 5@x", "THRESHOLD"]);
+    let trials = run(&["decide", "--trials", "0"]);
+    assert_bad(&trials, "--trials 0", &["--trials 0"]);
+    let two_inputs = run(&["learn", "--model", "smp", "--input", &up, "--input", &up]);
+    assert_bad(
+        &two_inputs,
+        "two inputs without a network",
+        &["--input", "--network"],
+    );
+}
