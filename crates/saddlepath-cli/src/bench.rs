@@ -73,6 +73,10 @@ pub enum CaseKind {
     /// The SMP's channel with the dense `O(K²)` product.
     #[value(name = "canonical_dense")]
     CanonicalDense,
+    /// As `canonical_fast` on a network with branches ([`branching_smp`]): a chain where every
+    /// tenth saddle also hands over to the one after next (a branch, then a merge).
+    #[value(name = "canonical_branches")]
+    CanonicalBranches,
     /// One weight changed through [`LinearRollout::set_weight`].
     #[value(name = "drag_update")]
     DragUpdate,
@@ -80,7 +84,7 @@ pub enum CaseKind {
 
 impl CaseKind {
     /// Every case, in report order.
-    pub const ALL: [Self; 10] = [
+    pub const ALL: [Self; 11] = [
         Self::Rollout,
         Self::RolloutCost,
         Self::Learn,
@@ -90,6 +94,7 @@ impl CaseKind {
         Self::RelearnGoalLocal,
         Self::CanonicalFast,
         Self::CanonicalDense,
+        Self::CanonicalBranches,
         Self::DragUpdate,
     ];
 
@@ -106,6 +111,7 @@ impl CaseKind {
             Self::RelearnGoalLocal => "relearn_goal_local",
             Self::CanonicalFast => "canonical_fast",
             Self::CanonicalDense => "canonical_dense",
+            Self::CanonicalBranches => "canonical_branches",
             Self::DragUpdate => "drag_update",
         }
     }
@@ -115,7 +121,9 @@ impl CaseKind {
     #[must_use]
     pub fn models(self) -> &'static [ModelKind] {
         match self {
-            Self::CanonicalFast | Self::CanonicalDense => &[ModelKind::Smp],
+            Self::CanonicalFast | Self::CanonicalDense | Self::CanonicalBranches => {
+                &[ModelKind::Smp]
+            }
             Self::PipelineLocal | Self::RelearnGoalLocal => &[ModelKind::Dmp],
             _ => &[ModelKind::Dmp, ModelKind::Smp],
         }
@@ -125,7 +133,9 @@ impl CaseKind {
     #[must_use]
     pub fn kernel_counts(self) -> &'static [usize] {
         match self {
-            Self::CanonicalFast | Self::CanonicalDense => &CANONICAL_KERNELS,
+            Self::CanonicalFast | Self::CanonicalDense | Self::CanonicalBranches => {
+                &CANONICAL_KERNELS
+            }
             Self::DragUpdate => &[DRAG_KERNELS],
             _ => &KERNELS,
         }
@@ -401,6 +411,11 @@ impl Prepared {
                     StepRule::Definition
                 },
             },
+            CaseKind::CanonicalBranches => Work::Canonical {
+                system,
+                smp: branching_smp(k)?,
+                product: StepRule::Fast,
+            },
             CaseKind::DragUpdate => {
                 let weights = scaled()?;
                 let kernel = k / 2;
@@ -613,6 +628,24 @@ pub fn measure(case: &mut Prepared, budget: &Budget) -> saddlepath::Result<Measu
     })
 }
 
+/// The paper's `K` saddles as a chain in which every tenth saddle `i` also hands over to
+/// `i + 2`: `K/10` branches (rivals `i + 1` and `i + 2`) that merge again at once.
+///
+/// # Errors
+/// For `K` out of range.
+pub fn branching_smp(kernels: usize) -> saddlepath::Result<Smp> {
+    let mut smp = Smp::paper(kernels)?;
+    let mut edges: Vec<(usize, usize)> = (1..kernels).map(|i| (i - 1, i)).collect();
+    edges.extend(
+        (0..kernels)
+            .step_by(10)
+            .filter(|i| i + 2 < kernels)
+            .map(|i| (i, i + 2)),
+    );
+    smp.graph = Some(saddlepath::Graph::new(kernels, edges)?);
+    Ok(smp)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -638,7 +671,8 @@ mod tests {
         assert_eq!(count(CaseKind::PipelineLocal), 5, "DMP x 5 K");
         assert_eq!(count(CaseKind::RelearnGoal), 10, "2 models x 5 K");
         assert_eq!(count(CaseKind::RelearnGoalLocal), 5, "DMP x 5 K");
-        assert_eq!(all.len(), 10 * 5 + 5 + 5 + 5 * 2 + 2, "total");
+        assert_eq!(count(CaseKind::CanonicalBranches), 5, "SMP x 5 K");
+        assert_eq!(all.len(), 10 * 5 + 5 + 5 + 5 + 5 * 2 + 2, "total");
         assert!(
             quick_specs(&CaseKind::ALL).len() < all.len(),
             "quick is a subset"
