@@ -256,3 +256,35 @@ fn bad_graphs_and_decisions_are_typed_errors() {
     wrong_size.a0.pop();
     assert!(wrong_size.validate().is_err(), "a graph of another K");
 }
+
+#[test]
+fn a_live_bias_decides_the_arm_and_a_bias_off_the_branch_is_refused() {
+    let system = TransformationSystem::default();
+    let smp = y_network();
+    let model = saddlepath::Model::Smp(smp.clone());
+    let path = &y_paths()[0];
+    let weights = saddlepath::Weights::zeros(2, smp.kernels()).expect("weights");
+    let task = Task::reference(path);
+    for arm in 0..2 {
+        let mut runner =
+            saddlepath::Runner::new(&model, &weights, &task, &system, SEED).expect("runner");
+        let target = STEM + arm * ARM;
+        // At the start saddle 0 leads: saddle 5 is not its successor.
+        let error = runner
+            .bias(target, 0.5)
+            .expect_err("not a successor of the active saddle");
+        assert!(matches!(error, Error::InvalidSaddle { .. }), "{error}");
+        for _ in 0..system.steps {
+            if runner.active() == STEM - 1 {
+                runner
+                    .bias(target, 0.5)
+                    .expect("a successor of the branch saddle");
+            }
+            runner
+                .step(system.dt_secs, &saddlepath::Input::NONE)
+                .expect("steps");
+        }
+        let route = runner.route().expect("an SMP's route");
+        assert_eq!(route.saddles, self::route(arm), "arm {arm}");
+    }
+}
