@@ -8,14 +8,15 @@
 //!  "weights": [[...], [...]]}
 //! ```
 //!
-//! `saddles` is a list (each with optional `alpha`, `beta`, `nu`, `epsilon`; the flags'
-//! values otherwise) or a count; `edges` are `[from, to]`, 0-based, saddle 0 the start;
+//! `saddles` is a list (each with optional `alpha`, `beta`, `nu`, `epsilon`, or `dwell` in
+//! seconds instead of `alpha`; the flags' values otherwise) or a count; `edges` are `[from, to]`, 0-based, saddle 0 the start;
 //! `routes` (optional: by default every route from saddle 0 to a saddle with no successor,
 //! for a network without cycles) are the walks `learn` takes one `--input` each for; `weights`
 //! (optional) are `D` rows of `K`, used by `rollout` and `eval` without `--weights`.
 
 use std::path::Path;
 
+use saddlepath::smp::floor_alpha_estimate;
 use saddlepath::{Graph, Smp, Weights};
 use serde::Deserialize;
 
@@ -34,6 +35,8 @@ struct SaddleJson {
     beta: Option<f64>,
     nu: Option<f64>,
     epsilon: Option<f64>,
+    /// A dwell in seconds, which sets `alpha` (`docs/reference.md` §6.3's floor estimate).
+    dwell: Option<f64>,
 }
 
 /// `saddles`: a list or a count.
@@ -97,6 +100,24 @@ pub fn read(path: &Path, params: &Params) -> CliResult<Network> {
         smp.beta[i] = s.beta.unwrap_or(smp.beta[i]);
         smp.nu[i] = s.nu.unwrap_or(smp.nu[i]);
         smp.epsilon[i] = s.epsilon.unwrap_or(smp.epsilon[i]);
+        if let Some(dwell) = s.dwell {
+            if s.alpha.is_some() {
+                return Err(CliError::in_file(
+                    path,
+                    format_args!("saddle {i}: give alpha or dwell, not both"),
+                ));
+            }
+            if !dwell.is_finite() || dwell <= 0.0 {
+                return Err(CliError::in_file(
+                    path,
+                    format_args!(
+                        "saddle {i}: the dwell must be a finite number of seconds above 0"
+                    ),
+                ));
+            }
+            let floor = smp.clamp.map_or(0.0005, |c| c.lower);
+            smp.alpha[i] = floor_alpha_estimate(smp.nu[i], smp.beta[i], floor, dwell);
+        }
     }
     let graph = Graph::new(k, file.edges).map_err(bad)?;
     let routes = match file.routes {

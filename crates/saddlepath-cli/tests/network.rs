@@ -231,3 +231,48 @@ fn bad_network_runs_are_one_line_errors() {
         &["--input", "--network"],
     );
 }
+
+#[test]
+fn a_saddle_s_dwell_sets_its_alpha_and_alpha_with_dwell_is_refused() {
+    let file = temp_path("dwell-network.json");
+    std::fs::write(
+        &file,
+        r#"{"saddles": [{"dwell": 1.0}, {"dwell": 0.8}, {"dwell": 0.6}, {"dwell": 0.6}, {"dwell": 0.5}],
+            "edges": [[0, 1], [1, 2], [1, 3], [2, 4], [3, 4]]}"#,
+    )
+    .expect("writes");
+    let v = json(
+        &run(&[
+            "timing",
+            "--network",
+            &file.display().to_string(),
+            "--format",
+            "json",
+        ]),
+        "timing with dwells",
+    );
+    let alpha: Vec<f64> = v["alpha"]
+        .as_array()
+        .expect("alpha")
+        .iter()
+        .filter_map(Value::as_f64)
+        .collect();
+    // Shorter dwells, larger rates: α ∝ 1/T at fixed ν and β (`docs/reference.md` §6.3).
+    assert!((alpha[0] * 1.0 - alpha[1] * 0.8).abs() < 1e-9, "{alpha:?}");
+    assert!(alpha[4] > alpha[2] && alpha[2] > alpha[1], "{alpha:?}");
+    // Saddle 1 (not the first, whose successor starts above the floor) dwells about as asked.
+    let dwell = v["dwell_s"][1].as_f64().expect("a dwell");
+    assert!((dwell - 0.8).abs() < 0.15, "saddle 1 dwells {dwell} s");
+    let both = temp_path("alpha-and-dwell.json");
+    std::fs::write(
+        &both,
+        r#"{"saddles": [{"alpha": 10, "dwell": 1}, {}], "edges": [[0, 1]]}"#,
+    )
+    .expect("writes");
+    let out = run(&["timing", "--network", &both.display().to_string()]);
+    assert_bad(
+        &out,
+        "alpha and dwell",
+        &["saddle 0: give alpha or dwell, not both"],
+    );
+}

@@ -30,7 +30,7 @@ pub use design::DesignInPieces;
 pub use graph::{Graph, GraphData};
 pub use input::{HOLD_GAIN, Hold};
 pub(crate) use input::{add_hold, ensure_input, ensure_saddle};
-pub use timing::{DwellRequest, SaddleTiming, Timing, measure_dwells};
+pub use timing::{DwellRequest, SaddleTiming, Timing, floor_alpha_estimate, measure_dwells};
 
 /// Which form of the channel's step a run takes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

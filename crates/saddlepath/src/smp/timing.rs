@@ -287,6 +287,17 @@ pub fn predicted_dwell_s(smp: &Smp, i: usize) -> Option<f64> {
     Some(escape + transition)
 }
 
+/// The floor estimate of §6.3 inverted (`docs/reference.md`): the `α` that gives a saddle with
+/// saddle value `nu`, whose successor has magnitude `beta`, a dwell of about `dwell_s` when the
+/// clamp's floor is `floor`, `α ≈ [ν ln(κβ/a_min) + 2 ln(1/κ − 1)]/T`. An estimate (about 2 %
+/// off at ν = 1.2), for a network's saddles set by hand; `Smp::designed` designs chains by
+/// simulation. Not finite for a `dwell_s` or `floor` that is not positive.
+#[must_use]
+pub fn floor_alpha_estimate(nu: f64, beta: f64, floor: f64, dwell_s: f64) -> f64 {
+    (nu * math::ln(NEIGHBOURHOOD * beta / floor) + 2.0 * math::ln(1.0 / NEIGHBOURHOOD - 1.0))
+        / dwell_s
+}
+
 /// The `α` whose predicted dwell is `dwell_s` at fixed `ν`, `β` (the formulas inverted; the
 /// design's starting point).
 pub(super) fn alpha_estimate(smp: &Smp, i: usize, dwell_s: f64) -> f64 {
