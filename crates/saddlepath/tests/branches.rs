@@ -288,3 +288,32 @@ fn a_live_bias_decides_the_arm_and_a_bias_off_the_branch_is_refused() {
         assert_eq!(route.saddles, self::route(arm), "arm {arm}");
     }
 }
+
+#[test]
+fn a_hold_at_a_branch_holds_every_rival_and_graphs_are_not_designed() {
+    let system = TransformationSystem::default();
+    let smp = y_network();
+    let holds = [saddlepath::Hold {
+        saddle: STEM - 1,
+        from_s: 0.0,
+        until_s: system.duration_secs(),
+    }];
+    let act = smp
+        .activations_with_holds(&system, &mut seeded(SEED, Stream::RolloutNoise), &holds)
+        .expect("runs");
+    let route = saddlepath::Route::of(&act);
+    assert_eq!(route.end(), Some(STEM - 1), "held at the branch: {route:?}");
+    let error = smp
+        .designed(&saddlepath::DwellRequest::Auto, &system)
+        .expect_err("graphs are not designed");
+    assert!(
+        matches!(
+            error,
+            Error::InvalidParameter {
+                name: "topology",
+                ..
+            }
+        ),
+        "{error}"
+    );
+}

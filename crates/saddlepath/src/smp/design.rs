@@ -53,7 +53,8 @@ impl Smp {
     ///
     /// # Errors
     /// Validation errors; [`Error::UnreachableDwell`] naming the first saddle whose dwell the
-    /// system cannot produce within 5 % (too short for the step `dt`, for one).
+    /// system cannot produce within 5 % (too short for the step `dt`, for one);
+    /// [`Error::InvalidParameter`] for a network with a graph.
     pub fn designed(&self, request: &DwellRequest, system: &TransformationSystem) -> Result<Smp> {
         DesignInPieces::start(self, request, system)?.finish()
     }
@@ -104,6 +105,13 @@ impl DesignInPieces {
     pub fn start(smp: &Smp, request: &DwellRequest, system: &TransformationSystem) -> Result<Self> {
         smp.validate()?;
         system.validate()?;
+        if smp.graph.is_some() {
+            // The design walks the saddles in chain order (`docs/reference.md` §8.5).
+            return Err(Error::InvalidParameter {
+                name: "topology",
+                reason: "dwells are designed for chains and cycles; set a graph's alpha per                          saddle (smp::floor_alpha_estimate)",
+            });
+        }
         let k = smp.kernels();
         let dwells = request.dwells_s(k, system.duration_secs())?;
         let base = smp;

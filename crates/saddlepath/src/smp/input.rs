@@ -62,11 +62,17 @@ impl Hold {
     }
 }
 
-/// Adds the input that holds the channel at `saddle` to `u` (`K` values), given the state `a`.
-/// Nothing for a saddle without a successor (the last of a chain already is a sink).
+/// Adds the input that holds the channel at `saddle` to `u` (`K` values), given the state `a`:
+/// on each of its successors (one on a chain or cycle, every rival at a branch). Nothing for a
+/// saddle without a successor (the last of a chain already is a sink).
 pub(crate) fn add_hold(smp: &Smp, a: &[f64], saddle: usize, u: &mut [f64]) {
-    if let Some(next) = smp.successor(saddle) {
-        let growth = smp.alpha[saddle] / smp.nu[saddle];
+    let growth = smp
+        .alpha
+        .get(saddle)
+        .zip(smp.nu.get(saddle))
+        .map(|(a, n)| a / n);
+    let Some(growth) = growth else { return };
+    for next in smp.successors(saddle) {
         if let (Some(u), Some(a)) = (u.get_mut(next), a.get(next)) {
             *u -= HOLD_GAIN * growth * a.max(0.0);
         }
