@@ -450,7 +450,7 @@ pub fn reference_smp_run<R: rand::Rng + ?Sized>(
 }
 
 /// The SMP's learning problem `(E, F_d)` of [`reference_smp_run`], the channel run from `rng`.
-fn smp_problem<R: rand::Rng + ?Sized>(
+pub(crate) fn smp_problem<R: rand::Rng + ?Sized>(
     system: &TransformationSystem,
     smp: &Smp,
     trajectory: &Trajectory,
@@ -606,7 +606,7 @@ pub fn rollout_fit(
 /// tolerance (the paper's DMP from about `K = 90` on 1000 samples), the pivoted QR truncates a
 /// slightly different part of the spectrum than an SVD would: the fit is the same to within the
 /// tolerance, the weights are not (`docs/performance.md` has the comparison).
-fn solve(mut a: DMatrix<f64>, mut b: DMatrix<f64>) -> Result<Learned> {
+pub(crate) fn solve(mut a: DMatrix<f64>, mut b: DMatrix<f64>) -> Result<Learned> {
     ensure_usable(a.as_slice(), b.as_slice())?;
     let ((rows, k), dims) = (a.shape(), b.ncols());
     let solved = least_squares::solve(

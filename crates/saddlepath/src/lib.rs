@@ -71,6 +71,7 @@ pub(crate) mod grid;
 pub mod model;
 pub mod noise;
 pub mod params;
+pub mod pose;
 pub mod trajectory;
 
 pub mod paper;
