@@ -275,9 +275,17 @@ pub struct TaskArgs {
     /// The desired path.
     #[command(flatten)]
     pub source: Source,
-    /// The goal, one coordinate per dimension (default: the path's last point).
+    /// The goal, one coordinate per dimension (default: the path's last point); with --pose
+    /// x,y,z (the last orientation kept) or x,y,z,qw,qx,qy,qz.
     #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
     pub goal: Option<String>,
+    /// Read --input as poses: rows x,y,z,qw,qx,qy,qz (any quaternion sign; a non-unit one is
+    /// normalised and said so), an optional header, whose first column `t` gives each pose's
+    /// time in seconds (the demonstration is then taken at those times, stretched over the
+    /// run's duration). Position and orientation are learned together: weights 6 × K (x, y, z,
+    /// then the rotation vector's three components).
+    #[arg(long, requires = "input")]
+    pub pose: bool,
 }
 
 /// `learn`.
@@ -359,6 +367,16 @@ pub struct TimingCommandArgs {
     /// Number of saddles K.
     #[arg(long, short = 'k', default_value_t = 10)]
     pub kernels: usize,
+    /// A pose file (as `learn --pose`): the SMP learns it (with --method) and each saddle's
+    /// keyframe pose is printed beside its timing.
+    #[arg(long, value_name = "FILE.csv", requires = "pose")]
+    pub input: Option<PathBuf>,
+    /// With --input: read it as poses (the only kind of file `timing` takes).
+    #[arg(long, requires = "input")]
+    pub pose: bool,
+    /// How to learn the keyframes (with --input).
+    #[arg(long, value_enum, default_value_t = MethodArg::Reference)]
+    pub method: MethodArg,
     /// Model parameters.
     #[command(flatten)]
     pub params: Params,

@@ -40,6 +40,9 @@ pub fn evaluate(
 /// # Errors
 /// For bad flags or input, or a failure of the library.
 pub fn run(args: &EvalArgs, format: Format) -> CliResult<String> {
+    if args.task.pose {
+        return crate::commands::pose::eval(args, format);
+    }
     output::no_csv(format, "eval")?;
     if let Some(k) = args.kernels {
         params::kernels(k)?;

@@ -60,6 +60,9 @@ pub fn method_name(method: MethodArg) -> &'static str {
 /// # Errors
 /// For bad flags or input, or a failure of the library.
 pub fn run(args: &LearnArgs, format: Format) -> CliResult<String> {
+    if args.task.pose {
+        return crate::commands::pose::learn(args, format);
+    }
     let kernels = params::kernels(args.kernels)?;
     let system = args.params.system()?;
     let desired = load(&args.task.source, args.task.goal.as_deref())?;

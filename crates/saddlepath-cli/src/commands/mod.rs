@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod eval;
 pub mod learn;
+pub mod pose;
 pub mod reproduce;
 pub mod rollout;
 pub mod timing;

@@ -78,6 +78,9 @@ impl KernelColumns<'_> {
 /// # Errors
 /// For bad flags or input, or a failure of the library.
 pub fn run(args: &RolloutArgs, format: Format) -> CliResult<String> {
+    if args.task.pose {
+        return crate::commands::pose::rollout(args, format);
+    }
     if let Some(k) = args.kernels {
         params::kernels(k)?;
     }

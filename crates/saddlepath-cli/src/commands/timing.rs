@@ -2,6 +2,9 @@
 //! (`docs/reference.md` §6).
 
 use saddlepath::{ModelKind, Timing};
+use serde::Serialize;
+
+use crate::commands::pose::KeyframeJson;
 
 use crate::cli::{Format, TimingCommandArgs};
 use crate::error::CliResult;
@@ -26,10 +29,57 @@ pub fn run(args: &TimingCommandArgs, format: Format) -> CliResult<String> {
     let smp = plan.smp()?;
     let activations = plan.smp_activations(&smp, &run_system, args.params.seed)?;
     let timing = smp.timing_of(&activations, &run_system);
-    match format {
-        Format::Json => output::json(&timing),
-        _ => Ok(text(&timing, &heading(args, &plan, &run_system))),
+    let keyframes = match (&args.input, args.pose) {
+        (Some(path), true) => Some(crate::commands::pose::keyframes(
+            path,
+            &smp,
+            &system,
+            plan.params.grid,
+            args.params.seed,
+            args.method,
+        )?),
+        _ => None,
+    };
+    match (format, keyframes) {
+        (Format::Json, None) => output::json(&timing),
+        (Format::Json, Some(keyframes)) => output::json(&TimingWithKeyframes {
+            timing: &timing,
+            keyframes,
+        }),
+        (_, keyframes) => {
+            let mut s = text(&timing, &heading(args, &plan, &run_system));
+            if let Some(keyframes) = keyframes {
+                s.push_str(&keyframe_text(&keyframes));
+            }
+            Ok(s)
+        }
     }
+}
+
+/// `timing --pose --format json`: the timing's fields and each saddle's keyframe pose.
+#[derive(Debug, Clone, Serialize)]
+pub struct TimingWithKeyframes<'a> {
+    /// The timing.
+    #[serde(flatten)]
+    pub timing: &'a Timing,
+    /// Each saddle's keyframe pose.
+    pub keyframes: Vec<KeyframeJson>,
+}
+
+/// The keyframes' table: one row per saddle.
+fn keyframe_text(keyframes: &[KeyframeJson]) -> String {
+    let mut s = format!(
+        "  keyframe poses (where a held saddle parks):\n  {:>6}  {}  {}\n",
+        "saddle", "position (x, y, z)", "orientation (qw, qx, qy, qz)"
+    );
+    for k in keyframes {
+        let p = &k.pose;
+        s.push_str(&format!(
+            "  {:>6}  ({:.5}, {:.5}, {:.5})  ({:.5}, {:.5}, {:.5}, {:.5})\n",
+            k.saddle, p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+        ));
+    }
+    s
 }
 
 /// What was run, for the text form's first line.

@@ -345,12 +345,18 @@ pub fn write(times: Option<&[f64]>, poses: &[Pose]) -> String {
         "x,y,z,qw,qx,qy,qz\n"
     });
     for (j, pose) in poses.iter().enumerate() {
-        if let Some(t) = times.and_then(|t| t.get(j)) {
-            let _ = write!(out, "{t},");
-        }
-        let row = pose.to_row();
-        for (c, v) in row.iter().enumerate() {
-            let _ = write!(out, "{}{v}", if c == 0 { "" } else { "," });
+        let t = times.and_then(|t| t.get(j)).copied();
+        for (c, v) in t.into_iter().chain(pose.to_row()).enumerate() {
+            if c > 0 {
+                out.push(',');
+            }
+            // Plain decimals for ordinary magnitudes, exponents for tiny and huge ones (both
+            // exact).
+            let _ = if v == 0.0 || (1e-4..1e15).contains(&v.abs()) {
+                write!(out, "{v}")
+            } else {
+                write!(out, "{v:e}")
+            };
         }
         out.push('\n');
     }

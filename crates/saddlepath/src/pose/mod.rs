@@ -16,7 +16,9 @@
 //! - [`learn_reference`], [`learn_rollout_fit`]: the script's learner and the rollout fit, one least-squares
 //!   problem with six right-hand sides; [`accuracy`] and [`cost`]: how well a rollout follows.
 
-use glam::{DQuat, DVec3};
+/// glam's vector and quaternion types, which poses are made of (re-exported so that front ends
+/// need no glam of their own).
+pub use glam::{DQuat, DVec3};
 
 use crate::error::{Error, Result};
 
