@@ -1,8 +1,8 @@
 //! The benchmark cases, shared by `saddlepath bench` and the criterion benches
 //! (`benches/primitives.rs`), and a small in-process timer.
 //!
-//! Every case uses `D = 2`, `N = 1000` steps of `dt = 0.01 s` and the paper's constants. A case is
-//! prepared once ([`Prepared::new`]: paths, models, weights) and then run many times
+//! Every case uses `D = 2` (`pose_pipeline` a pose: 3 + 3), `N = 1000` steps of `dt = 0.01 s`
+//! and the paper's constants. A case is prepared once ([`Prepared::new`]: paths, models, weights) and then run many times
 //! ([`Prepared::run`]), which does exactly the timed work and returns a number derived from its
 //! result so that nothing can be optimised away.
 
@@ -15,10 +15,11 @@ use clap::ValueEnum;
 use saddlepath::StepRule;
 use saddlepath::learn;
 use saddlepath::noise::{Stream, seeded};
+use saddlepath::pose::{self, DVec3, Pose, PoseTask, PoseTrajectory, quat};
 use saddlepath::work::Resumable;
 use saddlepath::{
-    Dmp, KernelSpacing, KernelWidths, LinearRollout, Model, ModelKind, Preset, Smp, Task,
-    Trajectory, TransformationSystem, Weights, cost, rollout,
+    Dmp, KernelSpacing, KernelWidths, LinearRollout, Model, ModelKind, ModelParams, Preset, Smp,
+    Task, Trajectory, TransformationSystem, Weights, cost, rollout,
 };
 
 /// Steps of every case.
@@ -33,6 +34,10 @@ pub const CANONICAL_KERNELS: [usize; 5] = [10, 50, 100, 200, 1000];
 pub const DRAG_KERNELS: usize = 50;
 /// The seed of every random draw.
 pub const SEED: u64 = 1;
+/// The kernel count of the pose case.
+pub const POSE_KERNELS: usize = 50;
+/// Samples in the pose case's demonstration.
+pub const POSE_SAMPLES: usize = 1001;
 /// Samples in the pipeline's demonstration.
 pub const DEMONSTRATION_SAMPLES: usize = 1000;
 
@@ -76,11 +81,17 @@ pub enum CaseKind {
     /// One weight changed through [`LinearRollout::set_weight`].
     #[value(name = "drag_update")]
     DragUpdate,
+    /// Pose learning and rollout (`saddlepath::pose`): the activations, the rollout fit of
+    /// position and orientation together on [`pose_demonstration`] (1001 samples, a quarter
+    /// turn), then a 1000-step pose rollout; the models with the front ends' default timing
+    /// (designed once, before timing).
+    #[value(name = "pose_pipeline")]
+    PosePipeline,
 }
 
 impl CaseKind {
     /// Every case, in report order.
-    pub const ALL: [Self; 10] = [
+    pub const ALL: [Self; 11] = [
         Self::Rollout,
         Self::RolloutCost,
         Self::Learn,
@@ -91,6 +102,7 @@ impl CaseKind {
         Self::CanonicalFast,
         Self::CanonicalDense,
         Self::DragUpdate,
+        Self::PosePipeline,
     ];
 
     /// The case's name, as in the JSON report (`"rollout_cost"`).
@@ -107,6 +119,7 @@ impl CaseKind {
             Self::CanonicalFast => "canonical_fast",
             Self::CanonicalDense => "canonical_dense",
             Self::DragUpdate => "drag_update",
+            Self::PosePipeline => "pose_pipeline",
         }
     }
 
@@ -127,6 +140,7 @@ impl CaseKind {
         match self {
             Self::CanonicalFast | Self::CanonicalDense => &CANONICAL_KERNELS,
             Self::DragUpdate => &[DRAG_KERNELS],
+            Self::PosePipeline => &[POSE_KERNELS],
             _ => &KERNELS,
         }
     }
@@ -225,6 +239,32 @@ pub fn demonstration() -> saddlepath::Result<Trajectory> {
     }
     let goal = points[2 * n - 2..].to_vec();
     Trajectory::new(2, points, goal)
+}
+
+/// The pose case's demonstration (and `tools/pose-vs-movement-primitives.py`'s): `u = j/1000`
+/// for `j = 0..=1000`, `s = 10u³ − 15u⁴ + 6u⁵` (minimum jerk), position
+/// `(0.35 s, 0.15 sin πs, 0.2 s²)`, orientation `R_z(πs/2) ⊗ R(0.3, −0.2, 0)` (a quarter turn
+/// about the space z axis from a tilted start; `R(r)` the rotation of rotation vector `r`), at a
+/// constant pace; the goal is the last pose.
+///
+/// # Errors
+/// Never for these fixed values (the library validates them anyway).
+pub fn pose_demonstration() -> saddlepath::Result<PoseTrajectory> {
+    use std::f64::consts::PI;
+    let n = POSE_SAMPLES;
+    let tilt = quat::from_rotation_vector(DVec3::new(0.3, -0.2, 0.0));
+    let poses = (0..n)
+        .map(|j| {
+            let u = j as f64 / (n - 1) as f64;
+            let s = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
+            let turn = quat::from_rotation_vector(DVec3::new(0.0, 0.0, 0.5 * PI * s));
+            Pose {
+                position: DVec3::new(0.35 * s, 0.15 * (PI * s).sin(), 0.2 * s * s),
+                orientation: quat::mul(turn, tilt),
+            }
+        })
+        .collect();
+    PoseTrajectory::uniform(poses)
 }
 
 /// The DMP of `pipeline_local`: `K` Gaussians on the logarithmic spacing, local to it.
@@ -342,6 +382,12 @@ enum Work {
         smp: Smp,
         product: StepRule,
     },
+    Pose {
+        system: TransformationSystem,
+        model: Model,
+        demo: PoseTrajectory,
+        task: PoseTask,
+    },
     Drag {
         linear: Box<LinearRollout>,
         kernel: usize,
@@ -401,6 +447,15 @@ impl Prepared {
                     StepRule::Definition
                 },
             },
+            CaseKind::PosePipeline => {
+                let demo = pose_demonstration()?;
+                Work::Pose {
+                    model: ModelParams::paper(k).with_defaults().model(spec.model)?,
+                    system,
+                    task: PoseTask::demonstrated(&demo),
+                    demo,
+                }
+            }
             CaseKind::DragUpdate => {
                 let weights = scaled()?;
                 let kernel = k / 2;
@@ -496,6 +551,20 @@ impl Prepared {
                     black_box(*product),
                 )?;
                 Ok(activations.at(activations.steps() - 1, activations.kernels() - 1))
+            }
+            Work::Pose {
+                system,
+                model,
+                demo,
+                task,
+            } => {
+                let (system, task) = (black_box(&*system), black_box(&*task));
+                let activations = black_box(&*model).activations(system, SEED)?;
+                let learned =
+                    pose::learn_rollout_fit(system, &activations, task, black_box(&*demo))?;
+                let r = pose::rollout(system, &activations, &learned.weights, task)?;
+                let end = r.end();
+                Ok(end.position.x + end.orientation.z)
             }
             Work::Drag {
                 linear,
