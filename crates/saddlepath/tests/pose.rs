@@ -301,3 +301,37 @@ fn a_held_saddle_parks_at_its_keyframe_pose() {
     );
     assert!(runner.angular_velocity().length() < 1e-9, "at rest");
 }
+
+/// A turn whose axis moves: a half turn about x while turning a quarter about z.
+fn moving_axis() -> PoseTrajectory {
+    let n = 1001;
+    let poses = (0..n)
+        .map(|j| {
+            let u = j as f64 / (n - 1) as f64;
+            let s = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
+            let position = DVec3::new(0.4 * s, 0.1 * (std::f64::consts::PI * s).sin(), 0.0);
+            let a =
+                quat::from_rotation_vector(DVec3::new(0.5 * std::f64::consts::PI * s, 0.0, 0.0));
+            let b =
+                quat::from_rotation_vector(DVec3::new(0.0, 0.0, 0.5 * std::f64::consts::PI * s));
+            Pose {
+                position,
+                orientation: quat::mul(b, a),
+            }
+        })
+        .collect();
+    PoseTrajectory::uniform(poses).expect("valid")
+}
+
+#[test]
+fn a_turn_whose_axis_moves_is_learned_within_1e_3_too() {
+    let demo = moving_axis();
+    for kind in [ModelKind::Dmp, ModelKind::Smp] {
+        let (_, run) = fitted(kind, 50, &demo);
+        let a = pose::accuracy(&run, &demo);
+        eprintln!("moving axis {kind}: {a:?}");
+        // Without the spring's correction (ẽ − e) this was 0.137 rad for both.
+        assert!(a.position_relative <= 1e-3, "{kind}: position {a:?}");
+        assert!(a.orientation_rad <= 1e-3, "{kind}: orientation {a:?}");
+    }
+}

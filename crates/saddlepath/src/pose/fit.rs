@@ -14,7 +14,7 @@ use crate::learn::{self, Learned};
 use crate::model::Model;
 use crate::noise::{Stream, seeded};
 use crate::params::LearningGrid;
-use crate::rollout::Task;
+use crate::rollout::{Rollout, Task};
 use crate::system::TransformationSystem;
 use crate::trajectory::Trajectory;
 
@@ -98,11 +98,17 @@ pub fn learn_reference(
 }
 
 /// The rollout fit ([`learn::rollout_fit`]) on a pose demonstration (`docs/reference.md`
-/// §9.2): the positions and the orientation's offsets from the goal, `e = 2 log(q ⊗ ḡ)`, side
-/// by side as one 6-D path sampled at every step, fitted by the unit responses of eq. (1) with
-/// `activations` from `task`'s start. In `e` the orientation's law is eq. (1) towards `e = 0`
-/// wherever the turn keeps its axis (then `ė = ω` exactly), so the fit is the rollout's own;
-/// where the axis moves, it is the fit of the linearised motion.
+/// §9.2): the positions and the orientation side by side as one 6-D path sampled at every step,
+/// fitted by the unit responses of eq. (1) with `activations` from `task`'s start: one
+/// least-squares problem, six right-hand sides.
+///
+/// The orientation enters as `ẽ`, its turns integrated from the first sample's offset from the
+/// goal, `ẽ_0 = 2 log(q_0 ⊗ ḡ)`, `ẽ_{k+1} = ẽ_k + 2 log(q_{k+1} ⊗ q̄_k)`: a path of eq. (1)
+/// towards 0 whose velocity is the demonstration's angular velocity. Where the turn keeps its
+/// axis, `ẽ` is the offset `e = 2 log(q ⊗ ḡ)` itself and the orientation's law is eq. (1) in
+/// `e`; where it does not, the spring of the orientation's law pulls on `e`, not `ẽ`, and the
+/// difference is a known forcing `α_y β_y (ẽ − e)`, whose response is taken off the targets.
+/// A learned model that follows the targets exactly then follows the demonstration exactly.
 ///
 /// # Errors
 /// As [`learn::rollout_fit`].
@@ -113,26 +119,70 @@ pub fn learn_rollout_fit(
     demo: &PoseTrajectory,
 ) -> Result<Learned> {
     task.validate()?;
+    system.validate()?;
     let samples = demo.on_grid(Some(system))?;
+    let n = system.steps;
     let goal = task.goal;
     let inverse_goal = quat::conjugate(goal.orientation);
     let offset = |q| quat::rotation_vector(quat::mul(q, inverse_goal));
-    let mut flat = Vec::with_capacity(6 * samples.len());
-    for pose in samples.poses() {
-        flat.extend_from_slice(&pose.position.to_array());
-        flat.extend_from_slice(&offset(pose.orientation).to_array());
+    let poses = samples.poses();
+    // ẽ and the offsets e at every step.
+    let mut integrated = Vec::with_capacity(n + 1);
+    let mut offsets = Vec::with_capacity(n + 1);
+    for (k, pose) in poses.iter().enumerate() {
+        let e = offset(pose.orientation);
+        let turned = match k {
+            0 => e,
+            _ => {
+                let turn = quat::rotation_vector(quat::mul(
+                    pose.orientation,
+                    quat::conjugate(poses[k - 1].orientation),
+                ));
+                integrated[k - 1] + turn
+            }
+        };
+        integrated.push(turned);
+        offsets.push(e);
     }
+    // The response of eq. (1) (towards 0, from rest at 0) to the forcing `α_y β_y (ẽ − e)`.
+    let stiffness = system.alpha_y * system.beta_y;
+    let mut forcing = alloc::vec![0.0; 3 * n];
+    for (c, series) in forcing.chunks_exact_mut(n).enumerate() {
+        for (f, (a, b)) in series.iter_mut().zip(integrated.iter().zip(&offsets)) {
+            *f = stiffness * (a[c] - b[c]);
+        }
+    }
+    let mut response = Rollout::zeroed(3, n, system.dt_secs);
+    let diverged = response.integrate_dimensions(system, 0, 3, &[(0.0, 0.0); 3], &[0.0; 3], |c| {
+        &forcing[c * n..(c + 1) * n]
+    });
+    if let Some(step) = diverged {
+        return Err(crate::Error::Diverged {
+            step,
+            quantity: "the orientation's spring correction",
+        });
+    }
+    let mut flat = Vec::with_capacity(6 * (n + 1));
+    for (k, (pose, turned)) in poses.iter().zip(&integrated).enumerate() {
+        flat.extend_from_slice(&pose.position.to_array());
+        flat.extend((0..3).map(|c| turned[c] - response.position(c)[k]));
+    }
+    // The goal row: at the goal orientation, `e_N = 0`, which in `ẽ` is `ẽ_N − e_N`.
     let mut goal6 = goal.position.to_array().to_vec();
-    goal6.extend_from_slice(&[0.0; 3]);
-    let path = Trajectory::new(6, flat, goal6.clone())?;
+    for c in 0..3 {
+        goal6.push(integrated[n][c] - offsets[n][c] - response.position(c)[n]);
+    }
+    let path = Trajectory::new(6, flat, goal6)?;
     let mut start = task.start.position.to_array().to_vec();
     start.extend_from_slice(&offset(task.start.orientation).to_array());
     let mut start_velocity = task.start_velocity.to_array().to_vec();
     start_velocity.extend_from_slice(&task.start_angular_velocity.to_array());
+    let mut dynamics_goal = goal.position.to_array().to_vec();
+    dynamics_goal.extend_from_slice(&[0.0; 3]);
     let task6 = Task {
         start,
         start_velocity,
-        goal: goal6,
+        goal: dynamics_goal,
     };
     learn::rollout_fit(system, activations, &task6, &path)
 }
