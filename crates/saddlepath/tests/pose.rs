@@ -335,3 +335,88 @@ fn a_turn_whose_axis_moves_is_learned_within_1e_3_too() {
         assert!(a.orientation_rad <= 1e-3, "{kind}: orientation {a:?}");
     }
 }
+
+#[test]
+fn a_demonstration_at_a_varying_pace_is_learned_at_that_pace() {
+    // The quarter turn recorded with samples bunched in time: the same motion at the same
+    // times, so the learned rollouts agree with the constant-pace recording's.
+    let uniform = quarter_turn();
+    let m = 700;
+    let times: Vec<f64> = (0..m)
+        .map(|j| {
+            let u = j as f64 / (m - 1) as f64;
+            10.0 * (u + 0.08 * (2.0 * std::f64::consts::PI * u).sin())
+        })
+        .collect();
+    // `uniform` is at times 0..=1000 (one a sample).
+    let poses = times.iter().map(|t| uniform.sample(t * 100.0)).collect();
+    let varying = PoseTrajectory::new(times, poses).expect("valid");
+    for kind in [ModelKind::Dmp, ModelKind::Smp] {
+        let (_, a) = fitted(kind, 50, &uniform);
+        let (_, b) = fitted(kind, 50, &varying);
+        for k in 0..=a.steps() {
+            let (p, q) = (a.pose(k), b.pose(k));
+            assert!((p.position - q.position).length() < 1e-4, "{kind} step {k}");
+            assert!(
+                quat::angle_between(p.orientation, q.orientation) < 1e-3,
+                "{kind} step {k}"
+            );
+        }
+    }
+    // Times that do not increase are refused.
+    let two = vec![Pose::at(DVec3::ZERO), Pose::at(DVec3::X)];
+    assert!(PoseTrajectory::new(vec![1.0, 1.0], two.clone()).is_err());
+    assert!(PoseTrajectory::new(vec![0.0, f64::NAN], two).is_err());
+}
+
+#[test]
+fn a_hold_in_the_runner_is_the_batch_hold_bit_for_bit() {
+    use saddlepath::Hold;
+    use saddlepath::noise::{Stream, seeded};
+    let demo = quarter_turn();
+    let p = params(10);
+    let model = p.model(ModelKind::Smp).expect("valid");
+    let Model::Smp(smp) = &model else {
+        unreachable!()
+    };
+    let (weights, _) = fitted(ModelKind::Smp, 10, &demo);
+    let hold = Hold {
+        saddle: 4,
+        from_s: 4.5,
+        until_s: 7.0,
+    };
+    let activations = smp
+        .activations_with_holds(
+            &p.system,
+            &mut seeded(p.seed, Stream::RolloutNoise),
+            &[hold],
+        )
+        .expect("runs");
+    let task = PoseTask::demonstrated(&demo);
+    let batch = pose::rollout(&p.system, &activations, &weights, &task).expect("runs");
+    let mut runner = PoseRunner::new(&model, &weights, &task, &p.system, p.seed).expect("valid");
+    for k in 0..p.system.steps {
+        let t = k as f64 * p.system.dt_secs;
+        let input = if hold.covers(t) {
+            Input::hold(4)
+        } else {
+            Input::NONE
+        };
+        runner.step(p.system.dt_secs, &input).expect("steps");
+        let (got, want) = (runner.pose(), batch.pose(k + 1));
+        assert_eq!(
+            bits(got.orientation.to_array()),
+            bits(want.orientation.to_array()),
+            "step {k}"
+        );
+        assert_eq!(
+            bits(got.position.to_array()),
+            bits(want.position.to_array()),
+            "step {k}"
+        );
+    }
+}
+
+fn bits<const N: usize>(v: [f64; N]) -> [u64; N] {
+    v.map(f64::to_bits)
+}
