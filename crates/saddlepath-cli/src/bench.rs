@@ -707,7 +707,8 @@ mod tests {
         assert_eq!(count(CaseKind::PipelineLocal), 5, "DMP x 5 K");
         assert_eq!(count(CaseKind::RelearnGoal), 10, "2 models x 5 K");
         assert_eq!(count(CaseKind::RelearnGoalLocal), 5, "DMP x 5 K");
-        assert_eq!(all.len(), 10 * 5 + 5 + 5 + 5 * 2 + 2, "total");
+        assert_eq!(count(CaseKind::PosePipeline), 2, "2 models at K = 50");
+        assert_eq!(all.len(), 10 * 5 + 5 + 5 + 5 * 2 + 2 + 2, "total");
         assert!(
             quick_specs(&CaseKind::ALL).len() < all.len(),
             "quick is a subset"
@@ -733,6 +734,24 @@ mod tests {
             let relearn = Relearn::new(system(), local, true).expect("prepare");
             assert!(relearn.factored.is_some(), "local K = {kernels}");
         }
+    }
+
+    #[test]
+    fn the_pose_demonstration_follows_its_formula() {
+        let d = pose_demonstration().expect("valid");
+        assert_eq!(d.len(), POSE_SAMPLES);
+        let end = d.goal();
+        assert!(
+            (end.position - DVec3::new(0.35, 0.0, 0.2)).length() < 1e-12,
+            "goal"
+        );
+        let start = d.poses()[0].orientation;
+        let turn = quat::rotation_vector(quat::mul(end.orientation, quat::conjugate(start)));
+        let quarter = DVec3::new(0.0, 0.0, 0.5 * std::f64::consts::PI);
+        assert!(
+            (turn - quarter).length() < 1e-12,
+            "a quarter turn about z: {turn:?}"
+        );
     }
 
     #[test]

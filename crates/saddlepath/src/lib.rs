@@ -23,6 +23,8 @@
 //!   options stand beside it ([`learn::rollout_fit`], [`smp::Topology::Cycle`], stable kernel
 //!   normalisation) and are named as such.
 //! - Randomness always comes from a caller-given generator or seed ([`noise::seeded`]).
+//! - Poses (a 3-D position and a unit quaternion) are [`pose`]'s: both models with `6 × K`
+//!   weights, the orientation by the quaternion log and exp maps (`docs/reference.md` §9).
 //! - The maths is `libm` or straight-line kernels of our own (a private module, and the
 //!   `saddlepath-linalg` crate for the learners' least squares; each kernel held to the plain
 //!   definition by tests), never fused and independent of the vector width, so native (at any

@@ -253,7 +253,7 @@ pub fn rollout(
 ///
 /// # Errors
 /// [`Error::SizeMismatch`] for weights that are not `6 × K`; [`Error::InvalidParameter`] for a
-/// saddle out of range.
+/// saddle out of range or a bad goal; [`Error::NonFinite`] for a non-finite activation.
 pub fn keyframe(
     system: &TransformationSystem,
     weights: &Weights,
@@ -267,6 +267,8 @@ pub fn keyframe(
         weights.dimensions(),
     )?;
     crate::smp::ensure_saddle(weights.kernels(), saddle)?;
+    goal.validate()?;
+    ensure_finite("keyframe activation", &[activation])?;
     let scale = activation / (system.alpha_y * system.beta_y);
     let w = |d: usize| weights.get(d, saddle) * scale;
     Ok(Pose {
