@@ -296,19 +296,25 @@ pub fn parse(text: &str) -> Result<PoseCsv, PoseCsvError> {
         if !q.is_finite() {
             return Err(PoseCsvError::NonFiniteQuaternion { line });
         }
-        let norm = quat::norm(q);
-        if norm == 0.0 {
+        let largest = q.to_array().iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        if largest == 0.0 {
             return Err(PoseCsvError::ZeroQuaternion { line });
         }
-        if !norm.is_finite() {
-            return Err(PoseCsvError::NonFiniteQuaternion { line });
-        }
+        // Scaled by its largest component first, so that huge or tiny components neither
+        // overflow nor underflow the norm.
+        let scaled = q / largest;
+        let norm = quat::norm(scaled) * largest;
         if (norm - 1.0).abs() > REPORTED_NORM_ERROR {
             out.warnings.push(PoseCsvWarning::Normalised { line, norm });
         }
+        let orientation = if norm == 1.0 {
+            q
+        } else {
+            scaled / quat::norm(scaled)
+        };
         out.poses.push(Pose {
             position: DVec3::new(row[0], row[1], row[2]),
-            orientation: q / norm,
+            orientation,
         });
         out.lines.push(line);
     }
@@ -414,6 +420,17 @@ mod tests {
             assert!(message.contains(says), "{text:?}: {message}");
         }
         assert_eq!(parse("# nothing\n"), Err(PoseCsvError::NoRows));
+        // Huge and tiny quaternions are normalised, not lost to overflow or underflow.
+        for scale in [1e300, 1e-300] {
+            let text = alloc::format!("0,0,0,{scale},0,0,{scale}\n1,0,0,{scale},0,0,0\n");
+            let parsed = parse(&text).expect("valid");
+            let q = parsed.poses[0].orientation;
+            assert!(
+                (quat::norm(q) - 1.0).abs() < 1e-15 && (q.w - q.z).abs() < 1e-15,
+                "{q:?}"
+            );
+            assert_eq!(parsed.warnings.len(), 2);
+        }
         assert!(matches!(
             parse("0,0,0,1,0,0,0\n").expect("one row").trajectory(),
             Err(PoseCsvError::Demonstration(_))
