@@ -4,6 +4,7 @@ pub mod bench;
 pub mod eval;
 pub mod learn;
 pub mod pose;
+pub mod pose_rollout;
 pub mod reproduce;
 pub mod rollout;
 pub mod timing;

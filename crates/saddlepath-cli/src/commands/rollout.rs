@@ -79,7 +79,7 @@ impl KernelColumns<'_> {
 /// For bad flags or input, or a failure of the library.
 pub fn run(args: &RolloutArgs, format: Format) -> CliResult<String> {
     if args.task.pose {
-        return crate::commands::pose::rollout(args, format);
+        return crate::commands::pose_rollout::rollout(args, format);
     }
     if let Some(k) = args.kernels {
         params::kernels(k)?;
