@@ -445,3 +445,51 @@ fn pose_flags_are_checked() {
     ]);
     assert_bad(&out, "zero goal", &["--goal", "zero quaternion"]);
 }
+
+#[test]
+fn designed_timing_holds_and_cycles_run_poses_too() {
+    let file = preset("screw-in.csv");
+    let base = [
+        "rollout", "--model", "smp", "--pose", "--learn", "-k", "12", "--format", "csv",
+    ];
+    let with = |extra: &[&str]| {
+        let mut args: Vec<std::ffi::OsString> = base.iter().map(|a| (*a).into()).collect();
+        args.push("--input".into());
+        args.push(file.clone().into_os_string());
+        args.extend(extra.iter().map(|a| (*a).into()));
+        run(&args)
+    };
+    let (header, rows) = csv_table(
+        &with(&["--topology", "cycle", "--periods", "2"]),
+        "a cycle twice",
+    );
+    assert_eq!(rows.len(), 2001, "two periods of 1000 steps");
+    let qw = column(&header, &rows, "qw");
+    assert!(
+        qw.iter()
+            .all(|v| v.parse::<f64>().is_ok_and(f64::is_finite))
+    );
+    // A hold of saddle 5 parks the gripper: the pose barely moves in the last second of it.
+    let (header, rows) = csv_table(&with(&["--dwell", "0.8", "--hold", "5@4:9"]), "a hold");
+    let cells = |name: &str| -> Vec<f64> {
+        column(&header, &rows, name)
+            .iter()
+            .map(|v| v.parse().expect("number"))
+            .collect()
+    };
+    let (x, qz) = (cells("x"), cells("qz"));
+    assert!(
+        (x[900] - x[800]).abs() < 1e-4,
+        "parked: {} vs {}",
+        x[800],
+        x[900]
+    );
+    assert!(
+        (qz[900] - qz[800]).abs() < 1e-4,
+        "parked: {} vs {}",
+        qz[800],
+        qz[900]
+    );
+    let active = column(&header, &rows, "active");
+    assert_eq!(active[850], "5", "the held saddle leads");
+}
