@@ -15,6 +15,30 @@
 //! - [`rollout()`]: the batch rollout; [`PoseRunner`]: the same a step at a time.
 //! - [`learn_reference`], [`learn_rollout_fit`]: the script's learner and the rollout fit, one least-squares
 //!   problem with six right-hand sides; [`accuracy`] and [`cost`]: how well a rollout follows.
+//!
+//! # Example
+//! ```
+//! use saddlepath::pose::{self, PoseTask};
+//! use saddlepath::{ModelKind, ModelParams};
+//!
+//! // A pose file: a quarter turn about z while moving along x (any quaternion sign).
+//! let text = "t,x,y,z,qw,qx,qy,qz\n0,0,0,0,1,0,0,0\n1,0.2,0,0,0.92388,0,0,0.38268\n\
+//!             2,0.4,0,0,0.70711,0,0,0.70711\n";
+//! let parsed = pose::csv::parse(text).expect("a pose file");
+//! // Rounded to five digits, the last two quaternions are not unit: normalised, and said so.
+//! assert_eq!(parsed.warnings.len(), 2);
+//! let demo = parsed.trajectory().expect("a demonstration");
+//! let p = ModelParams::paper(10);
+//! let model = p.model(ModelKind::Dmp)?;
+//! let activations = model.activations(&p.system, p.seed)?;
+//! let task = PoseTask::demonstrated(&demo);
+//! let learned = pose::learn_rollout_fit(&p.system, &activations, &task, &demo)?;
+//! let run = pose::rollout(&p.system, &activations, &learned.weights, &task)?;
+//! let end = run.end();
+//! assert!((end.position.x - 0.4).abs() < 1e-2);
+//! assert!(pose::quat::angle_between(end.orientation, demo.goal().orientation) < 1e-2);
+//! # Ok::<(), saddlepath::Error>(())
+//! ```
 
 /// glam's vector and quaternion types, which poses are made of (re-exported so that front ends
 /// need no glam of their own).
