@@ -452,7 +452,7 @@ pub fn reference_smp_run<R: rand::Rng + ?Sized>(
 }
 
 /// The SMP's learning problem `(E, F_d)` of [`reference_smp_run`], the channel run from `rng`.
-fn smp_problem<R: rand::Rng + ?Sized>(
+pub(crate) fn smp_problem<R: rand::Rng + ?Sized>(
     system: &TransformationSystem,
     smp: &Smp,
     trajectory: &Trajectory,

@@ -70,6 +70,9 @@ pub fn run(args: &LearnArgs, format: Format) -> CliResult<String> {
             format,
         );
     }
+    if args.task.pose {
+        return crate::commands::pose::learn(args, format);
+    }
     let kernels = params::kernels(args.kernels)?;
     let system = args.params.system()?;
     let desired = load(&args.task.source, args.task.goal.as_deref())?;

@@ -5,6 +5,8 @@ pub mod decide;
 pub mod eval;
 pub mod learn;
 pub mod network;
+pub mod pose;
+pub mod pose_rollout;
 pub mod reproduce;
 pub mod rollout;
 pub mod timing;

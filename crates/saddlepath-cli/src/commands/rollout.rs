@@ -94,6 +94,9 @@ pub fn run(args: &RolloutArgs, format: Format) -> CliResult<String> {
         };
         return super::network::rollout_network(&request, format);
     }
+    if args.task.pose {
+        return crate::commands::pose_rollout::rollout(args, format);
+    }
     if let Some(k) = args.kernels {
         params::kernels(k)?;
     }
