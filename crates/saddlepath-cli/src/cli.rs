@@ -306,7 +306,13 @@ pub struct LearnArgs {
     pub method: MethodArg,
     /// A branching SMP from a network file (JSON: saddles, edges, optional routes and weights;
     /// `docs/reference.md` §8.5) instead of --topology.
-    #[arg(long, value_name = "FILE.json")]
+    /// The file sets K, the topology and the saddles' timing, and its routes learn by the
+    /// rollout fit: the flags for those are refused beside it.
+    #[arg(
+        long,
+        value_name = "FILE.json",
+        conflicts_with_all = ["kernels", "method", "topology", "pose", "dwell", "grid", "hold", "periods"]
+    )]
     pub network: Option<PathBuf>,
     /// Model parameters.
     #[command(flatten)]
@@ -333,7 +339,13 @@ pub struct EvalArgs {
     pub cost: CostArg,
     /// A branching SMP from a network file (JSON: saddles, edges, optional routes and weights;
     /// `docs/reference.md` §8.5) instead of --topology.
-    #[arg(long, value_name = "FILE.json")]
+    /// The file sets K, the topology and the saddles' timing, and its routes learn by the
+    /// rollout fit: the flags for those are refused beside it.
+    #[arg(
+        long,
+        value_name = "FILE.json",
+        conflicts_with_all = ["kernels", "topology", "pose", "dwell", "grid", "hold", "periods"]
+    )]
     pub network: Option<PathBuf>,
     /// Model parameters.
     #[command(flatten)]
@@ -367,7 +379,13 @@ pub struct RolloutArgs {
     pub activations: bool,
     /// A branching SMP from a network file (JSON: saddles, edges, optional routes and weights;
     /// `docs/reference.md` §8.5) instead of --topology.
-    #[arg(long, value_name = "FILE.json")]
+    /// The file sets K, the topology and the saddles' timing, and its routes learn by the
+    /// rollout fit: the flags for those are refused beside it.
+    #[arg(
+        long,
+        value_name = "FILE.json",
+        conflicts_with_all = ["kernels", "method", "topology", "pose", "dwell", "grid", "hold", "periods"]
+    )]
     pub network: Option<PathBuf>,
     /// Decide a branch (with --network): bias saddle SADDLE from the step its predecessor,
     /// the active saddle, reaches THRESHOLD (default 0), for STEPS steps (default: while it
@@ -398,7 +416,13 @@ pub struct TimingCommandArgs {
     pub kernels: usize,
     /// A branching SMP from a network file (JSON: saddles, edges, optional routes and weights;
     /// `docs/reference.md` §8.5) instead of --topology.
-    #[arg(long, value_name = "FILE.json")]
+    /// The file sets K, the topology and the saddles' timing, and its routes learn by the
+    /// rollout fit: the flags for those are refused beside it.
+    #[arg(
+        long,
+        value_name = "FILE.json",
+        conflicts_with_all = ["kernels", "input", "pose", "method", "topology", "dwell", "grid", "hold", "periods"]
+    )]
     pub network: Option<PathBuf>,
     /// A pose file (as `learn --pose`): the SMP learns it (with --method) and each saddle's
     /// keyframe pose is printed beside its timing.

@@ -276,3 +276,48 @@ fn a_saddle_s_dwell_sets_its_alpha_and_alpha_with_dwell_is_refused() {
         &["saddle 0: give alpha or dwell, not both"],
     );
 }
+
+#[test]
+fn flags_the_network_file_sets_are_refused_beside_it() {
+    let y = example("y.json");
+    let up = example("y-up.csv");
+    let down = example("y-down.csv");
+    let learn = [
+        "learn",
+        "--model",
+        "smp",
+        "--network",
+        &y,
+        "--input",
+        &up,
+        "--input",
+        &down,
+    ];
+    let rollout = ["rollout", "--model", "smp", "--network", &y, "--input", &up];
+    let timing = ["timing", "--network", &y];
+    let cases: [(&[&str], &[&str]); 9] = [
+        (&learn, &["--kernels", "20"]),
+        (&learn, &["--method", "reference"]),
+        (&learn, &["--dwell", "auto"]),
+        (&learn, &["--topology", "cycle"]),
+        (&rollout, &["--hold", "2@1:2"]),
+        (&rollout, &["--periods", "2"]),
+        (&rollout, &["--grid", "steps"]),
+        (&timing, &["--kernels", "5"]),
+        (&timing, &["--dwell", "1"]),
+    ];
+    for (command, extra) in cases {
+        let args: Vec<&str> = command.iter().chain(extra).copied().collect();
+        let out = run(&args);
+        assert_eq!(out.code, Some(2), "{args:?}: {}", out.stderr);
+        assert!(out.stdout.is_empty(), "{args:?}: nothing on stdout");
+        assert!(
+            out.stderr.contains("--network") && out.stderr.contains(extra[0]),
+            "{args:?}: the refusal names both flags: {}",
+            out.stderr
+        );
+    }
+    // The same commands without the refused flags run.
+    let out = run(&learn);
+    assert_eq!(out.code, Some(0), "{}", out.stderr);
+}
