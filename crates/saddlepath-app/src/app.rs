@@ -13,6 +13,7 @@ use crate::live::LiveRun;
 use crate::platform::{self, Inbox};
 use crate::playback::{self, PlaybackPrefs};
 use crate::session::{Session, Status};
+use crate::views::view3d::CanvasMode;
 use crate::views::{self, Tab, ViewState};
 
 /// The storage key of the document (localStorage on the web, eframe's file natively).
@@ -234,7 +235,12 @@ impl SaddlepathApp {
                 views::timeline::strip_ui(ui, &mut self.session, &mut self.view);
                 views::timeline::saddle_editor_ui(ui, &mut self.session, &mut self.view);
             });
-            views::canvas::canvas_ui(ui, &mut self.session, &mut self.view);
+            match self.view.canvas_mode {
+                CanvasMode::Flat => views::canvas::canvas_ui(ui, &mut self.session, &mut self.view),
+                CanvasMode::Space => {
+                    views::view3d::view3d_ui(ui, &mut self.session, &mut self.view);
+                }
+            }
         });
         views::params::end_param_gesture(ui, &mut self.session, &mut self.view);
         if std::mem::take(&mut self.view.hold_requested) {
@@ -583,6 +589,11 @@ impl SaddlepathApp {
 
     fn layers_ui(&mut self, ui: &mut Ui) {
         ui.horizontal_wrapped(|ui| {
+            let mode = &mut self.view.canvas_mode;
+            ui.selectable_value(mode, CanvasMode::Flat, "2-D");
+            ui.selectable_value(mode, CanvasMode::Space, "3-D")
+                .on_hover_text("The path, rollouts and saddles in 3-D, with an orbit camera");
+            ui.separator();
             let l = &mut self.view.layers;
             ui.label("Show:");
             ui.checkbox(&mut l.path, "path");

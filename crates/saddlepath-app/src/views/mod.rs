@@ -12,6 +12,7 @@ pub mod params;
 pub mod taskspace;
 pub mod timeline;
 pub mod transform;
+pub mod view3d;
 
 use egui::Color32;
 use saddlepath::ModelKind;
@@ -147,6 +148,10 @@ pub struct ViewState {
     pub live: Option<crate::live::LiveRun>,
     /// Set by the Hold/Release button; the app acts on it after the frame's widgets.
     pub hold_requested: bool,
+    /// Whether the canvas area shows the 2-D canvas or the 3-D view.
+    pub canvas_mode: view3d::CanvasMode,
+    /// The 3-D view's camera, drag in progress and handles.
+    pub view3d: view3d::View3dState,
 }
 
 impl ViewState {

@@ -1,0 +1,338 @@
+//! Painting the 3-D scene with egui's painter: segments projected by the camera, sorted back to
+//! front and faded with distance, a ground grid, axis triads and an axis gizmo. Nothing here
+//! needs a GPU callback (so no `unsafe`), and anything that does not project (behind the eye,
+//! not finite) is left out rather than drawn.
+
+use egui::{Align2, Color32, FontId, Painter, Pos2, Stroke, pos2};
+use glam::{DQuat, DVec3};
+
+use super::camera::{OrbitCamera, Projected, Projector};
+
+/// The three axis colours: x red, y green, z blue.
+pub const AXIS_COLOURS: [Color32; 3] = [
+    Color32::from_rgb(210, 50, 50),
+    Color32::from_rgb(40, 160, 60),
+    Color32::from_rgb(40, 90, 220),
+];
+/// The view's background.
+pub const BACKGROUND: Color32 = Color32::from_rgb(250, 250, 247);
+/// How much of its colour the farthest segment loses to the background.
+pub const FADE: f32 = 0.55;
+
+/// One segment in task space, with its colour and width.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    /// Start.
+    pub a: DVec3,
+    /// End.
+    pub b: DVec3,
+    /// Colour before fading.
+    pub colour: Color32,
+    /// Width in points.
+    pub width: f32,
+}
+
+/// A disc (a handle or a dot) in task space.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Disc {
+    /// Centre.
+    pub at: DVec3,
+    /// Radius in points.
+    pub radius: f32,
+    /// Fill.
+    pub fill: Color32,
+    /// Outline.
+    pub outline: Stroke,
+    /// A label drawn beside it, if any.
+    pub label: Option<String>,
+}
+
+/// Everything one frame draws, in task space; [`DrawList::paint`] projects and sorts it.
+#[derive(Debug, Clone, Default)]
+pub struct DrawList {
+    /// Lines.
+    pub segments: Vec<Segment>,
+    /// Discs, drawn above the lines (each among the others by depth).
+    pub discs: Vec<Disc>,
+}
+
+impl DrawList {
+    /// A polyline as segments.
+    pub fn polyline(&mut self, points: &[DVec3], colour: Color32, width: f32) {
+        for w in points.windows(2) {
+            self.segments.push(Segment {
+                a: w[0],
+                b: w[1],
+                colour,
+                width,
+            });
+        }
+    }
+
+    /// A polyline whose segments take their colour from `colour(i)` (segment `i` from point `i`).
+    pub fn polyline_coloured(
+        &mut self,
+        points: &[DVec3],
+        width: f32,
+        colour: impl Fn(usize) -> Color32,
+    ) {
+        for (i, w) in points.windows(2).enumerate() {
+            self.segments.push(Segment {
+                a: w[0],
+                b: w[1],
+                colour: colour(i),
+                width,
+            });
+        }
+    }
+
+    /// An axis triad at `at` turned by `orientation`: x red, y green, z blue, each `size` long.
+    pub fn triad(&mut self, at: DVec3, orientation: DQuat, size: f64, width: f32) {
+        for (axis, colour) in [DVec3::X, DVec3::Y, DVec3::Z].into_iter().zip(AXIS_COLOURS) {
+            self.segments.push(Segment {
+                a: at,
+                b: at + orientation * axis * size,
+                colour,
+                width,
+            });
+        }
+    }
+
+    /// A ring of `radius` about `axis` through `centre`, as `pieces` segments.
+    pub fn ring(
+        &mut self,
+        centre: DVec3,
+        axis: DVec3,
+        radius: f64,
+        pieces: usize,
+        colour: Color32,
+        width: f32,
+    ) {
+        let points = ring_points(centre, axis, radius, pieces);
+        self.polyline(&points, colour, width);
+    }
+
+    /// The ground grid in the plane `z = height`: lines every `step` over `[min, max]` in x and
+    /// y, each cut into pieces so the depth sort keeps them behind what stands on them.
+    pub fn grid(&mut self, min: [f64; 2], max: [f64; 2], step: f64, height: f64) {
+        if !(step > 0.0 && step.is_finite()) {
+            return;
+        }
+        let minor = Color32::from_gray(222);
+        let axis = Color32::from_gray(170);
+        let lines = |lo: f64, hi: f64| {
+            let first = (lo / step).floor() as i64;
+            let last = (hi / step).ceil() as i64;
+            (first..=last.min(first + 200)).map(move |i| i as f64 * step)
+        };
+        let (x0, x1) = (
+            (min[0] / step).floor() * step,
+            (max[0] / step).ceil() * step,
+        );
+        let (y0, y1) = (
+            (min[1] / step).floor() * step,
+            (max[1] / step).ceil() * step,
+        );
+        const PIECES: usize = 8;
+        for x in lines(min[0], max[0]) {
+            let colour = if x.abs() < step * 1e-6 { axis } else { minor };
+            for p in 0..PIECES {
+                let (s0, s1) = (p as f64 / PIECES as f64, (p + 1) as f64 / PIECES as f64);
+                self.segments.push(Segment {
+                    a: DVec3::new(x, y0 + (y1 - y0) * s0, height),
+                    b: DVec3::new(x, y0 + (y1 - y0) * s1, height),
+                    colour,
+                    width: 1.0,
+                });
+            }
+        }
+        for y in lines(min[1], max[1]) {
+            let colour = if y.abs() < step * 1e-6 { axis } else { minor };
+            for p in 0..PIECES {
+                let (s0, s1) = (p as f64 / PIECES as f64, (p + 1) as f64 / PIECES as f64);
+                self.segments.push(Segment {
+                    a: DVec3::new(x0 + (x1 - x0) * s0, y, height),
+                    b: DVec3::new(x0 + (x1 - x0) * s1, y, height),
+                    colour,
+                    width: 1.0,
+                });
+            }
+        }
+    }
+
+    /// Projects everything, sorts it back to front, fades it with depth and paints it.
+    /// Returns how many segments were drawn.
+    pub fn paint(&self, painter: &Painter, projector: &Projector) -> usize {
+        let mut lines: Vec<(f64, [Pos2; 2], Color32, f32)> = self
+            .segments
+            .iter()
+            .filter_map(|s| {
+                let (a, b) = (projector.project(s.a)?, projector.project(s.b)?);
+                Some((
+                    0.5 * (a.depth + b.depth),
+                    [pos(&a), pos(&b)],
+                    s.colour,
+                    s.width,
+                ))
+            })
+            .collect();
+        let discs: Vec<(f64, Pos2, &Disc)> = self
+            .discs
+            .iter()
+            .filter_map(|d| {
+                let p = projector.project(d.at)?;
+                Some((p.depth, pos(&p), d))
+            })
+            .collect();
+        let (near, far) = lines
+            .iter()
+            .map(|l| l.0)
+            .chain(discs.iter().map(|d| d.0))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), d| {
+                (lo.min(d), hi.max(d))
+            });
+        let fade = |depth: f64, c: Color32| {
+            let t = if far > near {
+                ((depth - near) / (far - near)) as f32
+            } else {
+                0.0
+            };
+            fade_towards(c, BACKGROUND, FADE * t.clamp(0.0, 1.0))
+        };
+        lines.sort_by(|a, b| b.0.total_cmp(&a.0));
+        for (depth, pts, colour, width) in &lines {
+            painter.line_segment(*pts, Stroke::new(*width, fade(*depth, *colour)));
+        }
+        let mut discs = discs;
+        discs.sort_by(|a, b| b.0.total_cmp(&a.0));
+        for (depth, p, d) in discs {
+            painter.circle(
+                p,
+                d.radius,
+                fade(depth, d.fill),
+                Stroke::new(d.outline.width, fade(depth, d.outline.color)),
+            );
+            if let Some(label) = &d.label {
+                painter.text(
+                    p + egui::vec2(d.radius + 2.0, -d.radius - 1.0),
+                    Align2::LEFT_BOTTOM,
+                    label,
+                    FontId::proportional(11.0),
+                    Color32::from_gray(60),
+                );
+            }
+        }
+        lines.len()
+    }
+}
+
+/// The screen point of a projection.
+#[must_use]
+pub fn pos(p: &Projected) -> Pos2 {
+    pos2(p.screen[0] as f32, p.screen[1] as f32)
+}
+
+/// `pieces + 1` points round a ring (the last equals the first).
+#[must_use]
+pub fn ring_points(centre: DVec3, axis: DVec3, radius: f64, pieces: usize) -> Vec<DVec3> {
+    let (u, v) = super::camera::ring_basis(axis);
+    let n = pieces.max(3);
+    (0..=n)
+        .map(|i| {
+            let (s, c) = (core::f64::consts::TAU * i as f64 / n as f64).sin_cos();
+            centre + (u * c + v * s) * radius
+        })
+        .collect()
+}
+
+/// `c` moved towards `to` by `t` in [0, 1].
+#[must_use]
+pub fn fade_towards(c: Color32, to: Color32, t: f32) -> Color32 {
+    let mix = |a: u8, b: u8| (f32::from(a) + (f32::from(b) - f32::from(a)) * t).round() as u8;
+    Color32::from_rgba_unmultiplied(
+        mix(c.r(), to.r()),
+        mix(c.g(), to.g()),
+        mix(c.b(), to.b()),
+        c.a(),
+    )
+}
+
+/// The axis gizmo: where x, y and z point for `camera`, drawn at `origin`, `length` points long
+/// (an axis pointing at the viewer is short).
+pub fn gizmo(painter: &Painter, camera: &OrbitCamera, origin: Pos2, length: f32) {
+    let (right, up, forward) = (camera.right(), camera.up(), camera.forward());
+    let mut axes: Vec<(f64, egui::Vec2, Color32, &str)> = [DVec3::X, DVec3::Y, DVec3::Z]
+        .into_iter()
+        .zip(AXIS_COLOURS)
+        .zip(["x", "y", "z"])
+        .map(|((axis, colour), name)| {
+            let d = egui::vec2(axis.dot(right) as f32, -axis.dot(up) as f32);
+            (axis.dot(forward), d * length, colour, name)
+        })
+        .collect();
+    // Farthest first.
+    axes.sort_by(|a, b| b.0.total_cmp(&a.0));
+    painter.circle_filled(origin, length * 1.35, Color32::from_white_alpha(200));
+    for (_, d, colour, name) in axes {
+        painter.line_segment([origin, origin + d], Stroke::new(2.0, colour));
+        painter.text(
+            origin + d * 1.2,
+            Align2::CENTER_CENTER,
+            name,
+            FontId::proportional(11.0),
+            colour,
+        );
+    }
+}
+
+/// A step of 1, 2 or 5 times a power of ten near `raw`.
+#[must_use]
+pub fn nice_step(raw: f64) -> f64 {
+    if !(raw.is_finite() && raw > 0.0) {
+        return 1.0;
+    }
+    let p = 10f64.powf(raw.log10().floor());
+    let m = raw / p;
+    p * if m < 1.5 {
+        1.0
+    } else if m < 3.5 {
+        2.0
+    } else if m < 7.5 {
+        5.0
+    } else {
+        10.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ring_points_lie_on_the_ring() {
+        let c = DVec3::new(0.5, 0.0, -1.0);
+        let axis = DVec3::new(0.0, 1.0, 1.0).normalize();
+        let pts = ring_points(c, axis, 0.3, 24);
+        assert_eq!(pts.len(), 25);
+        for p in &pts {
+            assert!(((*p - c).length() - 0.3).abs() < 1e-12);
+            assert!((*p - c).dot(axis).abs() < 1e-12);
+        }
+        assert!((pts[0] - pts[24]).length() < 1e-12, "closed");
+    }
+
+    #[test]
+    fn steps_are_round() {
+        assert!((nice_step(0.13) - 0.1).abs() < 1e-12);
+        assert!((nice_step(0.3) - 0.2).abs() < 1e-12);
+        assert!((nice_step(4.0) - 5.0).abs() < 1e-12);
+        assert!((nice_step(f64::NAN) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn fading_goes_towards_the_background() {
+        let c = Color32::from_rgb(0, 100, 200);
+        assert_eq!(fade_towards(c, BACKGROUND, 0.0), c);
+        assert_eq!(fade_towards(c, BACKGROUND, 1.0), BACKGROUND);
+    }
+}
