@@ -14,6 +14,8 @@ use crate::platform::{self, Inbox};
 use crate::playback::{self, PlaybackPrefs};
 use crate::session::{Session, Status};
 use crate::views::view3d::CanvasMode;
+
+mod view3d_hook;
 use crate::views::{self, Tab, ViewState};
 
 /// The storage key of the document (localStorage on the web, eframe's file natively).
@@ -891,6 +893,7 @@ impl SaddlepathApp {
                 "smp": derived.learned_rank(ModelKind::Smp),
             },
             "busy": self.session.is_busy(),
+            "view3d": self.view3d_json(offset, zoom),
         })
         .to_string()
     }

@@ -32,7 +32,14 @@
 //! - `frame_ms`: the median CPU time of the last 60 frames' update (egui's frame info), in
 //!   milliseconds, or `null` before the first frame;
 //! - `learned_rank`: `{ dmp, smp }`, the numerical rank of each model's last learning problem
-//!   (`null` when the models changed without a learning since), as the panel shows it.
+//!   (`null` when the models changed without a learning since), as the panel shows it;
+//! - `view3d`: the 3-D view: `mode` (`"2d"` or `"3d"`, what the canvas area shows), `planar`
+//!   (a planar document: every orientation the identity), `camera` (`yaw`, `pitch` in radians,
+//!   `distance`, `target` `[x, y, z]`, `projection`, `preset` or `null`), `selected` (the saddle
+//!   whose rings show), `segments` (drawn last frame), `saddles` (`[{ saddle, x, y }]`, CSS
+//!   pixels as `handles`), `rings` (`[{ saddle, axis, x, y }]`: a point on each ring to press),
+//!   `saddle_poses` (`[{ position: [x, y, z], orientation: [w, x, y, z] }]`, each saddle's
+//!   keyframe) and `active_saddle_pose` (the active saddle's).
 //!
 //! # The test hook: actions
 //! `play()`, `pause()`, `seek(t)` act as the Play/Pause button and the time slider (view state:
@@ -41,7 +48,9 @@
 //! `i`'s dwell (one undoable command). `set_kernels(k)`, `set_param(name, value)` (`alpha_y`, `beta_y`, `tau`, `alpha_x`,
 //! `smp_alpha`, `smp_beta`, `smp_nu`, `noise`, `duration` in seconds) and `set_topology("chain" | "cycle")` act as the
 //! K slider and the topology buttons (one undoable command each); `show_tab(label)` shows the figure
-//! tab whose label starts with `label`.
+//! tab whose label starts with `label`. `set_view("2d" | "3d")` and `set_camera(preset)` act as
+//! the canvas area's switch and the 3-D view's preset buttons; `select_saddle(i)` as clicking a
+//! saddle there; `turn_saddle(i, axis, radians)` as dragging its ring (one undoable command).
 
 use wasm_bindgen::prelude::*;
 
@@ -191,6 +200,39 @@ impl WebHandle {
     /// For a saddle out of range, a bad dwell or a refused design, or before the app started.
     pub fn set_dwell(&self, i: usize, seconds: f64) -> Result<(), JsValue> {
         self.try_with_app(|app| app.set_dwell(i, seconds))
+    }
+
+    /// Shows the 2-D canvas (`"2d"`) or the 3-D view (`"3d"`), as the switch above the canvas.
+    ///
+    /// # Errors
+    /// For another name, or before the app started.
+    pub fn set_view(&self, mode: &str) -> Result<(), JsValue> {
+        self.try_with_app(|app| app.set_view(mode))
+    }
+
+    /// Turns the 3-D camera to `XY`, `XZ`, `YZ` or `Perspective`, as its buttons.
+    ///
+    /// # Errors
+    /// For another name, or before the app started.
+    pub fn set_camera(&self, preset: &str) -> Result<(), JsValue> {
+        self.try_with_app(|app| app.set_camera(preset))
+    }
+
+    /// Selects SMP saddle `i` (0-based) in the 3-D view, as clicking it (its rings show).
+    ///
+    /// # Errors
+    /// For a saddle out of range, or before the app started.
+    pub fn select_saddle(&self, i: usize) -> Result<(), JsValue> {
+        self.try_with_app(|app| app.select_saddle(i))
+    }
+
+    /// Turns SMP saddle `i` by `radians` about its own axis `axis` (0 = x, 1 = y, 2 = z), as
+    /// dragging that ring: one undoable command.
+    ///
+    /// # Errors
+    /// For a bad saddle, axis or angle, a planar document, or before the app started.
+    pub fn turn_saddle(&self, i: usize, axis: usize, radians: f64) -> Result<(), JsValue> {
+        self.try_with_app(|app| app.turn_saddle(i, axis, radians))
     }
 
     fn try_with_app(

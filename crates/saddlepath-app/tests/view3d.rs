@@ -59,8 +59,15 @@ fn the_switch_shows_every_saddle_in_the_3d_view() {
     for s in &view.view3d.saddles {
         assert!(rect.contains(s.pos), "saddle {} at {:?}", s.kernel, s.pos);
     }
-    assert!(view.view3d.segments > 100, "{} segments", view.view3d.segments);
-    assert_eq!(preset_of(&view.view3d.camera), Some(ViewPreset::Perspective));
+    assert!(
+        view.view3d.segments > 100,
+        "{} segments",
+        view.view3d.segments
+    );
+    assert_eq!(
+        preset_of(&view.view3d.camera),
+        Some(ViewPreset::Perspective)
+    );
 }
 
 #[test]
@@ -90,7 +97,11 @@ fn presets_and_orbiting_move_the_camera_but_not_the_document() {
         4,
     );
     let camera = h.state().view().view3d.camera;
-    assert!((camera.yaw - yaw).abs() > 0.1, "orbited: {yaw} → {}", camera.yaw);
+    assert!(
+        (camera.yaw - yaw).abs() > 0.1,
+        "orbited: {yaw} → {}",
+        camera.yaw
+    );
     assert_eq!(preset_of(&camera), None);
     assert_eq!(h.state().session().revision(), revision, "no edit");
 }

@@ -317,7 +317,7 @@ impl Projector {
             return None;
         }
         let c = self.clip * DVec4::new(p.x, p.y, p.z, 1.0);
-        if !(c.w > 1e-12) {
+        if c.w.is_nan() || c.w <= 1e-12 {
             return None;
         }
         let depth = (p - self.eye).dot(self.forward);

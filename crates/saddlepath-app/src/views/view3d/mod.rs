@@ -20,6 +20,7 @@ use self::handles::{RingGrip, RingOnScreen, SaddleOnScreen};
 use self::paint::{Disc, DrawList};
 use super::{PATH_COLOUR, ViewState, kernel_colour, model_colour};
 use crate::command::{Command, GestureId};
+use crate::error::{AppError, AppResult};
 use crate::session::Session;
 
 /// The most rollout segments drawn per model (longer rollouts are drawn at a stride).
@@ -585,7 +586,9 @@ fn handle_input(
                     .ray(f64::from(pos.x), f64::from(pos.y))
                     .and_then(|r| r.onto_plane(grip.centre, grip.axis))
                 {
-                    changed |= turn_saddle(session, *kernel, grip.turned_to(hit), *gesture);
+                    // A refused turn keeps the last good state; the status line says why.
+                    changed |= turn_saddle(session, *kernel, grip.turned_to(hit), *gesture)
+                        .unwrap_or(false);
                 }
             }
             None => {}
@@ -665,15 +668,19 @@ pub fn move_saddle(session: &mut Session, kernel: usize, to: DVec3, gesture: Ges
     session.revision() != before
 }
 
-/// Turns SMP saddle `kernel` to `orientation` (one step of `gesture`). A planar document has
-/// no orientations, so nothing changes there.
+/// Turns SMP saddle `kernel` to `orientation` (one step of `gesture`); returns whether the
+/// document changed.
+///
+/// # Errors
+/// A planar document has no orientations; or the edit was refused (the status line says why).
 pub fn turn_saddle(
     session: &mut Session,
     kernel: usize,
     orientation: DQuat,
     gesture: GestureId,
-) -> bool {
-    // A planar document has no orientations (and shows no rings): nothing to turn.
+) -> AppResult<bool> {
     let _ = (session, kernel, orientation, gesture);
-    false
+    Err(AppError::Invalid(
+        "a planar document's saddles have no orientation".into(),
+    ))
 }

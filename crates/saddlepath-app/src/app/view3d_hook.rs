@@ -1,0 +1,161 @@
+//! The app's side of the 3-D view's test hook: switching the canvas area, the camera presets,
+//! selecting and turning a saddle as its ring would, and the view's part of `state()`.
+
+use glam::DVec3;
+use serde_json::{Value, json};
+
+use super::SaddlepathApp;
+use crate::error::AppError;
+use crate::views::view3d::camera::ViewPreset;
+use crate::views::view3d::{self, CanvasMode, Scene, handles::RingGrip};
+
+impl SaddlepathApp {
+    /// Shows the 2-D canvas (`"2d"`) or the 3-D view (`"3d"`), as the switch above the canvas.
+    ///
+    /// # Errors
+    /// For another name.
+    pub fn set_view(&mut self, mode: &str) -> Result<(), AppError> {
+        self.view.canvas_mode = match mode.to_ascii_lowercase().as_str() {
+            "2d" | "2-d" => CanvasMode::Flat,
+            "3d" | "3-d" => CanvasMode::Space,
+            other => {
+                return Err(AppError::Invalid(format!(
+                    "unknown view `{other}`: expected 2d or 3d"
+                )));
+            }
+        };
+        self.repaint();
+        Ok(())
+    }
+
+    /// Turns the 3-D view's camera to a preset: `XY`, `XZ`, `YZ` or `Perspective`, as its
+    /// buttons.
+    ///
+    /// # Errors
+    /// For another name.
+    pub fn set_camera(&mut self, preset: &str) -> Result<(), AppError> {
+        let p = ViewPreset::named(preset).ok_or_else(|| {
+            AppError::Invalid(format!(
+                "unknown camera preset `{preset}`: expected XY, XZ, YZ or Perspective"
+            ))
+        })?;
+        self.view.view3d.set_preset(p);
+        self.repaint();
+        Ok(())
+    }
+
+    /// Selects SMP saddle `saddle` (0-based) in the 3-D view, as clicking it: its rings show.
+    ///
+    /// # Errors
+    /// For a saddle out of range.
+    pub fn select_saddle(&mut self, saddle: usize) -> Result<(), AppError> {
+        let k = self.session.document().params.kernels();
+        if saddle >= k {
+            return Err(AppError::Invalid(format!(
+                "saddle {saddle} is out of range: K = {k} (0-based)"
+            )));
+        }
+        self.view.view3d.selected = Some(saddle);
+        self.repaint();
+        Ok(())
+    }
+
+    /// Turns SMP saddle `saddle` by `radians` about its own axis `axis` (0 = x, 1 = y, 2 = z),
+    /// as dragging that ring round by the angle: one undoable command.
+    ///
+    /// # Errors
+    /// For a saddle or axis out of range, a non-finite angle, a planar document (its saddles
+    /// have no orientation), or an edit the document refuses.
+    pub fn turn_saddle(
+        &mut self,
+        saddle: usize,
+        axis: usize,
+        radians: f64,
+    ) -> Result<(), AppError> {
+        let scene = Scene::of(&self.session);
+        let pose = scene.saddles.get(saddle).copied().ok_or_else(|| {
+            AppError::Invalid(format!(
+                "saddle {saddle} is out of range: K = {} (0-based)",
+                scene.saddles.len()
+            ))
+        })?;
+        if axis > 2 || !radians.is_finite() {
+            return Err(AppError::Invalid(format!(
+                "expected an axis 0, 1 or 2 and a finite angle, got {axis} and {radians}"
+            )));
+        }
+        if scene.planar {
+            return Err(AppError::Invalid(
+                "a planar document's saddles have no orientation: import a pose file first".into(),
+            ));
+        }
+        let grip = RingGrip::new(
+            pose.position,
+            pose.orientation,
+            axis,
+            pose.position + (pose.orientation * [DVec3::Y, DVec3::Z, DVec3::X][axis]),
+        );
+        let (u, v) = view3d::camera::ring_basis(grip.axis);
+        let (s, c) = (grip.start_angle + radians).sin_cos();
+        let to = grip.turned_to(grip.centre + u * c + v * s);
+        let gesture = self.view.new_gesture();
+        view3d::turn_saddle(&mut self.session, saddle, to, gesture)?;
+        self.session.end_gesture();
+        self.session.finish()?;
+        self.changed();
+        Ok(())
+    }
+
+    /// The 3-D view's part of the hook's `state()` (CSS pixels relative to the page, as the
+    /// canvas's handles).
+    pub(super) fn view3d_json(&self, offset: [f64; 2], zoom: f64) -> Value {
+        let v = &self.view.view3d;
+        let css = |p: egui::Pos2| {
+            json!({
+                "x": offset[0] + f64::from(p.x) * zoom,
+                "y": offset[1] + f64::from(p.y) * zoom,
+            })
+        };
+        let c = &v.camera;
+        let scene = Scene::of(&self.session);
+        let pose = |p: &view3d::Pose3| {
+            let q = p.orientation;
+            json!({
+                "position": p.position.to_array(),
+                "orientation": [q.w, q.x, q.y, q.z],
+            })
+        };
+        let now = crate::views::now(&self.session, &self.view);
+        json!({
+            "mode": match self.view.canvas_mode {
+                CanvasMode::Flat => "2d",
+                CanvasMode::Space => "3d",
+            },
+            "planar": scene.planar,
+            "camera": {
+                "yaw": c.yaw, "pitch": c.pitch, "distance": c.distance,
+                "target": c.target.to_array(),
+                "projection": match c.projection {
+                    view3d::camera::Projection::Perspective => "perspective",
+                    view3d::camera::Projection::Orthographic => "orthographic",
+                },
+                "preset": view3d::preset_of(c).map(ViewPreset::label),
+            },
+            "selected": v.selected,
+            "segments": v.segments,
+            "saddles": v.saddles.iter().map(|s| {
+                let mut o = css(s.pos);
+                o["saddle"] = json!(s.kernel);
+                o
+            }).collect::<Vec<_>>(),
+            "rings": v.rings.iter().filter_map(|r| {
+                let mut o = css(r.grip()?);
+                o["saddle"] = json!(r.kernel);
+                o["axis"] = json!(r.axis);
+                Some(o)
+            }).collect::<Vec<_>>(),
+            "saddle_poses": scene.saddles.iter().map(pose).collect::<Vec<_>>(),
+            "active_saddle_pose": scene.saddles.get(now.active).map(pose),
+        })
+    }
+}
