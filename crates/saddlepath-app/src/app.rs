@@ -17,6 +17,7 @@ use crate::views::view3d::CanvasMode;
 
 mod view3d_hook;
 use crate::views::{self, Tab, ViewState};
+pub use view3d_hook::is_pose_file;
 
 /// The storage key of the document (localStorage on the web, eframe's file natively).
 pub const STORAGE_KEY: &str = "saddlepath.document";
@@ -216,6 +217,7 @@ impl SaddlepathApp {
         self.shortcuts(ui);
         self.tick(ui);
         self.view.refresh_timing(&self.session);
+        self.view.poses.refresh(&self.session);
         self.receive_files(ui);
         self.receive_screenshot(ui);
         egui::Panel::top("toolbar").show(ui, |ui| self.toolbar_ui(ui));
@@ -437,6 +439,7 @@ impl SaddlepathApp {
     /// to date at once, and a frame is asked for.
     fn changed(&mut self) {
         self.view.refresh_timing(&self.session);
+        self.view.poses.refresh(&self.session);
         self.repaint();
     }
 
@@ -554,7 +557,8 @@ impl SaddlepathApp {
             if ui
                 .button("Import…")
                 .on_hover_text(
-                    "Open a document (.json, at most 2 MB); you can also drop one on the window",
+                    "Open a document (.json, at most 2 MB) or a pose file (.csv: x,y,z,qw,qx,qy,qz, \
+                     optionally with a t column); you can also drop one on the window",
                 )
                 .clicked()
             {
@@ -737,8 +741,15 @@ impl SaddlepathApp {
                     });
                 import = ui.button("Import").clicked();
             });
-        if import && self.session.import_json(&text).is_ok() {
-            return;
+        if import {
+            let imported = if is_pose_file("the pasted text", &text) {
+                self.import_pose_csv("the pasted poses", &text).is_ok()
+            } else {
+                self.session.import_json(&text).is_ok()
+            };
+            if imported {
+                return;
+            }
         }
         if open {
             self.view.import_text = Some(text);
@@ -753,6 +764,10 @@ impl SaddlepathApp {
         let incoming: Vec<_> = self.inbox.borrow_mut().drain(..).collect();
         for file in incoming {
             match file.text {
+                Ok(text) if is_pose_file(&file.name, &text) => {
+                    // A refusal is on the status line.
+                    self.import_pose_csv(&file.name, &text).ok();
+                }
                 Ok(text) => {
                     if self.session.import_json(&text).is_ok() {
                         self.session

@@ -7,8 +7,10 @@ use crate::derived::same_inputs;
 use crate::document::{DIMENSIONS, Document, Params, PathSource};
 use crate::error::{AppError, AppResult};
 use crate::fit::{WeightAction, weights_for};
+use crate::pose_doc::PoseDoc;
 use crate::timing;
 use saddlepath::TimingChoice;
+use saddlepath::pose::Pose;
 
 /// Which models a weight action applies to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -78,6 +80,17 @@ pub enum Command {
     SetParams(Params),
     /// Replace the whole document (import, link).
     Replace(Box<Document>),
+    /// Make the document a pose document of this demonstration (a pose CSV or preset): the
+    /// planar models learn its x-y projection, the pose models the whole pose.
+    LoadPoses(Box<PoseDoc>),
+    /// Place SMP saddle `kernel`'s keyframe at `pose` (a 3-D drag or a ring turn in a pose
+    /// document).
+    SetSaddlePose {
+        /// The saddle (0-based).
+        kernel: usize,
+        /// Its new keyframe.
+        pose: Pose,
+    },
 }
 
 /// What a command's edit leaves to do: which models to re-learn (their weights are then set by
@@ -119,7 +132,31 @@ impl Command {
             Self::LoadPreset(preset) => {
                 doc.trajectory = preset.trajectory();
                 doc.source = PathSource::Preset(*preset);
+                doc.pose = None;
                 Ok(Edit::LEARN_BOTH)
+            }
+            Self::LoadPoses(pose) => {
+                doc.trajectory = pose.projected()?;
+                doc.source = PathSource::Drawn;
+                let mut pose = (**pose).clone();
+                pose.saddles.clear();
+                doc.pose = Some(pose);
+                Ok(Edit::LEARN_BOTH)
+            }
+            Self::SetSaddlePose { kernel, pose } => {
+                let k = doc.params.kernels();
+                let p = doc.pose.as_mut().ok_or_else(|| {
+                    AppError::Invalid("a planar document's saddles have no pose".into())
+                })?;
+                if *kernel >= k {
+                    return Err(AppError::Invalid(format!(
+                        "saddle {} is out of range: K = {k}",
+                        kernel + 1
+                    )));
+                }
+                pose.validate()?;
+                p.saddles.insert(*kernel, *pose);
+                Ok(Edit::NONE)
             }
             Self::SetPath(points) => {
                 let last = points
@@ -131,6 +168,7 @@ impl Command {
                     last.to_vec(),
                 )?;
                 doc.source = PathSource::Drawn;
+                doc.pose = None;
                 Ok(Edit::LEARN_BOTH)
             }
             Self::SetGoal(goal) => set_goal(doc, *goal),
@@ -158,6 +196,9 @@ impl Command {
                             }
                         }
                     }
+                }
+                if target.kinds().contains(&ModelKind::Smp) {
+                    clear_placed_saddles(doc);
                 }
                 Ok(learn)
             }
@@ -195,7 +236,11 @@ impl Command {
                 } else {
                     None
                 };
+                let k_changed = params.kernels() != old.kernels();
                 doc.params = params;
+                if k_changed || target.is_some_and(|t| t.kinds().contains(&ModelKind::Smp)) {
+                    clear_placed_saddles(doc);
+                }
                 Ok(Edit {
                     learn: target.map_or(&[], Target::kinds),
                     timing_fallback,
@@ -237,12 +282,28 @@ impl Command {
             ),
             Self::SetParams(_) => "Changed the parameters".into(),
             Self::Replace(_) => "Loaded a document".into(),
+            Self::LoadPoses(p) => format!(
+                "Loaded {} poses from {}; both models learned them",
+                p.demo.len(),
+                p.name
+            ),
+            Self::SetSaddlePose { kernel, .. } => format!("Placed SMP saddle {}", kernel + 1),
         }
+    }
+}
+
+/// A new SMP learning replaces the saddles a pose document placed by hand.
+fn clear_placed_saddles(doc: &mut Document) {
+    if let Some(p) = &mut doc.pose {
+        p.saddles.clear();
     }
 }
 
 fn set_goal(doc: &mut Document, goal: [f64; 2]) -> AppResult<Edit> {
     doc.trajectory = doc.trajectory.with_goal(goal.to_vec())?;
+    if let Some(p) = &mut doc.pose {
+        p.set_goal_xy(goal)?;
+    }
     Ok(if doc.params.relearn {
         Edit::LEARN_BOTH
     } else {

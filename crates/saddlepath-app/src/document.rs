@@ -180,6 +180,9 @@ pub struct Document {
     pub dmp_weights: Weights,
     /// SMP weights, `2 × K`.
     pub smp_weights: Weights,
+    /// A pose document's demonstration and hand-placed saddles (`None` for a planar one); the
+    /// path above is then its x-y projection.
+    pub pose: Option<crate::pose_doc::PoseDoc>,
 }
 
 impl Document {
@@ -199,6 +202,7 @@ impl Document {
             smp_weights: Weights::zeros(trajectory.dimensions(), k)?,
             trajectory,
             params,
+            pose: None,
         };
         doc.validate()?;
         Ok(doc)

@@ -2,7 +2,9 @@
 //! library's types at the boundary ([`to_json`], [`from_json`]), so renaming a library field
 //! never changes what a saved file or a link means.
 //!
-//! Version 3 is what the app writes: version 2 and the learning grid (`"grid"`), with one dwell
+//! Version 4 is what the app writes: version 3 and, for a pose document, its demonstration and
+//! hand-placed saddles (`"pose"`: times, poses as `[x, y, z, qw, qx, qy, qz]`, the goal and the
+//! saddles' keyframes). Version 3 is still read: version 2 and the learning grid (`"grid"`), with one dwell
 //! for every saddle as a timing of its own. Version 2 is still read: it had no grid, and both
 //! models learned on the path's points with the paper's parameters and on the step grid with a
 //! designed timing, so its files load with that grid. Version 1 (the library's serde form of
@@ -20,7 +22,7 @@ use crate::document::{Document, Learner, MAX_DOCUMENT_BYTES, Params, PathSource,
 use crate::error::{AppError, AppResult};
 
 /// The format version this app writes.
-pub const DOCUMENT_VERSION: u32 = 3;
+pub const DOCUMENT_VERSION: u32 = 4;
 
 /// The oldest format version this app reads.
 pub const OLDEST_VERSION: u32 = 1;
@@ -44,6 +46,84 @@ struct FileV2 {
     /// The learning grid (version 3; version 2 files have none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     grid: Option<GridFile>,
+    /// A pose document's demonstration and hand-placed saddles (version 4; none for a planar
+    /// document and in older files).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pose: Option<PoseFile>,
+}
+
+/// A pose as `[x, y, z, qw, qx, qy, qz]`.
+type PoseRow = [f64; 7];
+
+/// The pose part of a version-4 document.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct PoseFile {
+    name: String,
+    /// The demonstration's times (seconds).
+    times: Vec<f64>,
+    poses: Vec<PoseRow>,
+    goal: PoseRow,
+    /// SMP saddles placed by hand.
+    #[serde(default)]
+    saddles: Vec<SaddlePoseFile>,
+}
+
+/// One hand-placed SMP saddle (0-based) and its keyframe.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct SaddlePoseFile {
+    saddle: usize,
+    pose: PoseRow,
+}
+
+impl From<&crate::pose_doc::PoseDoc> for PoseFile {
+    fn from(p: &crate::pose_doc::PoseDoc) -> Self {
+        Self {
+            name: p.name.clone(),
+            times: p.demo.times().to_vec(),
+            poses: p
+                .demo
+                .poses()
+                .iter()
+                .map(saddlepath::pose::Pose::to_row)
+                .collect(),
+            goal: p.demo.goal().to_row(),
+            saddles: p
+                .saddles
+                .iter()
+                .map(|(&saddle, pose)| SaddlePoseFile {
+                    saddle,
+                    pose: pose.to_row(),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// A pose exactly as written (a file's quaternions are unit already; the library checks them).
+fn pose_of(row: &PoseRow) -> AppResult<saddlepath::pose::Pose> {
+    let pose = saddlepath::pose::Pose {
+        position: glam::DVec3::new(row[0], row[1], row[2]),
+        orientation: glam::DQuat::from_xyzw(row[4], row[5], row[6], row[3]),
+    };
+    pose.validate()?;
+    Ok(pose)
+}
+
+impl PoseFile {
+    fn into_pose_doc(self) -> AppResult<crate::pose_doc::PoseDoc> {
+        let poses = self
+            .poses
+            .iter()
+            .map(pose_of)
+            .collect::<AppResult<Vec<_>>>()?;
+        let demo = saddlepath::pose::PoseTrajectory::new(self.times, poses)?
+            .with_goal(pose_of(&self.goal)?)?;
+        let mut doc = crate::pose_doc::PoseDoc::new(self.name, demo);
+        for s in &self.saddles {
+            doc.saddles.insert(s.saddle, pose_of(&s.pose)?);
+        }
+        Ok(doc)
+    }
 }
 
 /// `"script"` or `"steps"` (`saddlepath::LearningGrid`).
@@ -294,6 +374,7 @@ impl From<FileV1> for FileV2 {
             },
             timing: TimingFile::Parameters,
             grid: None,
+            pose: None,
         }
     }
 }
@@ -371,6 +452,7 @@ impl From<&Document> for FileV2 {
                 LearningGrid::Script => GridFile::Script,
                 LearningGrid::Steps => GridFile::Steps,
             }),
+            pose: doc.pose.as_ref().map(PoseFile::from),
         }
     }
 }
@@ -467,6 +549,7 @@ impl FileV2 {
             },
             dmp_weights: Weights::from_rows(&self.weights.dmp)?,
             smp_weights: Weights::from_rows(&self.weights.smp)?,
+            pose: self.pose.map(PoseFile::into_pose_doc).transpose()?,
         })
     }
 }
@@ -545,12 +628,16 @@ pub fn from_json(text: &str) -> AppResult<Document> {
             grid: None,
             ..serde_json::from_value::<FileV2>(value).map_err(|e| invalid(&e))?
         },
-        3 => {
+        3 | 4 => {
             let file: FileV2 = serde_json::from_value(value).map_err(|e| invalid(&e))?;
             if file.grid.is_none() {
                 return Err(invalid(&"missing field `grid`"));
             }
-            file
+            // Poses came with version 4.
+            FileV2 {
+                pose: if version == 4 { file.pose } else { None },
+                ..file
+            }
         }
         _ => {
             return Err(AppError::Version {

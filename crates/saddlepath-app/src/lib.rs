@@ -10,6 +10,8 @@
 //! - [`command`]: every edit is a [`command::Command`]; undo merges a whole drag.
 //! - [`derived`]: activations, rollouts and costs, rebuilt only as far as a change needs.
 //! - [`session`]: document + derived + history; the one place edits are applied.
+//! - [`pose_doc`], [`pose_view`]: a pose document's demonstration and hand-placed saddles, and
+//!   its pose models (learned and rolled out by the library's `pose` module).
 //! - [`live`]: the SMP stepped live by the library's `Runner`, to show a hold.
 //! - [`playback`]: the current time, play/pause, speed and loop (view state, not an edit).
 //! - [`views`]: small egui functions, one per panel and figure.
@@ -28,6 +30,8 @@ pub mod format;
 pub mod live;
 pub mod platform;
 pub mod playback;
+pub mod pose_doc;
+pub mod pose_view;
 pub mod rebuild;
 pub mod session;
 pub mod stroke;

@@ -253,7 +253,7 @@ mod web {
             .dyn_into()
             .map_err(|_| "not an input")?;
         input.set_type("file");
-        input.set_accept(".json,application/json");
+        input.set_accept(".json,application/json,.csv,text/csv");
         let target = input.clone();
         let on_change = Closure::once_into_js(move || {
             let Some(file) = target.files().and_then(|f| f.get(0)) else {

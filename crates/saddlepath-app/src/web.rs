@@ -50,7 +50,8 @@
 //! K slider and the topology buttons (one undoable command each); `show_tab(label)` shows the figure
 //! tab whose label starts with `label`. `set_view("2d" | "3d")` and `set_camera(preset)` act as
 //! the canvas area's switch and the 3-D view's preset buttons; `select_saddle(i)` as clicking a
-//! saddle there; `turn_saddle(i, axis, radians)` as dragging its ring (one undoable command).
+//! saddle there; `turn_saddle(i, axis, radians)` as dragging its ring (one undoable command);
+//! `import_pose_csv(text)` as dropping a pose CSV (refused with its line named, or one command).
 
 use wasm_bindgen::prelude::*;
 
@@ -233,6 +234,15 @@ impl WebHandle {
     /// For a bad saddle, axis or angle, a planar document, or before the app started.
     pub fn turn_saddle(&self, i: usize, axis: usize, radians: f64) -> Result<(), JsValue> {
         self.try_with_app(|app| app.turn_saddle(i, axis, radians))
+    }
+
+    /// Imports a pose CSV given as text, as dropping the file: through the library's parser;
+    /// a refused file (the error names its line) changes nothing.
+    ///
+    /// # Errors
+    /// The parser's error, or before the app started.
+    pub fn import_pose_csv(&self, text: &str) -> Result<(), JsValue> {
+        self.try_with_app(|app| app.import_pose_csv("poses.csv", text))
     }
 
     fn try_with_app(

@@ -130,3 +130,131 @@ fn a_saddle_drags_in_the_path_plane_and_undoes_in_one_step() {
     let undone = h.state().session().document().handle(ModelKind::Smp, 2);
     assert_eq!(undone, before, "one undo step takes the whole drag back");
 }
+
+/// A smooth 3-D move with a quarter turn about z, `n` rows with a `t` column.
+fn quarter_turn_csv(n: usize) -> String {
+    let mut out = String::from("t,x,y,z,qw,qx,qy,qz\n");
+    for i in 0..n {
+        let s = i as f64 / (n - 1) as f64;
+        let e = s * s * (3.0 - 2.0 * s);
+        let a = core::f64::consts::FRAC_PI_4 * e;
+        out.push_str(&format!(
+            "{},{},{},{},{},0,0,{}\n",
+            2.0 * s,
+            0.5 * e,
+            0.2 * (core::f64::consts::PI * s).sin(),
+            0.3 * e,
+            a.cos(),
+            a.sin()
+        ));
+    }
+    out
+}
+
+#[test]
+fn a_bad_pose_file_changes_nothing_and_names_its_line() {
+    let mut h = harness_3d();
+    let before = h.state().session().document().clone();
+    let bad = "x,y,z,qw,qx,qy,qz\n0,0,0,1,0,0,0\n0.1,0,0,1,0\n";
+    let e = h
+        .state_mut()
+        .import_pose_csv("bad.csv", bad)
+        .expect_err("refused");
+    assert!(e.to_string().contains("line 3"), "{e}");
+    h.run();
+    assert_eq!(h.state().session().document(), &before, "nothing changed");
+    h.get_by_label_contains("line 3");
+}
+
+#[test]
+fn a_pose_file_is_shown_in_3d_and_a_ring_drag_turns_a_saddle_in_one_undo_step() {
+    let mut h = harness_3d();
+    h.state_mut()
+        .import_pose_csv("turn.csv", &quarter_turn_csv(201))
+        .expect("imports");
+    h.run();
+    h.run();
+    let app = h.state();
+    assert!(app.session().document().pose.is_some(), "a pose document");
+    let view = app.view().poses.ready().expect("the pose models learned");
+    let k = app.session().document().params.kernels();
+    assert_eq!(view.saddles.len(), k);
+    // The last saddles are turned about z towards the goal's quarter turn.
+    let last = view.saddles[k - 1].orientation;
+    assert!(last.z.abs() > 0.2, "{last:?}");
+    for s in &view.saddles {
+        assert!((s.orientation.length() - 1.0).abs() < 1e-12);
+    }
+    h.state_mut().select_saddle(4).expect("saddle 5");
+    h.run();
+    h.run();
+    let rings = h.state().view().view3d.rings.clone();
+    assert_eq!(rings.len(), 3, "three rings on the selected saddle");
+    let before = h.state().view().poses.ready().expect("ready").saddles[4];
+    let revision = h.state().session().revision();
+    // Sweep round the saddle on the screen from the z ring's grip.
+    let ring = rings.iter().find(|r| r.axis == 2).expect("z ring");
+    let grip = ring.grip().expect("grip");
+    let centre = h
+        .state()
+        .view()
+        .view3d
+        .saddles
+        .iter()
+        .find(|s| s.kernel == 4)
+        .expect("saddle 5 drawn")
+        .pos;
+    let (r0, a0) = ((grip - centre).length(), (grip - centre).angle());
+    h.hover_at(grip);
+    h.run();
+    h.drag_at(grip);
+    h.run();
+    for i in 1..=10 {
+        let a = a0 + 0.08 * i as f32;
+        h.hover_at(centre + Vec2::angled(a) * r0);
+        h.run();
+    }
+    h.drop_at(centre + Vec2::angled(a0 + 0.8) * r0);
+    h.run();
+    h.run();
+    let after = h.state().view().poses.ready().expect("ready").saddles[4];
+    assert!(
+        after.orientation.angle_between(before.orientation) > 0.05,
+        "{before:?} → {after:?}"
+    );
+    assert!(
+        (after.position - before.position).length() < 1e-9,
+        "a turn keeps the place"
+    );
+    assert!(h.state().session().revision() > revision);
+    h.get_by_label("Undo").click();
+    h.run();
+    h.run();
+    let undone = h.state().view().poses.ready().expect("ready").saddles[4];
+    assert!(
+        undone.orientation.angle_between(before.orientation) < 1e-12,
+        "one undo takes the ring drag back"
+    );
+    // The hook's turn by a given angle is the same edit.
+    h.state_mut().turn_saddle(4, 0, 0.3).expect("turns");
+    h.run();
+    let turned = h.state().view().poses.ready().expect("ready").saddles[4];
+    assert!((turned.orientation.angle_between(before.orientation) - 0.3).abs() < 1e-6);
+}
+
+#[test]
+fn a_pose_document_saves_and_loads_as_version_4() {
+    let mut h = harness_3d();
+    h.state_mut()
+        .import_pose_csv("turn.csv", &quarter_turn_csv(51))
+        .expect("imports");
+    h.run();
+    h.state_mut().turn_saddle(2, 1, -0.4).expect("turns");
+    h.run();
+    let doc = h.state().session().document().clone();
+    let text = doc.to_json().expect("writes");
+    assert!(text.contains("\"version\": 4"), "version 4");
+    let back = saddlepath_app::document::Document::from_json(&text).expect("reads");
+    assert_eq!(back, doc, "the pose document round-trips exactly");
+    assert_eq!(back.pose.as_ref().map(|p| p.saddles.len()), Some(1));
+}

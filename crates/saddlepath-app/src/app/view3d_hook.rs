@@ -5,11 +5,67 @@ use glam::DVec3;
 use serde_json::{Value, json};
 
 use super::SaddlepathApp;
+use crate::command::Command;
 use crate::error::AppError;
+use crate::session::Status;
 use crate::views::view3d::camera::ViewPreset;
 use crate::views::view3d::{self, CanvasMode, Scene, handles::RingGrip};
 
+/// Whether an imported file is a pose CSV rather than a document: a `.csv` name, or text that
+/// does not start as JSON does.
+#[must_use]
+pub fn is_pose_file(name: &str, text: &str) -> bool {
+    name.to_ascii_lowercase().ends_with(".csv")
+        || !text.trim_start().starts_with('{') && !text.trim().is_empty()
+}
+
 impl SaddlepathApp {
+    /// Imports a pose CSV (`x,y,z,qw,qx,qy,qz` rows, an optional header, a `t` column for
+    /// times) through the library's parser and makes it the document, as dropping the file or
+    /// the Import button: one undoable command; the 3-D view shows it. A refused file (its line
+    /// named on the status line) changes nothing; normalised quaternions are said.
+    ///
+    /// # Errors
+    /// The parser's error, or a demonstration the models refuse.
+    pub fn import_pose_csv(&mut self, name: &str, text: &str) -> Result<(), AppError> {
+        if text.len() > crate::document::MAX_DOCUMENT_BYTES * 4 {
+            let e = AppError::Import(format!(
+                "{name} is {} KB; a pose file may have at most {} KB",
+                text.len() / 1024,
+                crate::document::MAX_DOCUMENT_BYTES * 4 / 1024
+            ));
+            self.session
+                .set_status(Status::Error(format!("Pose file refused: {e}")));
+            return Err(e);
+        }
+        let (pose, warnings) = match crate::pose_doc::parse_pose_csv(name, text) {
+            Ok(parsed) => parsed,
+            Err(e) => {
+                self.session
+                    .set_status(Status::Error(format!("Pose file refused: {e}")));
+                return Err(e);
+            }
+        };
+        let count = pose.demo.len();
+        let result = self
+            .session
+            .apply(Command::LoadPoses(Box::new(pose)), None)
+            .and_then(|()| self.session.finish());
+        self.changed();
+        result?;
+        self.view.canvas_mode = CanvasMode::Space;
+        self.view.view3d.reframe = true;
+        let mut note = format!("Imported {count} poses from {name}; both models learned them");
+        if let Some(first) = warnings.first() {
+            note.push_str(&format!(
+                " ({} quaternion(s) normalised; {first})",
+                warnings.len()
+            ));
+        }
+        self.session.set_status(Status::Info(note));
+        Ok(())
+    }
+
     /// Shows the 2-D canvas (`"2d"`) or the 3-D view (`"3d"`), as the switch above the canvas.
     ///
     /// # Errors
@@ -72,7 +128,7 @@ impl SaddlepathApp {
         axis: usize,
         radians: f64,
     ) -> Result<(), AppError> {
-        let scene = Scene::of(&self.session);
+        let scene = Scene::of(&self.session, &self.view.poses);
         let pose = scene.saddles.get(saddle).copied().ok_or_else(|| {
             AppError::Invalid(format!(
                 "saddle {saddle} is out of range: K = {} (0-based)",
@@ -84,11 +140,6 @@ impl SaddlepathApp {
                 "expected an axis 0, 1 or 2 and a finite angle, got {axis} and {radians}"
             )));
         }
-        if scene.planar {
-            return Err(AppError::Invalid(
-                "a planar document's saddles have no orientation: import a pose file first".into(),
-            ));
-        }
         let grip = RingGrip::new(
             pose.position,
             pose.orientation,
@@ -99,7 +150,7 @@ impl SaddlepathApp {
         let (s, c) = (grip.start_angle + radians).sin_cos();
         let to = grip.turned_to(grip.centre + u * c + v * s);
         let gesture = self.view.new_gesture();
-        view3d::turn_saddle(&mut self.session, saddle, to, gesture)?;
+        view3d::turn_saddle(&mut self.session, &scene, saddle, to, gesture)?;
         self.session.end_gesture();
         self.session.finish()?;
         self.changed();
@@ -117,7 +168,7 @@ impl SaddlepathApp {
             })
         };
         let c = &v.camera;
-        let scene = Scene::of(&self.session);
+        let scene = Scene::of(&self.session, &self.view.poses);
         let pose = |p: &view3d::Pose3| {
             let q = p.orientation;
             json!({

@@ -576,6 +576,9 @@ fn replaces(last: &Command, next: &Command) -> bool {
                 ..
             },
         ) => m1 == m2 && k1 == k2,
+        (Command::SetSaddlePose { kernel: k1, .. }, Command::SetSaddlePose { kernel: k2, .. }) => {
+            k1 == k2
+        }
         _ => false,
     }
 }
@@ -589,6 +592,8 @@ fn refused(command: &Command) -> &'static str {
         Command::Weights { .. } => "Weights refused",
         Command::SetParams(_) => "Value refused",
         Command::Replace(_) => "Document refused",
+        Command::LoadPoses(_) => "Pose file refused",
+        Command::SetSaddlePose { .. } => "Saddle pose refused",
     }
 }
 

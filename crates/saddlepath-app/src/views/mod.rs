@@ -152,6 +152,8 @@ pub struct ViewState {
     pub canvas_mode: view3d::CanvasMode,
     /// The 3-D view's camera, drag in progress and handles.
     pub view3d: view3d::View3dState,
+    /// A pose document's pose models.
+    pub poses: crate::pose_view::PoseCache,
 }
 
 impl ViewState {

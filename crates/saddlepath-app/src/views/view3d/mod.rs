@@ -21,6 +21,8 @@ use self::paint::{Disc, DrawList};
 use super::{PATH_COLOUR, ViewState, kernel_colour, model_colour};
 use crate::command::{Command, GestureId};
 use crate::error::{AppError, AppResult};
+use crate::pose_doc::PoseDoc;
+use crate::pose_view::{PoseCache, PoseView};
 use crate::session::Session;
 
 /// The most rollout segments drawn per model (longer rollouts are drawn at a stride).
@@ -87,9 +89,47 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// The scene of the session's document.
+    /// The scene of the session's document: a pose document's pose models when they are
+    /// ready (`poses`), else the planar document at `z = 0`.
     #[must_use]
-    pub fn of(session: &Session) -> Self {
+    pub fn of(session: &Session, poses: &PoseCache) -> Self {
+        match (&session.document().pose, poses.ready()) {
+            (Some(pose), Some(view)) => Self::of_poses(session, pose, view),
+            _ => Self::planar(session),
+        }
+    }
+
+    fn of_poses(session: &Session, pose: &PoseDoc, view: &PoseView) -> Self {
+        let to3 = |p: &saddlepath::pose::Pose| Pose3 {
+            position: p.position,
+            orientation: p.orientation,
+        };
+        let rollouts = [ModelKind::Dmp, ModelKind::Smp]
+            .into_iter()
+            .map(|model| {
+                let r = view.rollout(model);
+                let samples = stride_samples(r.steps());
+                let poses = samples.iter().map(|&s| to3(&r.pose(s))).collect();
+                SceneRollout {
+                    model,
+                    poses,
+                    samples,
+                }
+            })
+            .collect();
+        let demo = pose.demo.poses();
+        let every = (demo.len() / 1000).max(1);
+        let _ = session;
+        Self {
+            path: demo.iter().step_by(every).map(to3).collect(),
+            rollouts,
+            saddles: view.saddles.iter().map(to3).collect(),
+            goal: to3(&view.goal),
+            planar: false,
+        }
+    }
+
+    fn planar(session: &Session) -> Self {
         let doc = session.document();
         let derived = session.derived();
         let k = doc.params.kernels();
@@ -97,11 +137,7 @@ impl Scene {
             .into_iter()
             .map(|model| {
                 let r = derived.model(model).linear.rollout();
-                let stride = super::plot_stride(r.steps(), MAX_ROLLOUT_SEGMENTS);
-                let mut samples: Vec<usize> = (0..=r.steps()).step_by(stride).collect();
-                if samples.last() != Some(&r.steps()) {
-                    samples.push(r.steps());
-                }
+                let samples = stride_samples(r.steps());
                 let (x, y) = (r.position(0), r.position(1));
                 let poses = samples
                     .iter()
@@ -152,6 +188,17 @@ impl Scene {
         let radius = (0.5 * (hi - lo).length()).max(1e-3) * 1.1;
         (centre, radius)
     }
+}
+
+/// Samples `0..=steps` at a stride of at most [`MAX_ROLLOUT_SEGMENTS`] segments, the last one
+/// included.
+fn stride_samples(steps: usize) -> Vec<usize> {
+    let stride = super::plot_stride(steps, MAX_ROLLOUT_SEGMENTS);
+    let mut samples: Vec<usize> = (0..=steps).step_by(stride).collect();
+    if samples.last() != Some(&steps) {
+        samples.push(steps);
+    }
+    samples
 }
 
 fn extent(points: impl Iterator<Item = DVec3>) -> (DVec3, DVec3) {
@@ -275,7 +322,7 @@ pub fn view3d_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     let framed = state.framed_to.as_ref().is_some_and(|(path, k)| {
         *k == doc.params.kernels() && path.as_slice() == doc.trajectory.as_flat()
     });
-    let mut scene = Scene::of(session);
+    let mut scene = Scene::of(session, &view.poses);
     if state.reframe || (!framed && state.drag.is_none()) {
         let (centre, radius) = scene.bounds();
         state.camera.frame(centre, radius);
@@ -296,7 +343,8 @@ pub fn view3d_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     let viewport = viewport_of(rect);
     let projector = state.camera.projector(viewport);
     if handle_input(ui, &response, session, view, &scene, &projector) {
-        scene = Scene::of(session);
+        view.poses.refresh(session);
+        scene = Scene::of(session, &view.poses);
     }
     let state = &mut view.view3d;
     let projector = state.camera.projector(viewport);
@@ -573,7 +621,7 @@ fn handle_input(
                     .and_then(|r| r.onto_plane(plane.0, plane.1))
                 {
                     let to = hit + *offset;
-                    changed |= move_saddle(session, *kernel, to, *gesture);
+                    changed |= move_saddle(session, scene, *kernel, to, *gesture);
                 }
             }
             Some(Drag3::Ring {
@@ -587,7 +635,7 @@ fn handle_input(
                     .and_then(|r| r.onto_plane(grip.centre, grip.axis))
                 {
                     // A refused turn keeps the last good state; the status line says why.
-                    changed |= turn_saddle(session, *kernel, grip.turned_to(hit), *gesture)
+                    changed |= turn_saddle(session, scene, *kernel, grip.turned_to(hit), *gesture)
                         .unwrap_or(false);
                 }
             }
@@ -652,35 +700,73 @@ fn press(
     Drag3::Orbit
 }
 
-/// Moves SMP saddle `kernel` to `to` (one step of `gesture`); a refused move (the status line
-/// says why) keeps the last good state. Returns whether the document changed.
-pub fn move_saddle(session: &mut Session, kernel: usize, to: DVec3, gesture: GestureId) -> bool {
+/// Moves SMP saddle `kernel` to `to` (one step of `gesture`): in a planar document its weight
+/// (the path's plane), in a pose document its keyframe (the orientation stays). A refused move
+/// (the status line says why) keeps the last good state. Returns whether the document changed.
+pub fn move_saddle(
+    session: &mut Session,
+    scene: &Scene,
+    kernel: usize,
+    to: DVec3,
+    gesture: GestureId,
+) -> bool {
     if !to.is_finite() {
         return false;
     }
     let before = session.revision();
-    let command = Command::SetHandle {
-        model: ModelKind::Smp,
-        kernel,
-        point: [to.x, to.y],
+    let command = if scene.planar {
+        Command::SetHandle {
+            model: ModelKind::Smp,
+            kernel,
+            point: [to.x, to.y],
+        }
+    } else {
+        let Some(p) = scene.saddles.get(kernel) else {
+            return false;
+        };
+        Command::SetSaddlePose {
+            kernel,
+            pose: saddlepath::pose::Pose {
+                position: to,
+                orientation: p.orientation,
+            },
+        }
     };
     session.apply(command, Some(gesture)).ok();
     session.revision() != before
 }
 
-/// Turns SMP saddle `kernel` to `orientation` (one step of `gesture`); returns whether the
-/// document changed.
+/// Turns SMP saddle `kernel` of a pose document to `orientation` (one step of `gesture`; its
+/// position stays); returns whether the document changed.
 ///
 /// # Errors
 /// A planar document has no orientations; or the edit was refused (the status line says why).
 pub fn turn_saddle(
     session: &mut Session,
+    scene: &Scene,
     kernel: usize,
     orientation: DQuat,
     gesture: GestureId,
 ) -> AppResult<bool> {
-    let _ = (session, kernel, orientation, gesture);
-    Err(AppError::Invalid(
-        "a planar document's saddles have no orientation".into(),
-    ))
+    if scene.planar {
+        return Err(AppError::Invalid(
+            "a planar document's saddles have no orientation: import a pose file first".into(),
+        ));
+    }
+    let p = scene.saddles.get(kernel).ok_or_else(|| {
+        AppError::Invalid(format!(
+            "saddle {kernel} is out of range: K = {} (0-based)",
+            scene.saddles.len()
+        ))
+    })?;
+    let before = session.revision();
+    let command = Command::SetSaddlePose {
+        kernel,
+        pose: saddlepath::pose::Pose {
+            position: p.position,
+            orientation: orientation.normalize(),
+        },
+    };
+    session.apply(command, Some(gesture))?;
+    Ok(session.revision() != before)
 }
