@@ -450,20 +450,20 @@ mod tests {
     #[test]
     fn other_versions_are_refused() {
         let text = circle().to_json().expect("serializes");
-        let newer = text.replacen("\"version\": 3", "\"version\": 4", 1);
+        let newer = text.replacen("\"version\": 4", "\"version\": 5", 1);
         assert!(
             matches!(
                 Document::from_json(&newer),
-                Err(AppError::Version { found: 4, .. })
+                Err(AppError::Version { found: 5, .. })
             ),
             "newer version"
         );
-        let older = text.replacen("\"version\": 3", "\"version\": 1", 1);
+        let older = text.replacen("\"version\": 4", "\"version\": 1", 1);
         assert!(
             Document::from_json(&older).is_err(),
-            "a version-3 body under version 1"
+            "a version-4 body under version 1"
         );
-        let none = text.replacen("\"version\": 3,", "", 1);
+        let none = text.replacen("\"version\": 4,", "", 1);
         assert!(Document::from_json(&none).is_err(), "no version");
     }
 

@@ -17,6 +17,38 @@ use saddlepath::{Trajectory, TransformationSystem};
 use crate::document::MAX_PATH_POINTS;
 use crate::error::{AppError, AppResult};
 
+/// The pose presets: the repository's `examples/poses/` files, built into the app.
+pub const POSE_PRESETS: [(&str, &str); 3] = [
+    (
+        "pick-and-place",
+        include_str!("../../../examples/poses/pick-and-place.csv"),
+    ),
+    (
+        "pouring",
+        include_str!("../../../examples/poses/pouring.csv"),
+    ),
+    (
+        "screw-in",
+        include_str!("../../../examples/poses/screw-in.csv"),
+    ),
+];
+
+/// The pose preset named `name`, as a pose document.
+///
+/// # Errors
+/// For an unknown name (the known ones are listed).
+pub fn pose_preset(name: &str) -> AppResult<PoseDoc> {
+    let (name, text) = POSE_PRESETS
+        .iter()
+        .find(|(n, _)| n.eq_ignore_ascii_case(name))
+        .ok_or_else(|| {
+            AppError::Invalid(format!(
+                "unknown pose preset `{name}`: expected pick-and-place, pouring or screw-in"
+            ))
+        })?;
+    Ok(parse_pose_csv(name, text)?.0)
+}
+
 /// The most points of the x-y path made from a pose demonstration (longer ones are resampled).
 pub const MAX_PROJECTED_POINTS: usize = 500;
 
@@ -172,6 +204,16 @@ mod tests {
         let t = doc.projected().expect("moves in x-y");
         assert_eq!(t.dimensions(), 2);
         assert_eq!(t.goal(), &[0.5, 0.25]);
+    }
+
+    #[test]
+    fn every_pose_preset_parses_and_moves_in_x_y() {
+        for (name, _) in POSE_PRESETS {
+            let doc = pose_preset(name).expect("parses");
+            assert!(doc.demo.len() > 100, "{name}");
+            doc.projected().expect("moves in x-y");
+        }
+        assert!(pose_preset("juggling").is_err());
     }
 
     #[test]

@@ -51,7 +51,8 @@
 //! tab whose label starts with `label`. `set_view("2d" | "3d")` and `set_camera(preset)` act as
 //! the canvas area's switch and the 3-D view's preset buttons; `select_saddle(i)` as clicking a
 //! saddle there; `turn_saddle(i, axis, radians)` as dragging its ring (one undoable command);
-//! `import_pose_csv(text)` as dropping a pose CSV (refused with its line named, or one command).
+//! `import_pose_csv(text)` as dropping a pose CSV (refused with its line named, or one command);
+//! `load_pose_preset(name)` as a pose preset's button.
 
 use wasm_bindgen::prelude::*;
 
@@ -243,6 +244,14 @@ impl WebHandle {
     /// The parser's error, or before the app started.
     pub fn import_pose_csv(&self, text: &str) -> Result<(), JsValue> {
         self.try_with_app(|app| app.import_pose_csv("poses.csv", text))
+    }
+
+    /// Loads a pose preset (`pick-and-place`, `pouring`, `screw-in`), as its button.
+    ///
+    /// # Errors
+    /// For an unknown name, or before the app started.
+    pub fn load_pose_preset(&self, name: &str) -> Result<(), JsValue> {
+        self.try_with_app(|app| app.load_pose_preset(name))
     }
 
     fn try_with_app(

@@ -1,4 +1,4 @@
-//! Version-1 and version-2 documents (kept in `tests/fixtures/`) still load, with
+//! Version-1, version-2 and version-3 documents (kept in `tests/fixtures/`) still load, with
 //! the same path, parameters and weights, and are written back as the current version.
 
 use saddlepath::{Clamp, KernelSpacing, ModelKind, Preset, Topology};
@@ -171,4 +171,34 @@ fn a_version_2_document_loads_with_the_grid_it_learned_on() {
     round_trips(&doc);
     let written: Value = serde_json::from_str(&doc.to_json().expect("writes")).expect("JSON");
     assert_eq!(written["grid"], "steps", "written with its grid");
+}
+
+#[test]
+fn a_version_3_document_loads_as_a_planar_document() {
+    let text = read("v3-fitted.json");
+    let raw: Value = serde_json::from_str(&text).expect("JSON");
+    assert_eq!(raw["version"], 3, "a version-3 file");
+    let doc = Document::from_json(&text).expect("loads");
+    assert_eq!(doc.params.model.kernels, 12, "K");
+    assert_eq!(doc.params.model.grid, saddlepath::LearningGrid::Steps);
+    assert!(doc.pose.is_none(), "version 3 had no poses");
+    same_weights_as(&doc, &raw);
+    round_trips(&doc);
+    let written: Value = serde_json::from_str(&doc.to_json().expect("writes")).expect("JSON");
+    assert!(
+        written.get("pose").is_none(),
+        "a planar document writes no pose part"
+    );
+}
+
+/// The weights are the version-3 file's numbers, bit for bit.
+fn same_weights_as(doc: &Document, raw: &Value) {
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for (kind, field) in [(ModelKind::Dmp, "dmp"), (ModelKind::Smp, "smp")] {
+        assert_eq!(
+            bits(doc.weights(kind).as_flat()),
+            bits(&numbers(&raw["weights"][field])),
+            "{field}"
+        );
+    }
 }

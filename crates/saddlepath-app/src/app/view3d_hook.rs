@@ -157,6 +157,24 @@ impl SaddlepathApp {
         Ok(())
     }
 
+    /// Loads a pose preset (`pick-and-place`, `pouring`, `screw-in`), as its button in the 3-D
+    /// view: one undoable command, finished before it returns.
+    ///
+    /// # Errors
+    /// For an unknown name, or a preset the models refuse.
+    pub fn load_pose_preset(&mut self, name: &str) -> Result<(), AppError> {
+        let pose = crate::pose_doc::pose_preset(name)?;
+        let result = self
+            .session
+            .apply(Command::LoadPoses(Box::new(pose)), None)
+            .and_then(|()| self.session.finish());
+        self.changed();
+        result?;
+        self.view.canvas_mode = CanvasMode::Space;
+        self.view.view3d.reframe = true;
+        Ok(())
+    }
+
     /// The 3-D view's part of the hook's `state()` (CSS pixels relative to the page, as the
     /// canvas's handles).
     pub(super) fn view3d_json(&self, offset: [f64; 2], zoom: f64) -> Value {

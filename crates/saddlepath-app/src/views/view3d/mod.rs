@@ -284,8 +284,31 @@ pub fn preset_of(camera: &OrbitCamera) -> Option<ViewPreset> {
     })
 }
 
-/// The preset buttons and the hint line above the view.
-fn toolbar_ui(ui: &mut Ui, state: &mut View3dState) {
+/// The preset buttons and the hint line above the view; a pose preset's button loads it
+/// (one command).
+fn toolbar_ui(ui: &mut Ui, session: &mut Session, state: &mut View3dState) {
+    ui.horizontal_wrapped(|ui| {
+        ui.label("Poses:");
+        for (name, _) in crate::pose_doc::POSE_PRESETS {
+            if ui
+                .button(name)
+                .on_hover_text(
+                    "A pose demonstration (position and orientation); both models learn it",
+                )
+                .clicked()
+            {
+                let loaded = crate::pose_doc::pose_preset(name)
+                    .and_then(|p| session.apply(Command::LoadPoses(Box::new(p)), None));
+                // A refusal is on the status line.
+                if loaded.is_ok() {
+                    state.reframe = true;
+                }
+            }
+        }
+        if let Some(p) = &session.document().pose {
+            ui.weak(format!("{} · {} poses", p.name, p.demo.len()));
+        }
+    });
     ui.horizontal_wrapped(|ui| {
         ui.label("View:");
         let current = preset_of(&state.camera);
@@ -310,7 +333,7 @@ fn toolbar_ui(ui: &mut Ui, state: &mut View3dState) {
 
 /// Draws the 3-D view and applies what the pointer does to it.
 pub fn view3d_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
-    toolbar_ui(ui, &mut view.view3d);
+    toolbar_ui(ui, session, &mut view.view3d);
     let size = ui.available_size().max(Vec2::splat(100.0));
     let (response, painter) = ui.allocate_painter(size, Sense::click_and_drag());
     let rect = response.rect;
