@@ -301,7 +301,15 @@ impl SaddlepathApp {
         let system = self.session.document().params.model.system;
         let sample = self.view.playback.sample(system.dt_secs, system.steps);
         if self.view.live.is_none() {
-            match LiveRun::start(&self.session, sample) {
+            let started = LiveRun::start(&self.session, sample).and_then(|live| {
+                match self.view.poses.ready() {
+                    Some(p) if self.session.document().pose.is_some() => {
+                        live.with_pose(p.smp_runner(&self.session)?)
+                    }
+                    _ => Ok(live),
+                }
+            });
+            match started {
                 Ok(live) => self.view.live = Some(live),
                 Err(e) => {
                     self.session

@@ -19,6 +19,8 @@ pub const MAX_TRAIL: usize = 20_000;
 #[derive(Debug, Clone)]
 pub struct LiveRun {
     runner: Runner,
+    /// A pose document's SMP, stepped in step with `runner` (the same saddles and noise).
+    pose: Option<saddlepath::pose::PoseRunner>,
     held: Option<usize>,
     revision: u64,
     dt_secs: f64,
@@ -43,6 +45,7 @@ impl LiveRun {
         )?;
         let mut live = Self {
             runner,
+            pose: None,
             held: None,
             revision: session.revision(),
             dt_secs: system.dt_secs,
@@ -52,6 +55,29 @@ impl LiveRun {
         live.trail.clear();
         live.trail.push(live.position());
         Ok(live)
+    }
+
+    /// Steps a pose document's SMP along with this run (from the start to where the run is), so
+    /// a hold parks it at the held saddle's pose too.
+    ///
+    /// # Errors
+    /// When a step fails (the state diverged).
+    pub fn with_pose(mut self, mut runner: saddlepath::pose::PoseRunner) -> AppResult<Self> {
+        let input = Input {
+            hold: None,
+            drive: &[],
+        };
+        while runner.position_runner().steps() < self.runner.steps() {
+            runner.step(self.dt_secs, &input)?;
+        }
+        self.pose = Some(runner);
+        Ok(self)
+    }
+
+    /// The pose document's SMP pose now, when the run has one.
+    #[must_use]
+    pub fn pose(&self) -> Option<saddlepath::pose::Pose> {
+        self.pose.as_ref().map(saddlepath::pose::PoseRunner::pose)
     }
 
     /// Holds the channel at `saddle` from the next step on.
@@ -93,6 +119,9 @@ impl LiveRun {
         };
         while self.runner.steps() < sample {
             self.runner.step(self.dt_secs, &input)?;
+            if let Some(pose) = &mut self.pose {
+                pose.step(self.dt_secs, &input)?;
+            }
             if self.trail.len() < MAX_TRAIL {
                 let p = self.position();
                 self.trail.push(p);

@@ -24,9 +24,29 @@ pub struct PoseView {
     pub saddles: Vec<Pose>,
     /// The goal pose.
     pub goal: Pose,
+    /// The task both rollouts run (the demonstration's start, at rest, and its goal).
+    pub task: PoseTask,
 }
 
 impl PoseView {
+    /// The SMP a step at a time (for a hold), the same as its batch rollout.
+    ///
+    /// # Errors
+    /// When the library refuses the model.
+    pub fn smp_runner(
+        &self,
+        session: &Session,
+    ) -> crate::error::AppResult<saddlepath::pose::PoseRunner> {
+        let derived = session.derived();
+        Ok(saddlepath::pose::PoseRunner::new(
+            &derived.models().model(ModelKind::Smp),
+            &self.smp_weights,
+            &self.task,
+            &derived.params().system,
+            derived.params().seed,
+        )?)
+    }
+
     /// One model's rollout.
     #[must_use]
     pub fn rollout(&self, kind: ModelKind) -> &PoseRollout {
@@ -158,5 +178,6 @@ fn roll_out(session: &Session, pose: &PoseDoc, learned: [Weights; 2]) -> Result<
         rollouts: [dmp, smp],
         saddles,
         goal,
+        task,
     })
 }

@@ -39,7 +39,8 @@
 //!   whose rings show), `segments` (drawn last frame), `saddles` (`[{ saddle, x, y }]`, CSS
 //!   pixels as `handles`), `rings` (`[{ saddle, axis, x, y }]`: a point on each ring to press),
 //!   `saddle_poses` (`[{ position: [x, y, z], orientation: [w, x, y, z] }]`, each saddle's
-//!   keyframe) and `active_saddle_pose` (the active saddle's).
+//!   keyframe), `active_saddle_pose` (the active saddle's) and `smp_pose` (the SMP's pose at
+//!   `time`: stepped live while a pose document is held).
 //!
 //! # The test hook: actions
 //! `play()`, `pause()`, `seek(t)` act as the Play/Pause button and the time slider (view state:

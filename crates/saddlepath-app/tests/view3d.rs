@@ -258,3 +258,39 @@ fn a_pose_document_saves_and_loads_as_version_4() {
     assert_eq!(back, doc, "the pose document round-trips exactly");
     assert_eq!(back.pose.as_ref().map(|p| p.saddles.len()), Some(1));
 }
+
+#[test]
+fn a_hold_parks_a_pose_documents_smp_near_the_held_saddles_keyframe() {
+    let mut h = harness_3d();
+    h.state_mut()
+        .import_pose_csv("turn.csv", &quarter_turn_csv(201))
+        .expect("imports");
+    h.run();
+    h.state_mut().seek(3.0);
+    h.run();
+    h.state_mut().hold().expect("holds");
+    h.run();
+    let held = h.state().view().live.as_ref().and_then(|l| l.held()).expect("held");
+    h.state_mut().seek(8.0);
+    h.run();
+    let app = h.state();
+    let scene = saddlepath_app::views::view3d::Scene::of(app.session(), &app.view().poses);
+    let live = app.smp_pose_now(&scene).expect("a pose");
+    let key = scene.saddles[held];
+    let batch = {
+        let r = app
+            .view()
+            .poses
+            .ready()
+            .expect("ready")
+            .rollout(ModelKind::Smp);
+        r.pose(800.min(r.steps()))
+    };
+    let near = (live.position - key.position).length();
+    assert!(
+        near < (batch.position - key.position).length(),
+        "held: {near} from saddle {}'s keyframe, the free rollout is farther",
+        held + 1
+    );
+    assert!((live.orientation.length() - 1.0).abs() < 1e-12);
+}

@@ -225,6 +225,29 @@ impl SaddlepathApp {
             }).collect::<Vec<_>>(),
             "saddle_poses": scene.saddles.iter().map(pose).collect::<Vec<_>>(),
             "active_saddle_pose": scene.saddles.get(now.active).map(pose),
+            "smp_pose": self.smp_pose_now(&scene).as_ref().map(pose),
+        })
+    }
+
+    /// The SMP's pose at the playback time: stepped live during a hold of a pose document,
+    /// else the rollout's (`z = 0` and no turn for a planar document).
+    #[must_use]
+    pub fn smp_pose_now(&self, scene: &Scene) -> Option<view3d::Pose3> {
+        if let Some(p) = self.view.live.as_ref().and_then(crate::live::LiveRun::pose) {
+            return Some(view3d::Pose3 {
+                position: p.position,
+                orientation: p.orientation,
+            });
+        }
+        let now = crate::views::now(&self.session, &self.view);
+        if scene.planar {
+            return Some(view3d::Pose3::planar(now.smp));
+        }
+        let r = self.view.poses.ready()?.rollout(saddlepath::ModelKind::Smp);
+        let p = r.pose(now.sample.min(r.steps()));
+        Some(view3d::Pose3 {
+            position: p.position,
+            orientation: p.orientation,
         })
     }
 }

@@ -379,8 +379,25 @@ pub fn view3d_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
             .and_then(|p| handles::pick_saddle(&state.saddles, p)),
     };
     let now = super::now(session, view);
+    // A hold of a pose document: the SMP's pose stepped live.
+    let live_pose = view
+        .live
+        .as_ref()
+        .and_then(crate::live::LiveRun::pose)
+        .map(|p| Pose3 {
+            position: p.position,
+            orientation: p.orientation,
+        });
     let state = &mut view.view3d;
-    let list = draw_list(&scene, session, &view.layers, state, hovered, &now);
+    let list = draw_list(
+        &scene,
+        session,
+        &view.layers,
+        state,
+        hovered,
+        &now,
+        live_pose,
+    );
     let painter = painter.with_clip_rect(rect);
     state.segments = list.paint(&painter, &projector);
     state.saddles = saddles_on_screen(&scene, &projector);
@@ -440,6 +457,7 @@ fn draw_list(
     state: &View3dState,
     hovered: Option<usize>,
     now: &super::Now,
+    live_pose: Option<Pose3>,
 ) -> DrawList {
     let mut list = DrawList::default();
     let (centre, radius) = scene.bounds();
@@ -492,8 +510,9 @@ fn draw_list(
         }
         // The end effector now.
         if let Some(at) = sample_pose(r, now.sample) {
-            let at = match (r.model, scene.planar) {
-                (ModelKind::Smp, true) => Pose3::planar(now.smp),
+            let at = match (r.model, scene.planar, live_pose) {
+                (ModelKind::Smp, true, _) => Pose3::planar(now.smp),
+                (ModelKind::Smp, false, Some(p)) => p,
                 _ => at,
             };
             list.triad(at.position, at.orientation, size, 2.0);
