@@ -102,11 +102,12 @@ impl PoseCache {
         {
             return;
         }
-        let learned = match (&self.view, relearn) {
-            (Some(Ok(v)), false) => Ok(v.learned.clone()),
-            _ => learn(session, pose),
+        let made = match self.view.take() {
+            // Only the saddles placed by hand changed: the DMP and the learning stay.
+            Some(Ok(mut v)) if !relearn => roll_out_smp(session, pose, &mut v).map(|()| v),
+            _ => learn(session, pose).and_then(|learned| roll_out(session, pose, learned)),
         };
-        self.view = Some(learned.and_then(|learned| roll_out(session, pose, learned)));
+        self.view = Some(made);
         self.learned_for = Some((params.clone(), doc.params.learner, pose.clone()));
     }
 }
@@ -147,8 +148,31 @@ fn roll_out(session: &Session, pose: &PoseDoc, learned: [Weights; 2]) -> Result<
     let derived = session.derived();
     let system = &derived.params().system;
     let task = PoseTask::demonstrated(&pose.demo);
+    let dmp = saddlepath::pose::rollout(
+        system,
+        derived.model(ModelKind::Dmp).activations(),
+        &learned[0],
+        &task,
+    )
+    .map_err(|e| format!("the DMP pose rollout failed: {e}"))?;
+    let mut view = PoseView {
+        smp_weights: learned[1].clone(),
+        rollouts: [dmp.clone(), dmp],
+        learned,
+        saddles: Vec::new(),
+        goal: pose.demo.goal(),
+        task,
+    };
+    roll_out_smp(session, pose, &mut view)?;
+    Ok(view)
+}
+
+/// The SMP's weights with the saddles placed by hand, its rollout and keyframes, into `view`.
+fn roll_out_smp(session: &Session, pose: &PoseDoc, view: &mut PoseView) -> Result<(), String> {
+    let derived = session.derived();
+    let system = &derived.params().system;
     let goal = pose.demo.goal();
-    let mut smp_weights = learned[1].clone();
+    let mut smp_weights = view.learned[1].clone();
     for (&saddle, at) in &pose.saddles {
         if saddle < smp_weights.kernels() {
             let w = weights_for_keyframe(system, &goal, at);
@@ -157,27 +181,19 @@ fn roll_out(session: &Session, pose: &PoseDoc, learned: [Weights; 2]) -> Result<
             }
         }
     }
-    let run = |kind: ModelKind, weights: &Weights| {
-        saddlepath::pose::rollout(system, derived.model(kind).activations(), weights, &task)
-            .map_err(|e| {
-                format!(
-                    "the {} pose rollout failed: {e}",
-                    kind.name().to_uppercase()
-                )
-            })
-    };
-    let dmp = run(ModelKind::Dmp, &learned[0])?;
-    let smp = run(ModelKind::Smp, &smp_weights)?;
-    let saddles = (0..smp_weights.kernels())
+    let smp = saddlepath::pose::rollout(
+        system,
+        derived.model(ModelKind::Smp).activations(),
+        &smp_weights,
+        &view.task,
+    )
+    .map_err(|e| format!("the SMP pose rollout failed: {e}"))?;
+    view.saddles = (0..smp_weights.kernels())
         .map(|i| keyframe(system, &smp_weights, &goal, i, 1.0))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| e.to_string())?;
-    Ok(PoseView {
-        learned,
-        smp_weights,
-        rollouts: [dmp, smp],
-        saddles,
-        goal,
-        task,
-    })
+    view.rollouts[1] = smp;
+    view.smp_weights = smp_weights;
+    view.goal = goal;
+    Ok(())
 }

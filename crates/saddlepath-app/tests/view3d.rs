@@ -270,7 +270,13 @@ fn a_hold_parks_a_pose_documents_smp_near_the_held_saddles_keyframe() {
     h.run();
     h.state_mut().hold().expect("holds");
     h.run();
-    let held = h.state().view().live.as_ref().and_then(|l| l.held()).expect("held");
+    let held = h
+        .state()
+        .view()
+        .live
+        .as_ref()
+        .and_then(|l| l.held())
+        .expect("held");
     h.state_mut().seek(8.0);
     h.run();
     let app = h.state();

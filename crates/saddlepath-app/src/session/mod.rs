@@ -314,6 +314,19 @@ impl Session {
             self.last_update_ms = now_ms() - start;
             return result.inspect_err(|e| self.refuse(&command, e));
         }
+        if let Command::SetSaddlePose { .. } = &command {
+            // Only the pose part changes: the planar models and their views stay as they are.
+            let mut candidate = self.doc.clone();
+            let result = command.edit(&mut candidate).map(|_| {
+                if candidate != self.doc {
+                    self.history.record(&self.doc, gesture);
+                    self.doc = candidate;
+                    self.changed(command.describe(), gesture.is_none());
+                }
+            });
+            self.last_update_ms = now_ms() - start;
+            return result.inspect_err(|e| self.refuse(&command, e));
+        }
         let mut candidate = self.doc.clone();
         let planned = command.edit(&mut candidate).and_then(|edit| {
             if edit.learn.is_empty() && candidate == self.doc {

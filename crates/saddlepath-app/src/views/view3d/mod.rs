@@ -263,7 +263,7 @@ pub struct View3dState {
     pub rings: Vec<RingOnScreen>,
     /// The view's rectangle this frame.
     pub rect: Option<Rect>,
-    /// How many segments the last frame drew.
+    /// How many shapes the last frame drew.
     pub segments: usize,
 }
 

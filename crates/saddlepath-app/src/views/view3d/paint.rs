@@ -47,42 +47,61 @@ pub struct Disc {
     pub label: Option<String>,
 }
 
+/// A polyline piece in task space, sorted as one shape (its mean depth).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Strip {
+    /// Its points (two or more).
+    pub points: Vec<DVec3>,
+    /// Colour before fading.
+    pub colour: Color32,
+    /// Width in points.
+    pub width: f32,
+}
+
+/// The most segments of one [`Strip`]: short enough for the depth sort, long enough to keep
+/// the number of shapes down.
+pub const STRIP_SEGMENTS: usize = 12;
+
 /// Everything one frame draws, in task space; [`DrawList::paint`] projects and sorts it.
 #[derive(Debug, Clone, Default)]
 pub struct DrawList {
+    /// The ground grid, drawn first, under everything.
+    pub ground: Vec<Segment>,
     /// Lines.
     pub segments: Vec<Segment>,
+    /// Polylines, in pieces of at most [`STRIP_SEGMENTS`].
+    pub strips: Vec<Strip>,
     /// Discs, drawn above the lines (each among the others by depth).
     pub discs: Vec<Disc>,
 }
 
 impl DrawList {
-    /// A polyline as segments.
+    /// A polyline, in pieces for the depth sort.
     pub fn polyline(&mut self, points: &[DVec3], colour: Color32, width: f32) {
-        for w in points.windows(2) {
-            self.segments.push(Segment {
-                a: w[0],
-                b: w[1],
-                colour,
-                width,
-            });
-        }
+        self.polyline_coloured(points, width, |_| colour);
     }
 
-    /// A polyline whose segments take their colour from `colour(i)` (segment `i` from point `i`).
+    /// A polyline whose segments take their colour from `colour(i)` (segment `i` from point
+    /// `i`), in pieces of one colour.
     pub fn polyline_coloured(
         &mut self,
         points: &[DVec3],
         width: f32,
         colour: impl Fn(usize) -> Color32,
     ) {
-        for (i, w) in points.windows(2).enumerate() {
-            self.segments.push(Segment {
-                a: w[0],
-                b: w[1],
-                colour: colour(i),
+        let mut start = 0;
+        while start + 1 < points.len() {
+            let c = colour(start);
+            let mut end = start + 1;
+            while end + 1 < points.len() && end - start < STRIP_SEGMENTS && colour(end) == c {
+                end += 1;
+            }
+            self.strips.push(Strip {
+                points: points[start..=end].to_vec(),
+                colour: c,
                 width,
             });
+            start = end;
         }
     }
 
@@ -113,7 +132,7 @@ impl DrawList {
     }
 
     /// The ground grid in the plane `z = height`: lines every `step` over `[min, max]` in x and
-    /// y, each cut into pieces so the depth sort keeps them behind what stands on them.
+    /// y, drawn before (under) everything else.
     pub fn grid(&mut self, min: [f64; 2], max: [f64; 2], step: f64, height: f64) {
         if !(step > 0.0 && step.is_finite()) {
             return;
@@ -133,49 +152,53 @@ impl DrawList {
             (min[1] / step).floor() * step,
             (max[1] / step).ceil() * step,
         );
-        const PIECES: usize = 8;
         for x in lines(min[0], max[0]) {
             let colour = if x.abs() < step * 1e-6 { axis } else { minor };
-            for p in 0..PIECES {
-                let (s0, s1) = (p as f64 / PIECES as f64, (p + 1) as f64 / PIECES as f64);
-                self.segments.push(Segment {
-                    a: DVec3::new(x, y0 + (y1 - y0) * s0, height),
-                    b: DVec3::new(x, y0 + (y1 - y0) * s1, height),
-                    colour,
-                    width: 1.0,
-                });
-            }
+            self.ground.push(Segment {
+                a: DVec3::new(x, y0, height),
+                b: DVec3::new(x, y1, height),
+                colour,
+                width: 1.0,
+            });
         }
         for y in lines(min[1], max[1]) {
             let colour = if y.abs() < step * 1e-6 { axis } else { minor };
-            for p in 0..PIECES {
-                let (s0, s1) = (p as f64 / PIECES as f64, (p + 1) as f64 / PIECES as f64);
-                self.segments.push(Segment {
-                    a: DVec3::new(x0 + (x1 - x0) * s0, y, height),
-                    b: DVec3::new(x0 + (x1 - x0) * s1, y, height),
-                    colour,
-                    width: 1.0,
-                });
-            }
+            self.ground.push(Segment {
+                a: DVec3::new(x0, y, height),
+                b: DVec3::new(x1, y, height),
+                colour,
+                width: 1.0,
+            });
         }
     }
 
-    /// Projects everything, sorts it back to front, fades it with depth and paints it.
-    /// Returns how many segments were drawn.
+    /// Projects everything, sorts it back to front, fades it with depth and paints it (the
+    /// ground first). Returns how many shapes were drawn.
     pub fn paint(&self, painter: &Painter, projector: &Projector) -> usize {
-        let mut lines: Vec<(f64, [Pos2; 2], Color32, f32)> = self
-            .segments
-            .iter()
-            .filter_map(|s| {
-                let (a, b) = (projector.project(s.a)?, projector.project(s.b)?);
-                Some((
-                    0.5 * (a.depth + b.depth),
-                    [pos(&a), pos(&b)],
-                    s.colour,
-                    s.width,
-                ))
-            })
-            .collect();
+        let project_segment = |s: &Segment| {
+            let (a, b) = (projector.project(s.a)?, projector.project(s.b)?);
+            Some((
+                0.5 * (a.depth + b.depth),
+                vec![pos(&a), pos(&b)],
+                s.colour,
+                s.width,
+            ))
+        };
+        let ground: Vec<_> = self.ground.iter().filter_map(project_segment).collect();
+        let mut lines: Vec<(f64, Vec<Pos2>, Color32, f32)> =
+            self.segments.iter().filter_map(project_segment).collect();
+        lines.extend(self.strips.iter().filter_map(|s| {
+            let projected: Option<Vec<_>> =
+                s.points.iter().map(|p| projector.project(*p)).collect();
+            let projected = projected?;
+            let depth = projected.iter().map(|p| p.depth).sum::<f64>() / projected.len() as f64;
+            Some((
+                depth,
+                projected.iter().map(pos).collect(),
+                s.colour,
+                s.width,
+            ))
+        }));
         let discs: Vec<(f64, Pos2, &Disc)> = self
             .discs
             .iter()
@@ -186,6 +209,7 @@ impl DrawList {
             .collect();
         let (near, far) = lines
             .iter()
+            .chain(&ground)
             .map(|l| l.0)
             .chain(discs.iter().map(|d| d.0))
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), d| {
@@ -199,9 +223,18 @@ impl DrawList {
             };
             fade_towards(c, BACKGROUND, FADE * t.clamp(0.0, 1.0))
         };
+        for (depth, pts, colour, width) in &ground {
+            painter.line_segment([pts[0], pts[1]], Stroke::new(*width, fade(*depth, *colour)));
+        }
         lines.sort_by(|a, b| b.0.total_cmp(&a.0));
-        for (depth, pts, colour, width) in &lines {
-            painter.line_segment(*pts, Stroke::new(*width, fade(*depth, *colour)));
+        let shapes = ground.len() + lines.len() + discs.len();
+        for (depth, pts, colour, width) in lines {
+            let stroke = Stroke::new(width, fade(depth, colour));
+            if pts.len() == 2 {
+                painter.line_segment([pts[0], pts[1]], stroke);
+            } else {
+                painter.add(egui::Shape::line(pts, stroke));
+            }
         }
         let mut discs = discs;
         discs.sort_by(|a, b| b.0.total_cmp(&a.0));
@@ -222,7 +255,7 @@ impl DrawList {
                 );
             }
         }
-        lines.len()
+        shapes
     }
 }
 
@@ -319,6 +352,33 @@ mod tests {
             assert!((*p - c).dot(axis).abs() < 1e-12);
         }
         assert!((pts[0] - pts[24]).length() < 1e-12, "closed");
+    }
+
+    #[test]
+    fn polylines_are_cut_into_pieces_of_one_colour() {
+        let points: Vec<DVec3> = (0..30)
+            .map(|i| DVec3::new(f64::from(i), 0.0, 0.0))
+            .collect();
+        let mut list = DrawList::default();
+        list.polyline_coloured(&points, 1.0, |i| {
+            if i < 5 { Color32::RED } else { Color32::BLUE }
+        });
+        // 29 segments: 5 red, then 24 blue in pieces of at most STRIP_SEGMENTS.
+        let lens: Vec<usize> = list.strips.iter().map(|s| s.points.len() - 1).collect();
+        assert_eq!(lens.iter().sum::<usize>(), 29);
+        assert_eq!(lens[0], 5);
+        assert!(
+            lens.iter().all(|&n| (1..=STRIP_SEGMENTS).contains(&n)),
+            "{lens:?}"
+        );
+        assert!(
+            list.strips
+                .windows(2)
+                .all(|w| w[0].points.last() == w[1].points.first()),
+            "joined"
+        );
+        assert_eq!(list.strips[0].colour, Color32::RED);
+        assert!(list.strips[1..].iter().all(|s| s.colour == Color32::BLUE));
     }
 
     #[test]
