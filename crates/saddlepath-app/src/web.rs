@@ -36,8 +36,8 @@
 //! - `view3d`: the 3-D view: `mode` (`"2d"` or `"3d"`, what the canvas area shows), `planar`
 //!   (a planar document: every orientation the identity), `camera` (`yaw`, `pitch` in radians,
 //!   `distance`, `target` `[x, y, z]`, `projection`, `preset` or `null`), `selected` (the saddle
-//!   whose rings show), `segments` (drawn last frame), `saddles` (`[{ saddle, x, y }]`, CSS
-//!   pixels as `handles`), `rings` (`[{ saddle, axis, x, y }]`: a point on each ring to press),
+//!   whose rings show), `segments` (shapes drawn last frame: lines, polyline pieces, discs),
+//!   `saddles` (`[{ saddle, x, y }]`, CSS pixels as `handles`), `rings` (`[{ saddle, axis, x, y }]`: a point on each ring to press),
 //!   `saddle_poses` (`[{ position: [x, y, z], orientation: [w, x, y, z] }]`, each saddle's
 //!   keyframe), `active_saddle_pose` (the active saddle's) and `smp_pose` (the SMP's pose at
 //!   `time`: stepped live while a pose document is held).

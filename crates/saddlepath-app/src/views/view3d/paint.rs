@@ -19,6 +19,10 @@ pub const BACKGROUND: Color32 = Color32::from_rgb(250, 250, 247);
 /// How much of its colour the farthest segment loses to the background.
 pub const FADE: f32 = 0.55;
 
+/// Depth spans below this share of the distance to the eye are not faded (see
+/// [`DrawList::paint`]).
+pub const FLAT_DEPTH: f64 = 0.25;
+
 /// One segment in task space, with its colour and width.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Segment {
@@ -215,9 +219,12 @@ impl DrawList {
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), d| {
                 (lo.min(d), hi.max(d))
             });
+        // A scene seen edge-on in depth (an orthographic view of a plane) has no depth to fade
+        // by: the span is measured against the distance, so rounding never fades it.
+        let span = (far - near).max(FLAT_DEPTH * near.abs().max(far.abs()));
         let fade = |depth: f64, c: Color32| {
-            let t = if far > near {
-                ((depth - near) / (far - near)) as f32
+            let t = if span > 0.0 {
+                ((depth - near) / span) as f32
             } else {
                 0.0
             };
