@@ -40,8 +40,9 @@ const CHECKS = 16 + POSE_CHECKS;
 /** The issue's bound on the median update CPU time at K = 100, playing and dragging. */
 const FRAME_MS_BOUND = 8;
 
-// Backstop: never hang, whatever the browser does (E2E_WATCHDOG_S to change, default 290 s).
-const WATCHDOG_S = Number(process.env.E2E_WATCHDOG_S ?? 290);
+// Backstop: never hang, whatever the browser does (E2E_WATCHDOG_S to change, default 590 s:
+// the 3-D view's checks in poses.mjs take a few minutes on a loaded machine).
+const WATCHDOG_S = Number(process.env.E2E_WATCHDOG_S ?? 590);
 setTimeout(() => {
   console.log(`e2e: watchdog fired after ${WATCHDOG_S} s`);
   console.log(`e2e: ${results.filter((r) => r.passed).length} passed, ${CHECKS - results.filter((r) => r.passed).length} failed`);

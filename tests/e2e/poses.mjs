@@ -14,6 +14,8 @@ import { join } from "node:path";
 export const POSE_CHECKS = 5;
 /** The issue's bound on the 3-D view's median frame_ms at K = 100. */
 export const VIEW3D_FRAME_MS_BOUND = 16;
+/** Pointer moves of each K = 100 drag (every one waits for a frame, slow in software GL). */
+const DRAG_MOVES = 40;
 
 /** A smooth 3-D move with a quarter turn about z, `n` rows with a `t` column. */
 export function quarterTurnCsv(n = 201) {
@@ -163,8 +165,8 @@ export async function poseChecks({ page, check, assert, state, hook, screenshot,
     let s = await state(page);
     const h = s.view3d.saddles.find((p) => p.saddle === 50);
     assert(h, "saddle 51 is not on screen");
-    await drag(page, h, { x: h.x + 25, y: h.y - 15 }, 100, async (i) => {
-      if (i >= 50 && i % 10 === 0) readings.saddle_drag.push((await state(page)).frame_ms);
+    await drag(page, h, { x: h.x + 25, y: h.y - 15 }, DRAG_MOVES, async (i) => {
+      if (i >= DRAG_MOVES / 2 && i % 4 === 0) readings.saddle_drag.push((await state(page)).frame_ms);
     });
     s = await state(page);
     const ring = s.view3d.rings.find((r) => r.axis === 2) ?? s.view3d.rings[0];
@@ -175,12 +177,12 @@ export async function poseChecks({ page, check, assert, state, hook, screenshot,
     await page.mouse.move(ring.x, ring.y);
     await page.waitForTimeout(50);
     await page.mouse.down();
-    for (let i = 1; i <= 100; i++) {
-      const a = a0 + (i / 100) * 1.5;
+    for (let i = 1; i <= DRAG_MOVES; i++) {
+      const a = a0 + (i / DRAG_MOVES) * 1.5;
       await page.mouse.move(sad.x + r0 * Math.cos(a), sad.y + r0 * Math.sin(a), { steps: 1 });
       await page.waitForTimeout(16);
-      if (i >= 50 && i % 10 === 0) readings.ring_drag.push((await state(page)).frame_ms);
-      if (i === 80) await screenshot(page, "25-k100-view3d-ring-drag");
+      if (i >= DRAG_MOVES / 2 && i % 4 === 0) readings.ring_drag.push((await state(page)).frame_ms);
+      if (i === (DRAG_MOVES * 3) / 4) await screenshot(page, "25-k100-view3d-ring-drag");
     }
     await page.mouse.up();
     const m = {
