@@ -9,8 +9,9 @@ use std::time::{Duration, Instant};
 use crate::setup::Browser;
 use crate::{Result, cmd, serve};
 
-/// The script's own waits are bounded; this is the backstop if Node itself hangs.
-const DEADLINE: Duration = Duration::from_secs(300);
+/// The script's own waits are bounded (its watchdog fires at 590 s); this is the backstop if
+/// Node itself hangs.
+const DEADLINE: Duration = Duration::from_secs(620);
 
 /// Runs `tests/e2e/<script>` against `dist`, served on `127.0.0.1` at a free port.
 pub fn run_script(root: &Path, dist: &Path, browser: &Browser, script: &str) -> Result {
