@@ -14,6 +14,7 @@ import { mkdirSync, writeFileSync } from "node:fs";
 import { join } from "node:path";
 import { fileURLToPath } from "node:url";
 import { decodePng, distinctColours } from "./png.mjs";
+import { POSE_CHECKS, poseChecks } from "./poses.mjs";
 
 // playwright-core is installed (pinned) in tools/web by `npm ci`.
 const require = createRequire(new URL("../../tools/web/package.json", import.meta.url));
@@ -35,12 +36,13 @@ const DRAG_MOVES = 20;
 const DRAG_PIXELS = 40;
 const RESTORE_TOLERANCE = 1e-9;
 /** The number of checks below; any that did not run count as failed. */
-const CHECKS = 16;
+const CHECKS = 16 + POSE_CHECKS;
 /** The issue's bound on the median update CPU time at K = 100, playing and dragging. */
 const FRAME_MS_BOUND = 8;
 
-// Backstop: never hang, whatever the browser does (E2E_WATCHDOG_S to change, default 290 s).
-const WATCHDOG_S = Number(process.env.E2E_WATCHDOG_S ?? 290);
+// Backstop: never hang, whatever the browser does (E2E_WATCHDOG_S to change, default 590 s:
+// the 3-D view's checks in poses.mjs take a few minutes on a loaded machine).
+const WATCHDOG_S = Number(process.env.E2E_WATCHDOG_S ?? 590);
 setTimeout(() => {
   console.log(`e2e: watchdog fired after ${WATCHDOG_S} s`);
   console.log(`e2e: ${results.filter((r) => r.passed).length} passed, ${CHECKS - results.filter((r) => r.passed).length} failed`);
@@ -517,6 +519,8 @@ try {
     assert(s.kernels === 10, `K is ${s.kernels}`);
     await hook(page, "set_topology", "chain");
   });
+
+  await poseChecks({ page, check, assert, state, hook, screenshot, median, isFiniteNumber, artifacts, decodePng, distinctColours });
 
   // A browser without WebAssembly or WebGL2 must get a readable message, not a blank page.
   const unsupported = [

@@ -13,7 +13,11 @@ use crate::live::LiveRun;
 use crate::platform::{self, Inbox};
 use crate::playback::{self, PlaybackPrefs};
 use crate::session::{Session, Status};
+use crate::views::view3d::CanvasMode;
+
+mod view3d_hook;
 use crate::views::{self, Tab, ViewState};
+pub use view3d_hook::is_pose_file;
 
 /// The storage key of the document (localStorage on the web, eframe's file natively).
 pub const STORAGE_KEY: &str = "saddlepath.document";
@@ -213,6 +217,7 @@ impl SaddlepathApp {
         self.shortcuts(ui);
         self.tick(ui);
         self.view.refresh_timing(&self.session);
+        self.view.poses.refresh(&self.session);
         self.receive_files(ui);
         self.receive_screenshot(ui);
         egui::Panel::top("toolbar").show(ui, |ui| self.toolbar_ui(ui));
@@ -234,7 +239,12 @@ impl SaddlepathApp {
                 views::timeline::strip_ui(ui, &mut self.session, &mut self.view);
                 views::timeline::saddle_editor_ui(ui, &mut self.session, &mut self.view);
             });
-            views::canvas::canvas_ui(ui, &mut self.session, &mut self.view);
+            match self.view.canvas_mode {
+                CanvasMode::Flat => views::canvas::canvas_ui(ui, &mut self.session, &mut self.view),
+                CanvasMode::Space => {
+                    views::view3d::view3d_ui(ui, &mut self.session, &mut self.view);
+                }
+            }
         });
         views::params::end_param_gesture(ui, &mut self.session, &mut self.view);
         if std::mem::take(&mut self.view.hold_requested) {
@@ -291,7 +301,15 @@ impl SaddlepathApp {
         let system = self.session.document().params.model.system;
         let sample = self.view.playback.sample(system.dt_secs, system.steps);
         if self.view.live.is_none() {
-            match LiveRun::start(&self.session, sample) {
+            let started = LiveRun::start(&self.session, sample).and_then(|live| {
+                match self.view.poses.ready() {
+                    Some(p) if self.session.document().pose.is_some() => {
+                        live.with_pose(p.smp_runner(&self.session)?)
+                    }
+                    _ => Ok(live),
+                }
+            });
+            match started {
                 Ok(live) => self.view.live = Some(live),
                 Err(e) => {
                     self.session
@@ -429,6 +447,7 @@ impl SaddlepathApp {
     /// to date at once, and a frame is asked for.
     fn changed(&mut self) {
         self.view.refresh_timing(&self.session);
+        self.view.poses.refresh(&self.session);
         self.repaint();
     }
 
@@ -546,7 +565,8 @@ impl SaddlepathApp {
             if ui
                 .button("Import…")
                 .on_hover_text(
-                    "Open a document (.json, at most 2 MB); you can also drop one on the window",
+                    "Open a document (.json, at most 2 MB) or a pose file (.csv: x,y,z,qw,qx,qy,qz, \
+                     optionally with a t column); you can also drop one on the window",
                 )
                 .clicked()
             {
@@ -583,6 +603,11 @@ impl SaddlepathApp {
 
     fn layers_ui(&mut self, ui: &mut Ui) {
         ui.horizontal_wrapped(|ui| {
+            let mode = &mut self.view.canvas_mode;
+            ui.selectable_value(mode, CanvasMode::Flat, "2-D");
+            ui.selectable_value(mode, CanvasMode::Space, "3-D")
+                .on_hover_text("The path, rollouts and saddles in 3-D, with an orbit camera");
+            ui.separator();
             let l = &mut self.view.layers;
             ui.label("Show:");
             ui.checkbox(&mut l.path, "path");
@@ -724,8 +749,15 @@ impl SaddlepathApp {
                     });
                 import = ui.button("Import").clicked();
             });
-        if import && self.session.import_json(&text).is_ok() {
-            return;
+        if import {
+            let imported = if is_pose_file("the pasted text", &text) {
+                self.import_pose_csv("the pasted poses", &text).is_ok()
+            } else {
+                self.session.import_json(&text).is_ok()
+            };
+            if imported {
+                return;
+            }
         }
         if open {
             self.view.import_text = Some(text);
@@ -740,6 +772,10 @@ impl SaddlepathApp {
         let incoming: Vec<_> = self.inbox.borrow_mut().drain(..).collect();
         for file in incoming {
             match file.text {
+                Ok(text) if is_pose_file(&file.name, &text) => {
+                    // A refusal is on the status line.
+                    self.import_pose_csv(&file.name, &text).ok();
+                }
                 Ok(text) => {
                     if self.session.import_json(&text).is_ok() {
                         self.session
@@ -880,6 +916,7 @@ impl SaddlepathApp {
                 "smp": derived.learned_rank(ModelKind::Smp),
             },
             "busy": self.session.is_busy(),
+            "view3d": self.view3d_json(offset, zoom),
         })
         .to_string()
     }
