@@ -232,8 +232,9 @@ fn a_pose_file_is_shown_in_3d_and_a_ring_drag_turns_a_saddle_in_one_undo_step() 
     h.run();
     let undone = h.state().view().poses.ready().expect("ready").saddles[4];
     assert!(
-        undone.orientation.angle_between(before.orientation) < 1e-12,
-        "one undo takes the ring drag back"
+        // Compared as quaternions: an angle through acos turns a last-bit difference into 3e-8.
+        1.0 - undone.orientation.dot(before.orientation).abs() < 1e-12,
+        "one undo takes the ring drag back: {before:?} → {undone:?}"
     );
     // The hook's turn by a given angle is the same edit.
     h.state_mut().turn_saddle(4, 0, 0.3).expect("turns");
