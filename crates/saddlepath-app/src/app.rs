@@ -9,6 +9,7 @@ use crate::clock::now_ms;
 use crate::document::Document;
 use crate::error::AppError;
 use crate::export;
+use crate::layout::{self, ColumnTab, Layout, ViewPrefs};
 use crate::live::LiveRun;
 use crate::platform::{self, Inbox};
 use crate::playback::{self, PlaybackPrefs};
@@ -27,6 +28,7 @@ pub struct SaddlepathApp {
     screenshot: Option<ScreenshotSlot>,
     frames: FrameTimes,
     saved_prefs: PlaybackPrefs,
+    saved_view: ViewPrefs,
 }
 
 /// How many frames' CPU times the median of `frame_ms` covers.
@@ -128,8 +130,45 @@ impl SaddlepathApp {
             app.view.playback.prefs = prefs;
             app.saved_prefs = prefs;
         }
+        if let Some(text) = cc.storage.and_then(|s| s.get_string(layout::VIEW_PREFS_KEY)) {
+            let prefs = ViewPrefs::from_json(&text);
+            app.restore_view(prefs);
+            app.saved_view = prefs;
+        }
         app.ctx = Some(cc.egui_ctx.clone());
         app
+    }
+
+    /// Applies saved view preferences: the open panels, and the canvas's pan and zoom when they
+    /// were chosen on this document's path and `K` (another document is fitted afresh).
+    pub fn restore_view(&mut self, prefs: ViewPrefs) {
+        self.view.panels = prefs.panels;
+        let doc = self.session.document();
+        let (path, k) = (doc.trajectory.as_flat(), doc.params.kernels());
+        if let Some(saved) = prefs.canvas
+            && saved.fingerprint == layout::path_fingerprint(path, k)
+        {
+            let [x0, y0, x1, y1] = saved.rect;
+            self.view.canvas.view = Some(views::transform::ModelRect {
+                min: [x0, y0],
+                max: [x1, y1],
+            });
+            self.view.canvas.fitted_to = Some((path.to_vec(), k));
+        }
+    }
+
+    /// The view preferences as they stand: the open panels and the canvas's view.
+    #[must_use]
+    pub fn view_prefs(&self) -> ViewPrefs {
+        let doc = self.session.document();
+        let canvas = self.view.canvas.view.map(|m| layout::SavedView {
+            rect: [m.min[0], m.min[1], m.max[0], m.max[1]],
+            fingerprint: layout::path_fingerprint(doc.trajectory.as_flat(), doc.params.kernels()),
+        });
+        ViewPrefs {
+            panels: self.view.panels,
+            canvas,
+        }
     }
 
     fn default_session() -> Result<Session, AppError> {
@@ -161,6 +200,7 @@ impl SaddlepathApp {
             screenshot: None,
             frames: FrameTimes::default(),
             saved_prefs: PlaybackPrefs::default(),
+            saved_view: ViewPrefs::default(),
         }
     }
 
@@ -215,27 +255,46 @@ impl SaddlepathApp {
         self.view.refresh_timing(&self.session);
         self.receive_files(ui);
         self.receive_screenshot(ui);
-        egui::Panel::top("toolbar").show(ui, |ui| self.toolbar_ui(ui));
-        egui::Panel::bottom("status").show(ui, |ui| self.status_ui(ui));
-        egui::Panel::left("parameters")
-            .default_size(290.0)
+        let was_touch = self.view.canvas.touch;
+        views::canvas::note_touch(ui, &mut self.view);
+        if self.view.canvas.touch && !was_touch {
+            finger_sized(ui.ctx());
+        }
+        let layout = Layout::for_window(ui.ctx().content_rect().size());
+        self.view.layout = layout;
+        egui::Panel::top("toolbar").show(ui, |ui| self.toolbar_ui(ui, layout));
+        egui::Panel::bottom("status").show(ui, |ui| self.status_ui(ui, layout));
+        if layout.parameters_beside() {
+            egui::Panel::left("parameters")
+                .default_size(290.0)
+                .show(ui, |ui| self.parameters_ui(ui));
+        }
+        if layout.figures_beside() {
+            egui::Panel::right("figures")
+                .default_size(420.0)
+                .show(ui, |ui| self.figures_ui(ui));
+        }
+        let central = egui::CentralPanel::default()
             .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| {
-                    views::params::params_ui(ui, &mut self.session, &mut self.view);
-                });
-            });
-        egui::Panel::right("figures")
-            .default_size(420.0)
-            .show(ui, |ui| self.figures_ui(ui));
-        egui::CentralPanel::default().show(ui, |ui| {
-            self.layers_ui(ui);
-            egui::Panel::bottom("timeline").show(ui, |ui| {
-                views::timeline::transport_ui(ui, &self.session, &mut self.view);
-                views::timeline::strip_ui(ui, &mut self.session, &mut self.view);
-                views::timeline::saddle_editor_ui(ui, &mut self.session, &mut self.view);
-            });
-            views::canvas::canvas_ui(ui, &mut self.session, &mut self.view);
-        });
+                if layout == Layout::Column {
+                    self.column_panel_ui(ui);
+                }
+                let timeline = egui::Panel::bottom("timeline")
+                    .show(ui, |ui| self.timeline_ui(ui, layout))
+                    .response
+                    .rect;
+                self.view.timeline_height = timeline.height();
+                self.canvas_area_ui(ui);
+            })
+            .response
+            .rect;
+        if !layout.parameters_beside() && layout != Layout::Column && self.view.panels.parameters
+        {
+            self.drawer_ui(ui, central, Drawer::Parameters);
+        }
+        if !layout.figures_beside() && layout != Layout::Column && self.view.panels.figures {
+            self.drawer_ui(ui, central, Drawer::Figures);
+        }
         views::params::end_param_gesture(ui, &mut self.session, &mut self.view);
         if std::mem::take(&mut self.view.hold_requested) {
             self.toggle_hold();
@@ -244,6 +303,101 @@ impl SaddlepathApp {
         if self.session.is_busy() {
             ui.ctx().request_repaint();
         }
+    }
+
+    /// The parameter panel's contents (beside the canvas, in a drawer or in the column's tab).
+    fn parameters_ui(&mut self, ui: &mut Ui) {
+        egui::ScrollArea::vertical()
+            .id_salt("parameters_scroll")
+            .show(ui, |ui| {
+                views::params::params_ui(ui, &mut self.session, &mut self.view);
+            });
+    }
+
+    /// The timeline under the canvas: transport, the strip, the selected saddle's timing.
+    fn timeline_ui(&mut self, ui: &mut Ui, layout: Layout) {
+        views::timeline::transport_ui(ui, &self.session, &mut self.view, layout);
+        views::timeline::strip_ui(ui, &mut self.session, &mut self.view);
+        views::timeline::saddle_editor_ui(ui, &mut self.session, &mut self.view);
+    }
+
+    /// The canvas's place in every layout: the layer row, then the canvas in all the room left.
+    fn canvas_area_ui(&mut self, ui: &mut Ui) {
+        self.layers_ui(ui);
+        views::canvas::canvas_ui(ui, &mut self.session, &mut self.view);
+    }
+
+    /// The one-column layout's panels, below the timeline: a tab row and the chosen panel, in
+    /// the room the canvas leaves (it keeps [`COLUMN_CANVAS_SHARE`] of the column, or 300 points
+    /// where the column has room for them).
+    fn column_panel_ui(&mut self, ui: &mut Ui) {
+        let avail = ui.available_height();
+        let tab = self.view.panels.column_tab;
+        let canvas = (avail * COLUMN_CANVAS_SHARE).max(300.0_f32.min(avail * 0.6));
+        let tabs = |ui: &mut Ui, tab: &mut ColumnTab| {
+            ui.horizontal_wrapped(|ui| {
+                ui.selectable_value(tab, ColumnTab::Parameters, "Parameters");
+                ui.selectable_value(tab, ColumnTab::Figures, "Figures");
+                ui.selectable_value(tab, ColumnTab::None, "Hide panels");
+            });
+        };
+        if tab == ColumnTab::None {
+            egui::Panel::bottom("column_tabs")
+                .resizable(false)
+                .show(ui, |ui| tabs(ui, &mut self.view.panels.column_tab));
+            return;
+        }
+        let height = (avail - canvas - self.view.timeline_height).max(140.0);
+        egui::Panel::bottom("column_panel")
+            .resizable(false)
+            .exact_size(height)
+            .show(ui, |ui| {
+                tabs(ui, &mut self.view.panels.column_tab);
+                ui.separator();
+                match tab {
+                    ColumnTab::Parameters => self.parameters_ui(ui),
+                    ColumnTab::Figures => self.figures_ui(ui),
+                    ColumnTab::None => {}
+                }
+            });
+    }
+
+    /// A drawer over the canvas's side of `central` (the parameters on the left, the figures on
+    /// the right), opened and closed from the toolbar.
+    fn drawer_ui(&mut self, ui: &Ui, central: egui::Rect, drawer: Drawer) {
+        let width = DRAWER_WIDTH.min(central.width() * 0.9);
+        let top = self.view.canvas.rect.map_or(central.top(), |r| r.top());
+        let height = (central.bottom() - top - self.view.timeline_height).max(200.0);
+        let (id, x) = match drawer {
+            Drawer::Parameters => ("parameters_drawer", central.left()),
+            Drawer::Figures => ("figures_drawer", central.right() - width),
+        };
+        egui::Area::new(egui::Id::unique(id))
+            .order(egui::Order::Foreground)
+            .fixed_pos(egui::pos2(x, top))
+            .show(ui.ctx(), |ui| {
+                egui::Frame::popup(ui.style()).show(ui, |ui| {
+                    let inner = egui::vec2(width - 16.0, height - 16.0);
+                    ui.set_min_size(inner);
+                    ui.set_max_size(inner);
+                    ui.horizontal(|ui| {
+                        ui.strong(drawer.title());
+                        ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                            if ui.button("Close").clicked() {
+                                match drawer {
+                                    Drawer::Parameters => self.view.panels.parameters = false,
+                                    Drawer::Figures => self.view.panels.figures = false,
+                                }
+                            }
+                        });
+                    });
+                    ui.separator();
+                    match drawer {
+                        Drawer::Parameters => self.parameters_ui(ui),
+                        Drawer::Figures => self.figures_ui(ui),
+                    }
+                });
+            });
     }
 
     /// The movement's duration in seconds.
@@ -514,11 +668,21 @@ impl SaddlepathApp {
         }
     }
 
-    fn toolbar_ui(&mut self, ui: &mut Ui) {
-        ui.horizontal(|ui| {
+    fn toolbar_ui(&mut self, ui: &mut Ui, layout: Layout) {
+        ui.horizontal_wrapped(|ui| {
             ui.strong("Saddlepath");
-            ui.weak("DMP vs SMP");
+            if layout != Layout::Column {
+                ui.weak("DMP vs SMP");
+            }
             ui.separator();
+            if !layout.parameters_beside() && layout != Layout::Column {
+                ui.toggle_value(&mut self.view.panels.parameters, "Parameters")
+                    .on_hover_text("Open the parameters over the canvas");
+            }
+            if !layout.figures_beside() && layout != Layout::Column {
+                ui.toggle_value(&mut self.view.panels.figures, "Figures")
+                    .on_hover_text("Open the figures over the canvas");
+            }
             let history = self.session.history();
             let (can_undo, can_redo) = (history.can_undo(), history.can_redo());
             if ui
@@ -536,6 +700,17 @@ impl SaddlepathApp {
                 self.session.redo();
             }
             ui.separator();
+            if layout == Layout::Wide {
+                self.file_buttons_ui(ui);
+            } else {
+                ui.menu_button("File", |ui| self.file_buttons_ui(ui));
+            }
+        });
+    }
+
+    /// Export, import, the CSV and PNG downloads and the share link.
+    fn file_buttons_ui(&mut self, ui: &mut Ui) {
+        {
             if ui
                 .button("Export JSON")
                 .on_hover_text("The document: path, goal, parameters, weights")
@@ -578,7 +753,7 @@ impl SaddlepathApp {
             {
                 self.copy_link(ui);
             }
-        });
+        }
     }
 
     fn layers_ui(&mut self, ui: &mut Ui) {
@@ -626,36 +801,53 @@ impl SaddlepathApp {
         }
     }
 
-    fn status_ui(&mut self, ui: &mut Ui) {
-        ui.horizontal(|ui| {
-            match self.session.status() {
-                Status::Info(text) => {
-                    ui.label(text);
-                }
-                Status::Error(text) => {
-                    ui.colored_label(ui.visuals().error_fg_color, format!("Error: {text}"));
-                }
+    fn status_ui(&mut self, ui: &mut Ui, layout: Layout) {
+        let message = |ui: &mut Ui, status: &Status| match status {
+            Status::Info(text) => {
+                ui.label(text);
             }
-            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-                if let Some(p) = self.session.progress() {
-                    progress_ui(ui, &p);
-                }
-                let d = self.session.derived();
-                let ms = self.session.last_update_ms();
-                // Browsers round the clock to 0.1 ms.
-                let update = if ms < 0.1 {
-                    "< 0.1 ms".to_owned()
-                } else {
-                    format!("{ms:.2} ms")
-                };
-                ui.monospace(format!(
-                    "update {update} · rev {} · cost DMP {:.1} SMP {:.1}",
-                    self.session.revision(),
-                    d.dmp.cost.total,
-                    d.smp.cost.total
-                ));
+            Status::Error(text) => {
+                ui.colored_label(ui.visuals().error_fg_color, format!("Error: {text}"));
+            }
+        };
+        if layout == Layout::Wide {
+            ui.horizontal(|ui| {
+                message(ui, self.session.status());
+                ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                    self.status_figures_ui(ui);
+                });
             });
-        });
+        } else {
+            // Narrower windows: the message wraps on its own lines, the figures below it, so
+            // neither runs over the other.
+            ui.add(egui::Label::new(match self.session.status() {
+                Status::Info(text) => egui::RichText::new(text),
+                Status::Error(text) => egui::RichText::new(format!("Error: {text}"))
+                    .color(ui.visuals().error_fg_color),
+            }).wrap());
+            ui.horizontal_wrapped(|ui| self.status_figures_ui(ui));
+        }
+    }
+
+    /// The status bar's figures: progress, the last update's time, the revision and the costs.
+    fn status_figures_ui(&self, ui: &mut Ui) {
+        if let Some(p) = self.session.progress() {
+            progress_ui(ui, &p);
+        }
+        let d = self.session.derived();
+        let ms = self.session.last_update_ms();
+        // Browsers round the clock to 0.1 ms.
+        let update = if ms < 0.1 {
+            "< 0.1 ms".to_owned()
+        } else {
+            format!("{ms:.2} ms")
+        };
+        ui.monospace(format!(
+            "update {update} · rev {} · cost DMP {:.1} SMP {:.1}",
+            self.session.revision(),
+            d.dmp.cost.total,
+            d.smp.cost.total
+        ));
     }
 
     fn report_io(&mut self, result: Result<String, AppError>) {
@@ -880,8 +1072,61 @@ impl SaddlepathApp {
                 "smp": derived.learned_rank(ModelKind::Smp),
             },
             "busy": self.session.is_busy(),
+            "layout": self.view.layout.name(),
+            "canvas_rect": self.view.canvas.rect.map(|r| json!({
+                "x": offset[0] + f64::from(r.min.x) * zoom,
+                "y": offset[1] + f64::from(r.min.y) * zoom,
+                "w": f64::from(r.width()) * zoom,
+                "h": f64::from(r.height()) * zoom,
+            })),
+            "panels": {
+                "parameters": self.view.panels.parameters,
+                "figures": self.view.panels.figures,
+                "column_tab": match self.view.panels.column_tab {
+                    ColumnTab::None => "none",
+                    ColumnTab::Parameters => "parameters",
+                    ColumnTab::Figures => "figures",
+                },
+            },
+            "canvas_view": self.view.canvas.view.map(|m| [m.min[0], m.min[1], m.max[0], m.max[1]]),
+            "touch": self.view.canvas.touch,
         })
         .to_string()
+    }
+}
+
+/// Once a finger is seen: egui's interaction sizes grown for fingers (taller rows and buttons, a
+/// wider reach around widgets), kept from then on so the layout does not jump between inputs.
+fn finger_sized(ctx: &egui::Context) {
+    ctx.all_styles_mut(|style| {
+        style.spacing.interact_size.y = style.spacing.interact_size.y.max(TOUCH_ROW_HEIGHT);
+        style.spacing.button_padding.y = style.spacing.button_padding.y.max(5.0);
+        style.interaction.interact_radius = style.interaction.interact_radius.max(10.0);
+    });
+}
+
+/// The height of a row of widgets once a finger has been seen, in points.
+pub const TOUCH_ROW_HEIGHT: f32 = 28.0;
+
+/// The share of the one-column layout's height the canvas keeps when a panel is open below.
+pub const COLUMN_CANVAS_SHARE: f32 = 0.45;
+
+/// The widest a drawer over the canvas gets, in points.
+pub const DRAWER_WIDTH: f32 = 420.0;
+
+/// A panel shown in a drawer over the canvas.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Drawer {
+    Parameters,
+    Figures,
+}
+
+impl Drawer {
+    fn title(self) -> &'static str {
+        match self {
+            Self::Parameters => "Parameters",
+            Self::Figures => "Figures",
+        }
     }
 }
 
@@ -923,10 +1168,23 @@ impl eframe::App for SaddlepathApp {
             storage.set_string(playback::PREFS_KEY, self.saved_prefs.to_json());
             storage.flush();
         }
+        // Not in the middle of a gesture: a pan or a pinch is saved once, when it ends.
+        let idle = !ui.input(|i| i.pointer.any_down() || i.any_touches());
+        if idle {
+            let prefs = self.view_prefs();
+            if prefs != self.saved_view
+                && let Some(storage) = frame.storage_mut()
+            {
+                self.saved_view = prefs;
+                storage.set_string(layout::VIEW_PREFS_KEY, prefs.to_json());
+                storage.flush();
+            }
+        }
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         self.save_to(storage);
+        storage.set_string(layout::VIEW_PREFS_KEY, self.view_prefs().to_json());
     }
 
     #[cfg(target_arch = "wasm32")]

@@ -12,7 +12,8 @@
 //! - [`session`]: document + derived + history; the one place edits are applied.
 //! - [`live`]: the SMP stepped live by the library's `Runner`, to show a hold.
 //! - [`playback`]: the current time, play/pause, speed and loop (view state, not an edit).
-//! - [`views`]: small egui functions, one per panel and figure.
+//! - [`views`]: small egui functions, one per panel and figure; [`layout`]: which panels stand
+//!   where at each window size, and which the user opened.
 //! - [`app`]: the eframe glue; `web` (wasm32 only): `WebHandle` and the test hook.
 
 pub mod app;
@@ -25,6 +26,7 @@ pub mod export;
 pub mod fig7;
 pub mod fit;
 pub mod format;
+pub mod layout;
 pub mod live;
 pub mod platform;
 pub mod playback;

@@ -32,7 +32,14 @@
 //! - `frame_ms`: the median CPU time of the last 60 frames' update (egui's frame info), in
 //!   milliseconds, or `null` before the first frame;
 //! - `learned_rank`: `{ dmp, smp }`, the numerical rank of each model's last learning problem
-//!   (`null` when the models changed without a learning since), as the panel shows it.
+//!   (`null` when the models changed without a learning since), as the panel shows it;
+//! - `layout`: the arrangement in use, `"wide"`, `"medium"`, `"narrow"` or `"column"`;
+//!   `panels`: `{ parameters, figures, column_tab }`, the drawers open and the column's tab
+//!   (`"none"`, `"parameters"`, `"figures"`);
+//! - `canvas_rect`: `{ x, y, w, h }`, the canvas in CSS pixels relative to the page (`null`
+//!   before the first frame); `canvas_view`: the visible task-space rectangle
+//!   `[min_x, min_y, max_x, max_y]` (pan and zoom, view state); `touch`: whether the last
+//!   pointer input was a touch.
 //!
 //! # The test hook: actions
 //! `play()`, `pause()`, `seek(t)` act as the Play/Pause button and the time slider (view state:

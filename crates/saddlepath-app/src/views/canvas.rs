@@ -15,8 +15,11 @@ use crate::command::{Command, GestureId};
 use crate::session::Session;
 use crate::stroke;
 
-/// Pointer distance (points) within which a handle is grabbed.
+/// Pointer distance (points) within which a handle is grabbed with a mouse.
 pub const GRAB_RADIUS: f32 = 12.0;
+/// Finger distance (points) within which a handle is grabbed by touch: a fingertip covers
+/// about 9 mm, some 35 points, and hides the handle under it.
+pub const TOUCH_GRAB_RADIUS: f32 = 24.0;
 /// The shortest accepted stroke, in screen points.
 pub const MIN_STROKE_POINTS_LENGTH: f32 = 8.0;
 
@@ -43,6 +46,12 @@ pub struct CanvasState {
     /// Where the legend was drawn; it stays there while a drag is in progress, so it does not
     /// jump away from a handle dragged towards it.
     pub legend: Option<Rect>,
+    /// Whether the last pointer input was a touch (handles are grabbed from further away).
+    pub touch: bool,
+    /// The handle whose values are shown (a tap on a handle: the touch form of its tooltip).
+    pub info: Option<(ModelKind, usize)>,
+    /// Whether the press in progress has moved beyond [`TAP_DISTANCE`] (a drag, not a tap).
+    pub press_moved: bool,
 }
 
 /// What a drag on the canvas is doing.
@@ -70,12 +79,51 @@ pub enum Drag {
     Pan,
     /// Drawing a stroke (model-space samples).
     Stroke(Vec<[f64; 2]>),
+    /// Two fingers on the canvas: they pan and zoom the view (never the document) until every
+    /// finger is lifted.
+    Pinch,
+}
+
+/// How far (points) a press may move and still count as a tap, not a drag.
+pub const TAP_DISTANCE: f32 = 6.0;
+
+/// The grab radius for the current pointer: larger under a finger.
+#[must_use]
+pub fn grab_radius(view: &ViewState) -> f32 {
+    if view.canvas.touch {
+        TOUCH_GRAB_RADIUS
+    } else {
+        GRAB_RADIUS
+    }
+}
+
+/// Notes whether this frame's pointer input came from a touch screen: eframe sends a `Touch`
+/// event beside every pointer event it makes from a finger, and none beside the mouse's.
+pub fn note_touch(ui: &Ui, view: &mut ViewState) {
+    let (touch, pointer) = ui.input(|i| {
+        let touch = i.events.iter().any(|e| matches!(e, egui::Event::Touch { .. }));
+        let pointer = i.events.iter().any(|e| {
+            matches!(
+                e,
+                egui::Event::PointerMoved(_) | egui::Event::PointerButton { .. }
+            )
+        });
+        (touch, pointer)
+    });
+    if touch {
+        view.canvas.touch = true;
+    } else if pointer {
+        view.canvas.touch = false;
+    }
 }
 
 /// Draws the canvas and applies what the pointer does to it.
 pub fn canvas_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     let size = ui.available_size().max(Vec2::splat(100.0));
-    let (response, painter) = ui.allocate_painter(size, Sense::click_and_drag());
+    // Drag only, no click: a press is the drag's start at once (a handle follows the first
+    // move), and egui's press-and-hold on a clickable widget (a touch screen's right click)
+    // cannot end a drag that waited still for a moment. A tap is a drag that did not move.
+    let (response, painter) = ui.allocate_painter(size, Sense::drag());
     let rect = response.rect;
     view.canvas.rect = Some(rect);
     painter.rect_filled(rect, 4.0, Color32::from_rgb(252, 252, 250));
@@ -98,26 +146,28 @@ pub fn canvas_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     };
     let mut t = ScreenFromModel::new(model_rect, rect.shrink(8.0));
 
-    // Zoom around the pointer.
-    if response.hovered() {
+    // Two fingers: pan and pinch-zoom the view.
+    let pinch = ui.input(egui::InputState::multi_touch).filter(|m| m.num_touches >= 2);
+    if let Some(m) = pinch
+        && rect.contains(m.center_pos)
+    {
+        match view.canvas.drag.take() {
+            // A one-finger edit in progress keeps what it did (one undo step) and ends.
+            Some(Drag::Handle { .. } | Drag::Goal { .. }) => session.end_gesture(),
+            Some(Drag::Stroke(_) | Drag::Pan | Drag::Pinch) | None => {}
+        }
+        view.canvas.drag = Some(Drag::Pinch);
+        model_rect = zoomed(&t, m.center_pos, m.translation_delta, f64::from(m.zoom_delta));
+        view.canvas.view = Some(model_rect);
+        t = ScreenFromModel::new(model_rect, rect.shrink(8.0));
+    } else if response.hovered() && view.canvas.drag != Some(Drag::Pinch) {
+        // Zoom around the pointer.
         let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
         let factor = f64::from(zoom) * (f64::from(scroll) / 400.0).exp();
         if (factor - 1.0).abs() > 1e-6
             && let Some(p) = response.hover_pos()
         {
-            let anchor = t.model(p);
-            let visible = t.visible();
-            let scale = |v: f64, a: f64| a + (v - a) / factor;
-            model_rect = ModelRect {
-                min: [
-                    scale(visible.min[0], anchor[0]),
-                    scale(visible.min[1], anchor[1]),
-                ],
-                max: [
-                    scale(visible.max[0], anchor[0]),
-                    scale(visible.max[1], anchor[1]),
-                ],
-            };
+            model_rect = zoomed(&t, p, Vec2::ZERO, factor);
             view.canvas.view = Some(model_rect);
             t = ScreenFromModel::new(model_rect, rect.shrink(8.0));
         }
@@ -172,6 +222,7 @@ pub fn canvas_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
         .filter(|h| rect.contains(h.pos))
         .collect();
 
+    info_ui(ui, session, view, rect);
     if let Some(h) = hovered {
         if view.canvas.drag.is_none() {
             let idle = !super::ever_active(session, view)
@@ -182,6 +233,26 @@ pub fn canvas_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
         }
     } else if view.tool == Tool::Draw {
         response.on_hover_cursor(egui::CursorIcon::Crosshair);
+    }
+}
+
+/// The view after the fingers' centre moved by `moved` to `centre` and the view was zoomed by
+/// `factor` around it: what was under the centre stays under it, `factor` times larger (the
+/// scroll wheel's zoom is the same with nothing moved).
+#[must_use]
+pub fn zoomed(t: &ScreenFromModel, centre: Pos2, moved: Vec2, factor: f64) -> ModelRect {
+    let factor = if factor.is_finite() && factor > 0.0 {
+        factor
+    } else {
+        1.0
+    };
+    let anchor = t.model(centre - moved);
+    let here = t.model(centre);
+    let visible = t.visible();
+    let map = |v: f64, d: usize| anchor[d] + (v - here[d]) / factor;
+    ModelRect {
+        min: [map(visible.min[0], 0), map(visible.min[1], 1)],
+        max: [map(visible.max[0], 0), map(visible.max[1], 1)],
     }
 }
 
@@ -255,12 +326,12 @@ fn handle_positions(
     out
 }
 
-fn nearest_handle(handles: &[HandleOnScreen], pos: Pos2) -> Option<HandleOnScreen> {
-    // Topmost (drawn last) wins among those within reach; SMP handles are drawn above DMP ones.
+fn nearest_handle(handles: &[HandleOnScreen], pos: Pos2, radius: f32) -> Option<HandleOnScreen> {
+    // The nearest within reach; on a tie the topmost (drawn last: SMP handles above DMP ones).
     handles
         .iter()
         .rev()
-        .filter(|h| h.pos.distance(pos) <= GRAB_RADIUS)
+        .filter(|h| h.pos.distance(pos) <= radius)
         .min_by(|a, b| a.pos.distance(pos).total_cmp(&b.pos.distance(pos)))
         .copied()
 }
@@ -276,16 +347,50 @@ fn hovered_handle(
             .find(|h| h.model == *model && h.kernel == *kernel)
             .copied();
     }
-    if view.tool == Tool::Draw {
+    if view.tool == Tool::Draw || view.canvas.touch {
+        // A finger does not hover: a tap shows a handle's values instead.
         return None;
     }
     response
         .hover_pos()
-        .and_then(|p| nearest_handle(handles, p))
+        .and_then(|p| nearest_handle(handles, p, GRAB_RADIUS))
 }
 
-fn near_goal(session: &Session, t: &ScreenFromModel, pos: Pos2) -> bool {
-    t.screen(session.document().goal()).distance(pos) <= GRAB_RADIUS
+fn near_goal(session: &Session, t: &ScreenFromModel, pos: Pos2, radius: f32) -> bool {
+    t.screen(session.document().goal()).distance(pos) <= radius
+}
+
+/// What the press at `origin` grabs: a handle, else the goal, else the view (or, drawing, a new
+/// stroke). Hit-tested at the press itself, against the handles drawn this frame: not where
+/// the pointer is once it has moved, and never through a hover that a finger does not have.
+fn grab(
+    session: &Session,
+    view: &mut ViewState,
+    t: &ScreenFromModel,
+    handles: &[HandleOnScreen],
+    origin: Pos2,
+) -> Drag {
+    let pointer = t.model(origin);
+    let radius = grab_radius(view);
+    if view.tool == Tool::Draw {
+        Drag::Stroke(vec![pointer])
+    } else if let Some(h) = nearest_handle(handles, origin, radius) {
+        let p = session.document().handle(h.model, h.kernel);
+        Drag::Handle {
+            model: h.model,
+            kernel: h.kernel,
+            gesture: view.new_gesture(),
+            offset: [p[0] - pointer[0], p[1] - pointer[1]],
+        }
+    } else if near_goal(session, t, origin, radius) {
+        let g = session.document().goal();
+        Drag::Goal {
+            gesture: view.new_gesture(),
+            offset: [g[0] - pointer[0], g[1] - pointer[1]],
+        }
+    } else {
+        Drag::Pan
+    }
 }
 
 fn handle_input(
@@ -296,33 +401,22 @@ fn handle_input(
     t: &ScreenFromModel,
     handles: &[HandleOnScreen],
 ) {
-    if response.drag_started() {
-        let origin = ui
-            .input(|i| i.pointer.press_origin())
-            .or_else(|| response.interact_pointer_pos());
-        if let Some(origin) = origin {
-            let pointer = t.model(origin);
-            view.canvas.drag = Some(if view.tool == Tool::Draw {
-                Drag::Stroke(vec![pointer])
-            } else if let Some(h) = nearest_handle(handles, origin) {
-                let p = session.document().handle(h.model, h.kernel);
-                Drag::Handle {
-                    model: h.model,
-                    kernel: h.kernel,
-                    gesture: view.new_gesture(),
-                    offset: [p[0] - pointer[0], p[1] - pointer[1]],
-                }
-            } else if near_goal(session, t, origin) {
-                let g = session.document().goal();
-                Drag::Goal {
-                    gesture: view.new_gesture(),
-                    offset: [g[0] - pointer[0], g[1] - pointer[1]],
-                }
-            } else {
-                Drag::Pan
-            });
-        }
+    let origin = ui.input(|i| i.pointer.press_origin());
+    if response.drag_started()
+        && view.canvas.drag != Some(Drag::Pinch)
+        && let Some(origin) = origin.or_else(|| response.interact_pointer_pos())
+    {
+        view.canvas.drag = Some(grab(session, view, t, handles, origin));
+        view.canvas.press_moved = false;
     }
+    // Moved beyond a tap since the press: a handle or the goal follows only then, so a tap is
+    // no edit.
+    if let (Some(o), Some(p)) = (origin, response.interact_pointer_pos())
+        && o.distance(p) > TAP_DISTANCE
+    {
+        view.canvas.press_moved = true;
+    }
+    let moved = view.canvas.press_moved;
     if response.dragged()
         && let Some(pos) = response.interact_pointer_pos()
     {
@@ -333,7 +427,7 @@ fn handle_input(
                 kernel,
                 gesture,
                 offset,
-            }) => {
+            }) if moved => {
                 let point = [pointer[0] + offset[0], pointer[1] + offset[1]];
                 let command = Command::SetHandle {
                     model: *model,
@@ -344,7 +438,7 @@ fn handle_input(
                 // line says why.
                 session.apply(command, Some(*gesture)).ok();
             }
-            Some(Drag::Goal { gesture, offset }) => {
+            Some(Drag::Goal { gesture, offset }) if moved => {
                 let goal = [pointer[0] + offset[0], pointer[1] + offset[1]];
                 session.apply(Command::SetGoal(goal), Some(*gesture)).ok();
             }
@@ -358,19 +452,32 @@ fn handle_input(
                 }
             }
             Some(Drag::Stroke(samples)) if samples.len() < 50_000 => samples.push(pointer),
-            Some(Drag::Stroke(_)) | None => {}
+            Some(
+                Drag::Handle { .. } | Drag::Goal { .. } | Drag::Stroke(_) | Drag::Pinch,
+            )
+            | None => {}
         }
     }
     if response.drag_stopped() {
+        let tap = !moved;
         match view.canvas.drag.take() {
+            Some(Drag::Handle { model, kernel, .. }) if tap => {
+                // A tap on a handle shows (or hides) its values: the touch form of the tooltip.
+                session.end_gesture();
+                view.canvas.info = if view.canvas.info == Some((model, kernel)) {
+                    None
+                } else {
+                    Some((model, kernel))
+                };
+            }
             Some(Drag::Handle { .. } | Drag::Goal { .. }) => session.end_gesture(),
-            Some(Drag::Stroke(samples)) => finish_stroke(session, &samples, t),
-            Some(Drag::Pan) | None => {}
+            Some(Drag::Stroke(samples)) => {
+                // A tap with no movement is refused by the resampling: the status line says why.
+                finish_stroke(session, &samples, t);
+            }
+            Some(Drag::Pan) if tap => view.canvas.info = None,
+            Some(Drag::Pan | Drag::Pinch) | None => {}
         }
-    } else if response.clicked() && view.tool == Tool::Draw {
-        // A click with no movement: say why nothing happened.
-        let p = response.interact_pointer_pos().map(|p| t.model(p));
-        finish_stroke(session, &p.into_iter().collect::<Vec<_>>(), t);
     }
 }
 
@@ -830,9 +937,11 @@ fn paint_legend(painter: &egui::Painter, bg: Rect, view: &ViewState) {
         },
         "SMP saddle · DMP weight",
     );
-    let hint = match view.tool {
-        Tool::Edit => "drag handles · drag empty to pan · scroll to zoom",
-        Tool::Draw => "draw a path with the pointer",
+    let hint = match (view.tool, view.canvas.touch) {
+        (Tool::Edit, false) => "drag handles · drag empty to pan · scroll to zoom",
+        (Tool::Edit, true) => "drag handles · tap one for its values · pinch to zoom",
+        (Tool::Draw, false) => "draw a path with the pointer",
+        (Tool::Draw, true) => "draw a path with a finger · two fingers pan",
     };
     painter.text(
         origin + Vec2::new(0.0, row),
@@ -841,6 +950,48 @@ fn paint_legend(painter: &egui::Painter, bg: Rect, view: &ViewState) {
         FontId::proportional(9.5),
         Color32::from_gray(110),
     );
+}
+
+/// The values of the handle a tap chose, beside it (the touch form of the hover tooltip), until
+/// another tap.
+fn info_ui(ui: &Ui, session: &Session, view: &mut ViewState, canvas: Rect) {
+    let Some((model, kernel)) = view.canvas.info else {
+        return;
+    };
+    let Some(h) = view
+        .canvas
+        .handles
+        .iter()
+        .find(|h| h.model == model && h.kernel == kernel)
+        .copied()
+    else {
+        view.canvas.info = None;
+        return;
+    };
+    let idle = !super::ever_active(session, view)
+        .get(kernel)
+        .copied()
+        .unwrap_or(true);
+    // Beside the handle, on the side with more room, so the finger does not cover it.
+    let right = h.pos.x < canvas.center().x;
+    let (pivot, at) = if right {
+        (Align2::LEFT_TOP, h.pos + Vec2::new(TOUCH_GRAB_RADIUS, 8.0))
+    } else {
+        (Align2::RIGHT_TOP, h.pos + Vec2::new(-TOUCH_GRAB_RADIUS, 8.0))
+    };
+    egui::Area::new(egui::Id::unique("handle_info"))
+        .order(egui::Order::Foreground)
+        .pivot(pivot)
+        .fixed_pos(at)
+        .constrain_to(canvas)
+        .interactable(false)
+        .show(ui.ctx(), |ui| {
+            egui::Frame::popup(ui.style()).show(ui, |ui| {
+                ui.set_max_width((canvas.width() - 24.0).min(360.0));
+                handle_tooltip(ui, session, h, idle);
+                ui.weak("Tap the handle again to hide this.");
+            });
+        });
 }
 
 fn handle_tooltip(ui: &mut Ui, session: &Session, h: HandleOnScreen, idle: bool) {

@@ -147,6 +147,12 @@ pub struct ViewState {
     pub live: Option<crate::live::LiveRun>,
     /// Set by the Hold/Release button; the app acts on it after the frame's widgets.
     pub hold_requested: bool,
+    /// The layout of this frame (chosen from the window's size).
+    pub layout: crate::layout::Layout,
+    /// Which panels are open (saved with the view preferences).
+    pub panels: crate::layout::Panels,
+    /// The timeline's height last frame, in points (the one-column layout shares out the rest).
+    pub timeline_height: f32,
 }
 
 impl ViewState {

@@ -17,8 +17,14 @@ use saddlepath::TimingChoice;
 /// The strip's height in points.
 pub const STRIP_HEIGHT: f32 = 30.0;
 
+/// The strip's height in points once a finger has been seen.
+pub const TOUCH_STRIP_HEIGHT: f32 = 40.0;
+
 /// Pointer distance (points) within which a segment boundary is grabbed.
 pub const BOUNDARY_GRAB: f32 = 5.0;
+
+/// Finger distance (points) within which a segment boundary is grabbed.
+pub const TOUCH_BOUNDARY_GRAB: f32 = 14.0;
 
 /// One segment of the strip: `saddle` has the largest activation from `start_s` to `end_s`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -168,9 +174,24 @@ pub fn active_at(dominant: &[usize], sample: usize) -> usize {
 }
 
 /// Play/pause, the time slider, speed, loop and the current values.
-pub fn transport_ui(ui: &mut Ui, session: &Session, view: &mut ViewState) {
+/// Below the desktop layout the row wraps, the slider on a line of its own when the row is
+/// narrow.
+pub fn transport_ui(
+    ui: &mut Ui,
+    session: &Session,
+    view: &mut ViewState,
+    layout: crate::layout::Layout,
+) {
     let duration = session.document().params.model.system.duration_secs();
-    ui.horizontal(|ui| {
+    let wide = layout == crate::layout::Layout::Wide;
+    let row = |ui: &mut Ui, add: &mut dyn FnMut(&mut Ui)| {
+        if wide {
+            ui.horizontal(|ui| add(ui));
+        } else {
+            ui.horizontal_wrapped(|ui| add(ui));
+        }
+    };
+    row(ui, &mut |ui: &mut Ui| {
         let playing = view.playback.playing;
         if ui
             .button(if playing { "Pause" } else { "Play" })
@@ -192,7 +213,12 @@ pub fn transport_ui(ui: &mut Ui, session: &Session, view: &mut ViewState) {
         }
         ui.add_space(4.0);
         let mut t = view.playback.time_s;
-        let slider_width = (ui.available_width() - 260.0).max(120.0);
+        let slider_width = if wide || ui.available_width() >= 520.0 {
+            (ui.available_width() - 260.0).max(120.0)
+        } else {
+            // Its own line: the whole width less the margins.
+            (ui.max_rect().width() - 24.0).max(120.0)
+        };
         ui.spacing_mut().slider_width = slider_width;
         let response = ui
             .add(
@@ -268,7 +294,9 @@ pub fn strip_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     let runs = runs(&session.derived().smp.dominant, system.dt_secs);
     let width = ui.available_width().max(100.0);
     let (response, painter) =
-        ui.allocate_painter(Vec2::new(width, STRIP_HEIGHT), Sense::click_and_drag());
+        // Drag only (a tap is a drag that did not move): a press scrubs at once, and egui's
+        // press-and-hold on a clickable widget (a touch screen's right click) cannot end it.
+        ui.allocate_painter(Vec2::new(width, strip_height(view)), Sense::drag());
     let rect = response.rect;
     view.timeline.rect = Some(rect);
     let x_of = |t: f64| rect.left() + (t / duration.max(1e-9)) as f32 * rect.width();
@@ -315,9 +343,15 @@ pub fn strip_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
         [pos2(x, rect.top() - 3.0), pos2(x, rect.bottom() + 3.0)],
         Stroke::new(2.0, Color32::BLACK),
     );
+    let origin = ui.input(|i| i.pointer.press_origin());
+    let grab = if view.canvas.touch {
+        TOUCH_BOUNDARY_GRAB
+    } else {
+        BOUNDARY_GRAB
+    };
     if response.drag_started()
-        && let Some(origin) = ui.input(|i| i.pointer.press_origin())
-        && let Some((saddle, bx)) = boundary_near(&view.timeline, origin)
+        && let Some(origin) = origin
+        && let Some((saddle, bx)) = boundary_within(&view.timeline, origin, grab)
         && let Some(base) = base_dwells(session, view)
     {
         view.timeline.drag = Some(BoundaryDrag {
@@ -368,15 +402,20 @@ pub fn strip_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     {
         ui.ctx().set_cursor_icon(egui::CursorIcon::ResizeHorizontal);
     }
+    // A tap: released within a few points of the press.
+    let tapped = response.drag_stopped()
+        && origin
+            .zip(response.interact_pointer_pos())
+            .is_some_and(|(o, p)| o.distance(p) <= super::canvas::TAP_DISTANCE);
     if !boundary_drag
-        && (response.clicked() || response.dragged())
+        && (tapped || response.dragged())
         && let Some(p) = response.interact_pointer_pos()
     {
-        // Scrub: the time follows the pointer; a click also selects the saddle under it.
+        // Scrub: the time follows the pointer; a tap also selects the saddle under it.
         let t = t_of(p.x);
         view.playback.pause();
         view.playback.seek(t, duration);
-        if response.clicked() {
+        if tapped {
             view.timeline.selected = runs
                 .iter()
                 .find(|r| r.start_s <= t && t <= r.end_s)
@@ -403,7 +442,7 @@ pub fn strip_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
 pub fn saddle_editor_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     let k = session.document().params.model.kernels;
     let timing = session.document().params.model.smp.timing.clone();
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         ui.label(format!("SMP timing: {}", crate::timing::label(&timing)));
         if ui
             .selectable_label(
@@ -511,6 +550,22 @@ pub fn list_saddles(saddles: &[usize]) -> String {
 /// The screen x of the boundary nearest `pos` within [`BOUNDARY_GRAB`], with the saddle ending there.
 #[must_use]
 pub fn boundary_near(state: &TimelineState, pos: Pos2) -> Option<(usize, f32)> {
+    boundary_within(state, pos, BOUNDARY_GRAB)
+}
+
+/// The strip's height: taller once a finger has been seen.
+#[must_use]
+pub fn strip_height(view: &ViewState) -> f32 {
+    if view.canvas.touch {
+        TOUCH_STRIP_HEIGHT
+    } else {
+        STRIP_HEIGHT
+    }
+}
+
+/// As [`boundary_near`], within `grab` points.
+#[must_use]
+pub fn boundary_within(state: &TimelineState, pos: Pos2, grab: f32) -> Option<(usize, f32)> {
     let rect = state.rect?;
     if !rect.expand(3.0).contains(pos) {
         return None;
@@ -518,7 +573,7 @@ pub fn boundary_near(state: &TimelineState, pos: Pos2) -> Option<(usize, f32)> {
     state
         .boundaries
         .iter()
-        .filter(|(_, x)| (x - pos.x).abs() <= BOUNDARY_GRAB)
+        .filter(|(_, x)| (x - pos.x).abs() <= grab)
         .min_by(|a, b| (a.1 - pos.x).abs().total_cmp(&(b.1 - pos.x).abs()))
         .copied()
 }
