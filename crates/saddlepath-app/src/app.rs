@@ -307,7 +307,14 @@ impl SaddlepathApp {
 
     /// The parameter panel's contents (beside the canvas, in a drawer or in the column's tab).
     fn parameters_ui(&mut self, ui: &mut Ui) {
-        egui::ScrollArea::vertical()
+        // Beside the canvas the panel's own width holds it; elsewhere a row wider than the
+        // drawer or the column scrolls instead of widening the layout.
+        let scroll = if self.view.layout.parameters_beside() {
+            egui::ScrollArea::vertical()
+        } else {
+            egui::ScrollArea::both().auto_shrink([false, false])
+        };
+        scroll
             .id_salt("parameters_scroll")
             .show(ui, |ui| {
                 views::params::params_ui(ui, &mut self.session, &mut self.view);

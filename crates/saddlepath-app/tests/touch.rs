@@ -10,6 +10,7 @@ use egui_kittest::Harness;
 use saddlepath::ModelKind;
 use saddlepath_app::SaddlepathApp;
 use saddlepath_app::session::Session;
+use saddlepath_app::views::transform::ScreenFromModel;
 
 /// A harness of `size` points. Each `run` is up to four frames of a quarter second, so a finger
 /// that rests on a handle between events rests there a second: longer than egui's press-and-hold
@@ -175,7 +176,16 @@ fn two_fingers_pinch_and_pan_the_view_not_the_document() {
     let mut h = harness(PHONE);
     let rect = h.state().view().canvas.rect.expect("the canvas");
     let (c, revision) = (rect.center(), h.state().session().revision());
-    let spread = |h: &Harness<'_, SaddlepathApp>| smp_handle(h, 0).distance(smp_handle(h, 5));
+    // A first tap: the app sees a finger and grows its rows (the canvas shrinks a little).
+    finger_down(&mut h, c);
+    finger_up(&mut h, c);
+    let c = h.state().view().canvas.rect.expect("the canvas").center();
+    // Points per task-space unit.
+    let spread = |h: &Harness<'_, SaddlepathApp>| {
+        let canvas = &h.state().view().canvas;
+        let (view, rect) = (canvas.view.expect("a view"), canvas.rect.expect("the canvas"));
+        ScreenFromModel::new(view, rect.shrink(8.0)).scale
+    };
     let before = spread(&h);
     // Fingers 60 points apart move to 120 apart: twice the size.
     let a = [c - Vec2::new(30.0, 0.0), c + Vec2::new(30.0, 0.0)];
@@ -183,7 +193,11 @@ fn two_fingers_pinch_and_pan_the_view_not_the_document() {
     two_fingers(&mut h, a, b, 6);
     let ratio = spread(&h) / before;
     assert!((ratio - 2.0).abs() < 0.2, "zoomed in about 2x: {ratio}");
-    assert_eq!(h.state().session().revision(), revision, "the document did not change");
+    assert_eq!(
+        h.state().session().revision(),
+        revision,
+        "the document did not change"
+    );
     // Both fingers move 50 points right: the view pans.
     let before = h.state().view().canvas.view.expect("a view");
     let shift = Vec2::new(50.0, 0.0);
@@ -206,16 +220,25 @@ fn one_finger_drags_a_timeline_boundary_and_scrubs() {
     finger_drag(&mut h, egui::pos2(x, y), Vec2::new(25.0, 0.0), 5);
     assert!(h.state().session().revision() > revision, "one edit");
     assert!(dwell(&h) > before + 0.1, "dwell {before} -> {}", dwell(&h));
-    // Scrub: a finger on a segment, moved along the strip.
+    // Scrub: a finger on a segment, moved along the strip (taller now a finger was seen).
+    h.state_mut().session_mut().finish().expect("the design finishes");
+    h.run();
     let rect = h.state().view().timeline.rect.expect("the strip");
-    let revision = h.state().session().revision();
-    let from = egui::pos2(rect.left() + rect.width() * 0.15, y);
-    finger_drag(&mut h, from, Vec2::new(rect.width() * 0.5, 0.0), 5);
+    let (y, revision) = (rect.center().y, h.state().session().revision());
+    let b = h.state().view().timeline.boundaries.clone();
+    // From the middle of one segment to the middle of another, away from every boundary.
+    let from = egui::pos2(0.5 * (b[0].1 + b[1].1), y);
+    let to = 0.5 * (b[2].1 + b[3].1);
+    finger_drag(&mut h, from, Vec2::new(to - from.x, 0.0), 5);
     let t = h.state().view().playback.time_s;
     assert!(
-        (t - 6.5).abs() < 0.3,
-        "scrubbed to {t}; {:?} {from:?}",
-        h.state().view().timeline
+        rect.right() <= PHONE.x,
+        "the strip fits the window: {rect:?}"
+    );
+    let expected = f64::from((to - rect.left()) / rect.width()) * 10.0;
+    assert!(
+        (t - expected).abs() < 0.05,
+        "scrubbed to {t}, expected {expected}"
     );
     assert_eq!(h.state().session().revision(), revision, "scrubbing is no edit");
 }

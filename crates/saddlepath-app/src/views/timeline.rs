@@ -216,8 +216,10 @@ pub fn transport_ui(
         let slider_width = if wide || ui.available_width() >= 520.0 {
             (ui.available_width() - 260.0).max(120.0)
         } else {
-            // Its own line: the whole width less the margins.
-            (ui.max_rect().width() - 24.0).max(120.0)
+            // Its own line (a slider is not wrapped by itself: it is wider than it says), the
+            // whole width less the margins.
+            ui.end_row();
+            (ui.max_rect().width() - 16.0).max(100.0)
         };
         ui.spacing_mut().slider_width = slider_width;
         let response = ui
