@@ -130,10 +130,18 @@ impl SaddlepathApp {
             app.view.playback.prefs = prefs;
             app.saved_prefs = prefs;
         }
-        if let Some(text) = cc.storage.and_then(|s| s.get_string(layout::VIEW_PREFS_KEY)) {
+        if let Some(text) = cc
+            .storage
+            .and_then(|s| s.get_string(layout::VIEW_PREFS_KEY))
+        {
             let prefs = ViewPrefs::from_json(&text);
             app.restore_view(prefs);
             app.saved_view = prefs;
+        }
+        if platform::has_touch_screen() {
+            // Sized for fingers from the first frame, so a first touch moves nothing under it.
+            app.view.finger_sized = true;
+            finger_sized(&cc.egui_ctx);
         }
         app.ctx = Some(cc.egui_ctx.clone());
         app
@@ -255,9 +263,9 @@ impl SaddlepathApp {
         self.view.refresh_timing(&self.session);
         self.receive_files(ui);
         self.receive_screenshot(ui);
-        let was_touch = self.view.canvas.touch;
         views::canvas::note_touch(ui, &mut self.view);
-        if self.view.canvas.touch && !was_touch {
+        if self.view.canvas.touch && !self.view.finger_sized {
+            self.view.finger_sized = true;
             finger_sized(ui.ctx());
         }
         let layout = Layout::for_window(ui.ctx().content_rect().size());
@@ -288,8 +296,7 @@ impl SaddlepathApp {
             })
             .response
             .rect;
-        if !layout.parameters_beside() && layout != Layout::Column && self.view.panels.parameters
-        {
+        if !layout.parameters_beside() && layout != Layout::Column && self.view.panels.parameters {
             self.drawer_ui(ui, central, Drawer::Parameters);
         }
         if !layout.figures_beside() && layout != Layout::Column && self.view.panels.figures {
@@ -314,11 +321,9 @@ impl SaddlepathApp {
         } else {
             egui::ScrollArea::both().auto_shrink([false, false])
         };
-        scroll
-            .id_salt("parameters_scroll")
-            .show(ui, |ui| {
-                views::params::params_ui(ui, &mut self.session, &mut self.view);
-            });
+        scroll.id_salt("parameters_scroll").show(ui, |ui| {
+            views::params::params_ui(ui, &mut self.session, &mut self.view);
+        });
     }
 
     /// The timeline under the canvas: transport, the strip, the selected saddle's timing.
@@ -827,11 +832,14 @@ impl SaddlepathApp {
         } else {
             // Narrower windows: the message wraps on its own lines, the figures below it, so
             // neither runs over the other.
-            ui.add(egui::Label::new(match self.session.status() {
-                Status::Info(text) => egui::RichText::new(text),
-                Status::Error(text) => egui::RichText::new(format!("Error: {text}"))
-                    .color(ui.visuals().error_fg_color),
-            }).wrap());
+            ui.add(
+                egui::Label::new(match self.session.status() {
+                    Status::Info(text) => egui::RichText::new(text),
+                    Status::Error(text) => egui::RichText::new(format!("Error: {text}"))
+                        .color(ui.visuals().error_fg_color),
+                })
+                .wrap(),
+            );
             ui.horizontal_wrapped(|ui| self.status_figures_ui(ui));
         }
     }
@@ -1102,8 +1110,9 @@ impl SaddlepathApp {
     }
 }
 
-/// Once a finger is seen: egui's interaction sizes grown for fingers (taller rows and buttons, a
-/// wider reach around widgets), kept from then on so the layout does not jump between inputs.
+/// On a touch screen (or once a finger is seen): egui's interaction sizes grown for fingers
+/// (taller rows and buttons, a wider reach around widgets), kept from then on so the layout does
+/// not jump between inputs.
 fn finger_sized(ctx: &egui::Context) {
     ctx.all_styles_mut(|style| {
         style.spacing.interact_size.y = style.spacing.interact_size.y.max(TOUCH_ROW_HEIGHT);

@@ -196,12 +196,7 @@ mod tests {
 
     #[test]
     fn only_the_wide_layout_keeps_both_panels_beside_the_canvas() {
-        let all = [
-            Layout::Wide,
-            Layout::Medium,
-            Layout::Narrow,
-            Layout::Column,
-        ];
+        let all = [Layout::Wide, Layout::Medium, Layout::Narrow, Layout::Column];
         let beside: Vec<(bool, bool)> = all
             .iter()
             .map(|l| (l.parameters_beside(), l.figures_beside()))

@@ -82,6 +82,20 @@ pub fn clear_url_fragment() {
     web::clear_hash();
 }
 
+/// Whether the device has a touch screen (the browser's `navigator.maxTouchPoints`; never on
+/// the desktop build), so the app is sized for fingers from its first frame.
+#[must_use]
+pub fn has_touch_screen() -> bool {
+    #[cfg(target_arch = "wasm32")]
+    {
+        web_sys::window().is_some_and(|w| w.navigator().max_touch_points() > 0)
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        false
+    }
+}
+
 /// True where [`pick_file`] works (the browser).
 #[must_use]
 pub fn can_pick_files() -> bool {

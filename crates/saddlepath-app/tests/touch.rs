@@ -55,7 +55,10 @@ fn finger_down(h: &mut Harness<'_, SaddlepathApp>, pos: Pos2) {
 }
 
 fn finger_move(h: &mut Harness<'_, SaddlepathApp>, pos: Pos2) {
-    frame(h, [Event::PointerMoved(pos), touch(1, TouchPhase::Move, pos)]);
+    frame(
+        h,
+        [Event::PointerMoved(pos), touch(1, TouchPhase::Move, pos)],
+    );
 }
 
 fn finger_up(h: &mut Harness<'_, SaddlepathApp>, pos: Pos2) {
@@ -122,10 +125,18 @@ fn one_finger_drags_a_saddle_every_time() {
     for size in [DESKTOP, PHONE] {
         let mut h = harness(size);
         for kernel in 0..6 {
-            let before = h.state().session().document().handle(ModelKind::Smp, kernel);
+            let before = h
+                .state()
+                .session()
+                .document()
+                .handle(ModelKind::Smp, kernel);
             let from = smp_handle(&h, kernel);
             finger_drag(&mut h, from, Vec2::new(0.0, -30.0), 10);
-            let after = h.state().session().document().handle(ModelKind::Smp, kernel);
+            let after = h
+                .state()
+                .session()
+                .document()
+                .handle(ModelKind::Smp, kernel);
             assert!(
                 after[1] > before[1] + 1e-3,
                 "{size:?}, try {kernel}: saddle {kernel} went from {before:?} to {after:?}"
@@ -142,7 +153,10 @@ fn a_finger_beside_a_saddle_still_grabs_it_and_a_mouse_there_does_not() {
     let before = h.state().session().document().handle(ModelKind::Smp, 4);
     finger_drag(&mut h, from, Vec2::new(0.0, 30.0), 6);
     let after = h.state().session().document().handle(ModelKind::Smp, 4);
-    assert!(after[1] < before[1] - 1e-3, "18 points off, a finger grabs it");
+    assert!(
+        after[1] < before[1] - 1e-3,
+        "18 points off, a finger grabs it"
+    );
     let mut m = harness(DESKTOP);
     let from = smp_handle(&m, 4) + Vec2::new(18.0, 0.0);
     let revision = m.state().session().revision();
@@ -153,7 +167,11 @@ fn a_finger_beside_a_saddle_still_grabs_it_and_a_mouse_there_does_not() {
     m.drop_at(from + Vec2::new(0.0, 30.0));
     m.run();
     let doc = m.state().session().document();
-    assert_eq!(doc.handle(ModelKind::Smp, 4), before, "a mouse pans instead");
+    assert_eq!(
+        doc.handle(ModelKind::Smp, 4),
+        before,
+        "a mouse pans instead"
+    );
     assert_eq!(m.state().session().revision(), revision);
 }
 
@@ -183,7 +201,10 @@ fn two_fingers_pinch_and_pan_the_view_not_the_document() {
     // Points per task-space unit.
     let spread = |h: &Harness<'_, SaddlepathApp>| {
         let canvas = &h.state().view().canvas;
-        let (view, rect) = (canvas.view.expect("a view"), canvas.rect.expect("the canvas"));
+        let (view, rect) = (
+            canvas.view.expect("a view"),
+            canvas.rect.expect("the canvas"),
+        );
         ScreenFromModel::new(view, rect.shrink(8.0)).scale
     };
     let before = spread(&h);
@@ -203,7 +224,10 @@ fn two_fingers_pinch_and_pan_the_view_not_the_document() {
     let shift = Vec2::new(50.0, 0.0);
     two_fingers(&mut h, a, [a[0] + shift, a[1] + shift], 5);
     let after = h.state().view().canvas.view.expect("a view");
-    assert!(after.min[0] < before.min[0], "panned: {before:?} -> {after:?}");
+    assert!(
+        after.min[0] < before.min[0],
+        "panned: {before:?} -> {after:?}"
+    );
     assert_eq!(h.state().session().revision(), revision, "still no edit");
 }
 
@@ -221,7 +245,10 @@ fn one_finger_drags_a_timeline_boundary_and_scrubs() {
     assert!(h.state().session().revision() > revision, "one edit");
     assert!(dwell(&h) > before + 0.1, "dwell {before} -> {}", dwell(&h));
     // Scrub: a finger on a segment, moved along the strip (taller now a finger was seen).
-    h.state_mut().session_mut().finish().expect("the design finishes");
+    h.state_mut()
+        .session_mut()
+        .finish()
+        .expect("the design finishes");
     h.run();
     let rect = h.state().view().timeline.rect.expect("the strip");
     let (y, revision) = (rect.center().y, h.state().session().revision());
@@ -240,7 +267,11 @@ fn one_finger_drags_a_timeline_boundary_and_scrubs() {
         (t - expected).abs() < 0.05,
         "scrubbed to {t}, expected {expected}"
     );
-    assert_eq!(h.state().session().revision(), revision, "scrubbing is no edit");
+    assert_eq!(
+        h.state().session().revision(),
+        revision,
+        "scrubbing is no edit"
+    );
 }
 
 #[test]
@@ -249,7 +280,10 @@ fn one_finger_drags_the_goal() {
     let before = h.state().session().document().goal();
     let at = h.state().view().canvas.goal.expect("the goal");
     finger_drag(&mut h, at, Vec2::new(30.0, 0.0), 5);
-    h.state_mut().session_mut().finish().expect("the re-learning finishes");
+    h.state_mut()
+        .session_mut()
+        .finish()
+        .expect("the re-learning finishes");
     let after = h.state().session().document().goal();
     assert!(after[0] > before[0] + 1e-3, "goal {before:?} -> {after:?}");
 }

@@ -52,6 +52,8 @@ pub struct CanvasState {
     pub info: Option<(ModelKind, usize)>,
     /// Whether the press in progress has moved beyond [`TAP_DISTANCE`] (a drag, not a tap).
     pub press_moved: bool,
+    /// The fingers down, for a two-finger pan and pinch.
+    pub pinch: Pinch,
 }
 
 /// What a drag on the canvas is doing.
@@ -98,22 +100,75 @@ pub fn grab_radius(view: &ViewState) -> f32 {
 }
 
 /// Notes whether this frame's pointer input came from a touch screen: eframe sends a `Touch`
-/// event beside every pointer event it makes from a finger, and none beside the mouse's.
+/// event beside every pointer event it makes from a finger, and none beside the mouse's. Only a
+/// mouse press turns it back (a browser may move its mouse pointer after a tap). The fingers on
+/// the screen are followed for a two-finger pan and pinch ([`Pinch`]).
 pub fn note_touch(ui: &Ui, view: &mut ViewState) {
-    let (touch, pointer) = ui.input(|i| {
-        let touch = i.events.iter().any(|e| matches!(e, egui::Event::Touch { .. }));
-        let pointer = i.events.iter().any(|e| {
-            matches!(
-                e,
-                egui::Event::PointerMoved(_) | egui::Event::PointerButton { .. }
-            )
-        });
-        (touch, pointer)
-    });
+    let events = ui.input(|i| i.events.clone());
+    let touch = events
+        .iter()
+        .any(|e| matches!(e, egui::Event::Touch { .. }));
+    let press = events
+        .iter()
+        .any(|e| matches!(e, egui::Event::PointerButton { pressed: true, .. }));
     if touch {
         view.canvas.touch = true;
-    } else if pointer {
+    } else if press {
         view.canvas.touch = false;
+    }
+    view.canvas.pinch.follow(&events);
+}
+
+/// The fingers on the screen, in the order they came down, and where the first two were when
+/// the second came down: a pinch is measured from there, so no move is lost when one frame
+/// delivers a finger's arrival and its first moves together.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Pinch {
+    /// Each finger down: its id and where it is now.
+    pub fingers: Vec<(u64, Pos2)>,
+    /// Where the first two fingers were when the second came down, and the view then (taken
+    /// by the canvas on the frame the pinch begins).
+    pub start: Option<([Pos2; 2], Option<ModelRect>)>,
+}
+
+impl Pinch {
+    /// Follows this frame's touch events, in order.
+    pub fn follow(&mut self, events: &[egui::Event]) {
+        for e in events {
+            let egui::Event::Touch { id, phase, pos, .. } = e else {
+                continue;
+            };
+            let id = id.0;
+            match phase {
+                egui::TouchPhase::Start | egui::TouchPhase::Move => {
+                    match self.fingers.iter_mut().find(|(f, _)| *f == id) {
+                        Some(finger) => finger.1 = *pos,
+                        None => self.fingers.push((id, *pos)),
+                    }
+                    if self.start.is_none() && self.fingers.len() >= 2 {
+                        self.start = Some(([self.fingers[0].1, self.fingers[1].1], None));
+                    }
+                }
+                egui::TouchPhase::End | egui::TouchPhase::Cancel => {
+                    self.fingers.retain(|(f, _)| *f != id);
+                    if self.fingers.len() < 2 {
+                        self.start = None;
+                    }
+                }
+            }
+        }
+    }
+
+    /// While two fingers are down: their centre now, how far it moved since the pinch began,
+    /// and the zoom since then (their distance now over their distance then).
+    #[must_use]
+    pub fn gesture(&self) -> Option<(Pos2, Vec2, f64)> {
+        let ([a0, b0], _) = self.start?;
+        let (a, b) = (self.fingers.first()?.1, self.fingers.get(1)?.1);
+        let (c0, c) = (a0.lerp(b0, 0.5), a.lerp(b, 0.5));
+        let (d0, d) = (a0.distance(b0), a.distance(b));
+        let zoom = if d0 > 1.0 { f64::from(d / d0) } else { 1.0 };
+        Some((c, c - c0, zoom))
     }
 }
 
@@ -146,10 +201,9 @@ pub fn canvas_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     };
     let mut t = ScreenFromModel::new(model_rect, rect.shrink(8.0));
 
-    // Two fingers: pan and pinch-zoom the view.
-    let pinch = ui.input(egui::InputState::multi_touch).filter(|m| m.num_touches >= 2);
-    if let Some(m) = pinch
-        && rect.contains(m.center_pos)
+    // Two fingers: pan and pinch-zoom the view, measured from where the pinch began.
+    if let Some((centre, moved, zoom)) = view.canvas.pinch.gesture()
+        && rect.contains(centre - moved)
     {
         match view.canvas.drag.take() {
             // A one-finger edit in progress keeps what it did (one undo step) and ends.
@@ -157,7 +211,13 @@ pub fn canvas_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
             Some(Drag::Stroke(_) | Drag::Pan | Drag::Pinch) | None => {}
         }
         view.canvas.drag = Some(Drag::Pinch);
-        model_rect = zoomed(&t, m.center_pos, m.translation_delta, f64::from(m.zoom_delta));
+        let from = match &mut view.canvas.pinch.start {
+            Some((_, Some(from))) => *from,
+            Some((_, from)) => *from.insert(model_rect),
+            None => model_rect,
+        };
+        let t0 = ScreenFromModel::new(from, rect.shrink(8.0));
+        model_rect = zoomed(&t0, centre, moved, zoom);
         view.canvas.view = Some(model_rect);
         t = ScreenFromModel::new(model_rect, rect.shrink(8.0));
     } else if response.hovered() && view.canvas.drag != Some(Drag::Pinch) {
@@ -452,9 +512,7 @@ fn handle_input(
                 }
             }
             Some(Drag::Stroke(samples)) if samples.len() < 50_000 => samples.push(pointer),
-            Some(
-                Drag::Handle { .. } | Drag::Goal { .. } | Drag::Stroke(_) | Drag::Pinch,
-            )
+            Some(Drag::Handle { .. } | Drag::Goal { .. } | Drag::Stroke(_) | Drag::Pinch)
             | None => {}
         }
     }
@@ -977,7 +1035,10 @@ fn info_ui(ui: &Ui, session: &Session, view: &mut ViewState, canvas: Rect) {
     let (pivot, at) = if right {
         (Align2::LEFT_TOP, h.pos + Vec2::new(TOUCH_GRAB_RADIUS, 8.0))
     } else {
-        (Align2::RIGHT_TOP, h.pos + Vec2::new(-TOUCH_GRAB_RADIUS, 8.0))
+        (
+            Align2::RIGHT_TOP,
+            h.pos + Vec2::new(-TOUCH_GRAB_RADIUS, 8.0),
+        )
     };
     egui::Area::new(egui::Id::unique("handle_info"))
         .order(egui::Order::Foreground)

@@ -17,7 +17,7 @@ use saddlepath::TimingChoice;
 /// The strip's height in points.
 pub const STRIP_HEIGHT: f32 = 30.0;
 
-/// The strip's height in points once a finger has been seen.
+/// The strip's height in points when the app is sized for fingers.
 pub const TOUCH_STRIP_HEIGHT: f32 = 40.0;
 
 /// Pointer distance (points) within which a segment boundary is grabbed.
@@ -555,10 +555,10 @@ pub fn boundary_near(state: &TimelineState, pos: Pos2) -> Option<(usize, f32)> {
     boundary_within(state, pos, BOUNDARY_GRAB)
 }
 
-/// The strip's height: taller once a finger has been seen.
+/// The strip's height: taller when sized for fingers.
 #[must_use]
 pub fn strip_height(view: &ViewState) -> f32 {
-    if view.canvas.touch {
+    if view.finger_sized {
         TOUCH_STRIP_HEIGHT
     } else {
         STRIP_HEIGHT
