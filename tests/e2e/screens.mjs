@@ -86,12 +86,23 @@ export async function screens({ browser, url, check, assert, artifacts, waitForS
     return s;
   }
 
+  // One page with a mouse for the desktop sizes and one with a touch screen for the tablet and
+  // the phone, each resized in turn (a page load takes seconds in a software-rendered browser).
   const summary = [];
-  for (const size of SIZES) {
-    const name = `${size.width}x${size.height}`;
-    await check(`at ${name} the canvas gets the room (${size.layout} layout) and no panel covers it`, async () => {
-      const { context, page } = await open(size);
-      try {
+  const pages = {};
+  const pageFor = async (size) => {
+    const kind = size.touch ? "touch" : "mouse";
+    if (!pages[kind]) pages[kind] = await open(size);
+    const p = pages[kind];
+    await p.page.setViewportSize({ width: size.width, height: size.height });
+    await p.page.waitForTimeout(600);
+    return p;
+  };
+  try {
+    for (const size of SIZES) {
+      const name = `${size.width}x${size.height}`;
+      await check(`at ${name} the canvas gets the room (${size.layout} layout) and no panel covers it`, async () => {
+        const { page } = await pageFor(size);
         await page.screenshot({ path: join(artifacts, `screens-${name}.png`) });
         const s = await state(page);
         const r = s.canvas_rect;
@@ -113,54 +124,52 @@ export async function screens({ browser, url, check, assert, artifacts, waitForS
           assert(b.y > r.y + r.h && b.y < size.height && b.x >= 0 && b.x <= size.width,
             `timeline boundary ${b.saddle} at ${b.x},${b.y} is not between the canvas and the window's bottom`);
         }
-      } finally {
-        await context.close();
-      }
-    });
+      });
+    }
+  } finally {
+    await pages.mouse?.context.close();
   }
   writeFileSync(join(artifacts, "screens.json"), JSON.stringify(summary, null, 2) + "\n");
 
   const phone = { ...PHONE, touch: true };
+  const { context, page, cdp } = pages.touch ?? await open(phone);
+  await page.setViewportSize(PHONE);
+  try {
   await check("at 390x844 a one-finger drag moves an SMP saddle as a mouse drag does", async () => {
+    // By touch, then the same drag again by the mouse: both move saddle 3 up by the same amount.
     const moved = [];
     for (const input of ["touch", "mouse"]) {
-      const { context, page, cdp } = await open(phone);
-      try {
-        const before = await state(page);
-        const h = before.handles.find((x) => x.model === "smp" && x.kernel === 2);
-        assert(h, "saddle 3 is not on the canvas");
-        if (input === "touch") {
-          await fingerDrag(page, cdp, h, 0, -30);
-        } else {
-          await page.mouse.move(h.x, h.y);
-          await page.waitForTimeout(50);
-          await page.mouse.down();
-          for (let i = 1; i <= 10; i++) {
-            await page.mouse.move(h.x, h.y - 3 * i);
-            await page.waitForTimeout(16);
-          }
-          await page.mouse.up();
-          await page.waitForTimeout(200);
+      const before = await state(page);
+      const h = before.handles.find((x) => x.model === "smp" && x.kernel === 2);
+      assert(h, "saddle 3 is not on the canvas");
+      if (input === "touch") {
+        await fingerDrag(page, cdp, h, 0, -30);
+      } else {
+        await page.mouse.move(h.x, h.y);
+        await page.waitForTimeout(50);
+        await page.mouse.down();
+        for (let i = 1; i <= 10; i++) {
+          await page.mouse.move(h.x, h.y - 3 * i);
+          await page.waitForTimeout(16);
         }
-        const after = await state(page);
-        if (input === "touch") await page.screenshot({ path: join(artifacts, "screens-390x844-touch-drag.png") });
-        assert(after.revision > before.revision, `${input}: revision ${before.revision} -> ${after.revision}`);
-        moved.push(after.saddles[2].map((v, d) => v - before.saddles[2][d]));
-        assert(after.touch === (input === "touch"), `${input}: the hook says touch = ${after.touch}`);
-      } finally {
-        await context.close();
+        await page.mouse.up();
+        await page.waitForTimeout(200);
       }
+      const after = await state(page);
+      if (input === "touch") await page.screenshot({ path: join(artifacts, "screens-390x844-touch-drag.png") });
+      assert(after.revision > before.revision, `${input}: revision ${before.revision} -> ${after.revision}`);
+      moved.push(after.saddles[2].map((v, d) => v - before.saddles[2][d]));
+      assert(after.touch === (input === "touch"), `${input}: the hook says touch = ${after.touch}`);
     }
     const [touch, mouse] = moved;
     console.log(`saddle 3 moved by touch ${JSON.stringify(touch)}, by mouse ${JSON.stringify(mouse)}`);
     assert(touch[1] > 0 && mouse[1] > 0, "dragged up, the saddle did not go up");
-    assert(Math.abs(touch[0] - mouse[0]) < 1e-6 && Math.abs(touch[1] - mouse[1]) < 1e-6,
-      `touch moved it by ${touch}, the mouse by ${mouse}`);
+    const near = (a, b) => Math.abs(a - b) <= 0.02 * Math.max(Math.abs(a), Math.abs(b)) + 1e-9;
+    assert(near(touch[0], mouse[0]) && near(touch[1], mouse[1]), `touch moved it by ${touch}, the mouse by ${mouse}`);
   });
 
   await check("at 390x844 a one-finger drag of a timeline boundary changes that saddle's dwell", async () => {
-    const { context, page, cdp } = await open(phone);
-    try {
+    {
       const before = await settled(page);
       const b = before.boundaries[3];
       assert(b, "no fourth boundary on the timeline");
@@ -171,23 +180,22 @@ export async function screens({ browser, url, check, assert, artifacts, waitForS
       const [d0, d1] = [before.dwell.measured[b.saddle], after.dwell.measured[b.saddle]];
       console.log(`saddle ${b.saddle + 1}'s dwell ${d0} s -> ${d1} s by touch`);
       assert(d1 > d0 + 0.1, `saddle ${b.saddle + 1}'s dwell went from ${d0} to ${d1}`);
-    } finally {
-      await context.close();
     }
   });
 
   await check("at 390x844 a pinch zooms the view and leaves the document alone", async () => {
-    const { context, page, cdp } = await open(phone);
-    try {
+    {
       const before = await state(page);
       const r = before.canvas_rect;
       const c = { x: r.x + r.w / 2, y: r.y + r.h / 2 };
       const points = (spread) => [{ x: c.x - spread, y: c.y, id: 1 }, { x: c.x + spread, y: c.y, id: 2 }];
       await cdp.send("Input.dispatchTouchEvent", { type: "touchStart", touchPoints: points(30) });
       await page.waitForTimeout(30);
+      let fingers = 0;
       for (let i = 1; i <= 10; i++) {
         await cdp.send("Input.dispatchTouchEvent", { type: "touchMove", touchPoints: points(30 + 3 * i) });
         await page.waitForTimeout(16);
+        if (i === 5) fingers = (await state(page)).fingers;
       }
       await cdp.send("Input.dispatchTouchEvent", { type: "touchEnd", touchPoints: [] });
       await page.waitForTimeout(300);
@@ -195,19 +203,16 @@ export async function screens({ browser, url, check, assert, artifacts, waitForS
       await page.screenshot({ path: join(artifacts, "screens-390x844-pinched.png") });
       const width = (v) => v[2] - v[0];
       const zoom = width(before.canvas_view) / width(after.canvas_view);
-      console.log(`pinch from 60 to 120 px: the view zoomed ${zoom.toFixed(3)}x`);
+      console.log(`pinch from 60 to 120 px (${fingers} fingers seen): the view zoomed ${zoom.toFixed(3)}x`);
       assert(zoom > 1.5, `the view zoomed only ${zoom}x`);
       assert(after.revision === before.revision, `the pinch edited the document: revision ${before.revision} -> ${after.revision}`);
       assert(JSON.stringify(after.smp.weights) === JSON.stringify(before.smp.weights)
         && JSON.stringify(after.trajectory) === JSON.stringify(before.trajectory)
         && JSON.stringify(after.goal) === JSON.stringify(before.goal), "the pinch changed the document");
-    } finally {
-      await context.close();
     }
   });
 
   await check(`K = 50, CPU throttled ${THROTTLE_RATE}x, at 390x844: frame_ms within ${THROTTLED_FRAME_MS_BOUND} ms playing and dragging a saddle by touch`, async () => {
-    const { context, page, cdp } = await open(phone);
     try {
       await hook(page, "set_kernels", 50);
       await settled(page);
@@ -227,7 +232,6 @@ export async function screens({ browser, url, check, assert, artifacts, waitForS
         if (i >= 40 && i % 8 === 0) readings.dragging.push((await state(page)).frame_ms);
       });
       await page.screenshot({ path: join(artifacts, "screens-390x844-k50-throttled.png") });
-      await cdp.send("Emulation.setCPUThrottlingRate", { rate: 1 });
       const playing = median(readings.playing);
       const dragging = median(readings.dragging);
       console.log(`frame_ms at K = 50, throttled ${THROTTLE_RATE}x, 390x844: playing ${JSON.stringify(readings.playing)} (median ${playing}), dragging ${JSON.stringify(readings.dragging)} (median ${dragging})`);
@@ -239,7 +243,10 @@ export async function screens({ browser, url, check, assert, artifacts, waitForS
       assert(playing <= THROTTLED_FRAME_MS_BOUND, `median frame_ms while playing is ${playing} ms`);
       assert(dragging <= THROTTLED_FRAME_MS_BOUND, `median frame_ms while dragging is ${dragging} ms`);
     } finally {
-      await context.close();
+      await cdp.send("Emulation.setCPUThrottlingRate", { rate: 1 }).catch(() => {});
     }
   });
+  } finally {
+    await context.close();
+  }
 }

@@ -141,6 +141,7 @@ impl SaddlepathApp {
         if platform::has_touch_screen() {
             // Sized for fingers from the first frame, so a first touch moves nothing under it.
             app.view.finger_sized = true;
+            app.view.canvas.touch = true;
             finger_sized(&cc.egui_ctx);
         }
         app.ctx = Some(cc.egui_ctx.clone());
@@ -1105,6 +1106,7 @@ impl SaddlepathApp {
             },
             "canvas_view": self.view.canvas.view.map(|m| [m.min[0], m.min[1], m.max[0], m.max[1]]),
             "touch": self.view.canvas.touch,
+            "fingers": self.view.canvas.pinch.fingers.len(),
         })
         .to_string()
     }

@@ -38,8 +38,8 @@
 //!   (`"none"`, `"parameters"`, `"figures"`);
 //! - `canvas_rect`: `{ x, y, w, h }`, the canvas in CSS pixels relative to the page (`null`
 //!   before the first frame); `canvas_view`: the visible task-space rectangle
-//!   `[min_x, min_y, max_x, max_y]` (pan and zoom, view state); `touch`: whether the last
-//!   pointer input was a touch.
+//!   `[min_x, min_y, max_x, max_y]` (pan and zoom, view state); `touch`: whether the pointer
+//!   is a finger; `fingers`: how many fingers are on the screen.
 //!
 //! # The test hook: actions
 //! `play()`, `pause()`, `seek(t)` act as the Play/Pause button and the time slider (view state:

@@ -99,21 +99,23 @@ pub fn grab_radius(view: &ViewState) -> f32 {
     }
 }
 
-/// Notes whether this frame's pointer input came from a touch screen: eframe sends a `Touch`
-/// event beside every pointer event it makes from a finger, and none beside the mouse's. Only a
-/// mouse press turns it back (a browser may move its mouse pointer after a tap). The fingers on
-/// the screen are followed for a two-finger pan and pinch ([`Pinch`]).
+/// Notes whether the pointer is a finger: a `Touch` event (eframe sends one beside every
+/// pointer event it makes from a finger) says yes; a pointer that moves with no button down and
+/// no finger on the screen (a mouse hovering: a finger never hovers) says no. A press alone says
+/// neither: the browser's `pointerdown` reaches egui as a press of its own, a frame before the
+/// finger's `touchstart`. The fingers on the screen are followed for a two-finger pan and pinch
+/// ([`Pinch`]).
 pub fn note_touch(ui: &Ui, view: &mut ViewState) {
-    let events = ui.input(|i| i.events.clone());
+    let (events, down) = ui.input(|i| (i.events.clone(), i.pointer.any_down() || i.any_touches()));
     let touch = events
         .iter()
         .any(|e| matches!(e, egui::Event::Touch { .. }));
-    let press = events
+    let hover = events
         .iter()
-        .any(|e| matches!(e, egui::Event::PointerButton { pressed: true, .. }));
+        .any(|e| matches!(e, egui::Event::PointerMoved(_)));
     if touch {
         view.canvas.touch = true;
-    } else if press {
+    } else if hover && !down {
         view.canvas.touch = false;
     }
     view.canvas.pinch.follow(&events);

@@ -444,7 +444,15 @@ pub fn strip_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
 pub fn saddle_editor_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     let k = session.document().params.model.kernels;
     let timing = session.document().params.model.smp.timing.clone();
-    ui.horizontal_wrapped(|ui| {
+    let wide = view.layout == crate::layout::Layout::Wide;
+    let row = |ui: &mut Ui, add: &mut dyn FnMut(&mut Ui)| {
+        if wide {
+            ui.horizontal(|ui| add(ui));
+        } else {
+            ui.horizontal_wrapped(|ui| add(ui));
+        }
+    };
+    row(ui, &mut |ui: &mut Ui| {
         ui.label(format!("SMP timing: {}", crate::timing::label(&timing)));
         if ui
             .selectable_label(
