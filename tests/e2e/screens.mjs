@@ -135,6 +135,27 @@ export async function screens({ browser, url, check, assert, artifacts, waitForS
   const { context, page, cdp } = pages.touch ?? await open(phone);
   await page.setViewportSize(PHONE);
   try {
+  await check("at 390x844 a one-finger drag of a timeline boundary changes that saddle's dwell", async () => {
+    {
+      const before = await settled(page);
+      const b = before.boundaries[3];
+      assert(b, "no fourth boundary on the timeline");
+      await fingerDrag(page, cdp, b, 30, 0, 6);
+      // The new dwell is designed over the next frames: wait (bounded) for it.
+      const deadline = Date.now() + stepTimeoutMs;
+      let after = await settled(page);
+      while (after.dwell.measured[b.saddle] === before.dwell.measured[b.saddle] && Date.now() < deadline) {
+        await page.waitForTimeout(100);
+        after = await settled(page);
+      }
+      await page.screenshot({ path: join(artifacts, "screens-390x844-boundary-drag.png") });
+      assert(after.revision > before.revision, `revision ${before.revision} -> ${after.revision}`);
+      const [d0, d1] = [before.dwell.measured[b.saddle], after.dwell.measured[b.saddle]];
+      console.log(`saddle ${b.saddle + 1}'s dwell ${d0} s -> ${d1} s by touch`);
+      assert(d1 > d0 + 0.1, `saddle ${b.saddle + 1}'s dwell went from ${d0} to ${d1}`);
+    }
+  });
+
   await check("at 390x844 a one-finger drag moves an SMP saddle as a mouse drag does", async () => {
     // By touch, then the same drag again by the mouse: both move saddle 3 up by the same amount.
     const moved = [];
@@ -168,21 +189,6 @@ export async function screens({ browser, url, check, assert, artifacts, waitForS
     assert(near(touch[0], mouse[0]) && near(touch[1], mouse[1]), `touch moved it by ${touch}, the mouse by ${mouse}`);
   });
 
-  await check("at 390x844 a one-finger drag of a timeline boundary changes that saddle's dwell", async () => {
-    {
-      const before = await settled(page);
-      const b = before.boundaries[3];
-      assert(b, "no fourth boundary on the timeline");
-      await fingerDrag(page, cdp, b, 30, 0, 6);
-      const after = await settled(page);
-      await page.screenshot({ path: join(artifacts, "screens-390x844-boundary-drag.png") });
-      assert(after.revision > before.revision, `revision ${before.revision} -> ${after.revision}`);
-      const [d0, d1] = [before.dwell.measured[b.saddle], after.dwell.measured[b.saddle]];
-      console.log(`saddle ${b.saddle + 1}'s dwell ${d0} s -> ${d1} s by touch`);
-      assert(d1 > d0 + 0.1, `saddle ${b.saddle + 1}'s dwell went from ${d0} to ${d1}`);
-    }
-  });
-
   await check("at 390x844 a pinch zooms the view and leaves the document alone", async () => {
     {
       const before = await state(page);
@@ -201,8 +207,12 @@ export async function screens({ browser, url, check, assert, artifacts, waitForS
       await page.waitForTimeout(300);
       const after = await state(page);
       await page.screenshot({ path: join(artifacts, "screens-390x844-pinched.png") });
-      const width = (v) => v[2] - v[0];
-      const zoom = width(before.canvas_view) / width(after.canvas_view);
+      // Points per task-space unit: the view fitted into the canvas less its 8 px margins.
+      const scale = (st) => {
+        const [x0, y0, x1, y1] = st.canvas_view;
+        return Math.min((st.canvas_rect.w - 16) / (x1 - x0), (st.canvas_rect.h - 16) / (y1 - y0));
+      };
+      const zoom = scale(after) / scale(before);
       console.log(`pinch from 60 to 120 px (${fingers} fingers seen): the view zoomed ${zoom.toFixed(3)}x`);
       assert(zoom > 1.5, `the view zoomed only ${zoom}x`);
       assert(after.revision === before.revision, `the pinch edited the document: revision ${before.revision} -> ${after.revision}`);
@@ -224,6 +234,8 @@ export async function screens({ browser, url, check, assert, artifacts, waitForS
         await page.waitForTimeout(600);
         readings.playing.push((await state(page)).frame_ms);
       }
+      const played = await state(page);
+      assert(played.playing === true && played.time > 0.5, `not playing: playing ${played.playing}, t = ${played.time}`);
       await hook(page, "pause");
       const s = await state(page);
       const h = s.handles.find((x) => x.model === "smp" && x.kernel === 20) ?? s.handles.find((x) => x.model === "smp");

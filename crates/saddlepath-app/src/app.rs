@@ -336,7 +336,9 @@ impl SaddlepathApp {
 
     /// The canvas's place in every layout: the layer row, then the canvas in all the room left.
     fn canvas_area_ui(&mut self, ui: &mut Ui) {
+        let top = ui.cursor().top();
         self.layers_ui(ui);
+        self.view.layers_height = ui.cursor().top() - top;
         views::canvas::canvas_ui(ui, &mut self.session, &mut self.view);
     }
 
@@ -360,7 +362,8 @@ impl SaddlepathApp {
                 .show(ui, |ui| tabs(ui, &mut self.view.panels.column_tab));
             return;
         }
-        let height = (avail - canvas - self.view.timeline_height).max(140.0);
+        let height = (avail - canvas - self.view.timeline_height - self.view.layers_height)
+            .max(COLUMN_PANEL_MIN_HEIGHT);
         egui::Panel::bottom("column_panel")
             .resizable(false)
             .exact_size(height)
@@ -1128,6 +1131,9 @@ pub const TOUCH_ROW_HEIGHT: f32 = 28.0;
 
 /// The share of the one-column layout's height the canvas keeps when a panel is open below.
 pub const COLUMN_CANVAS_SHARE: f32 = 0.45;
+
+/// The least height the one-column layout's open panel keeps (a tab row and two rows of it).
+pub const COLUMN_PANEL_MIN_HEIGHT: f32 = 100.0;
 
 /// The widest a drawer over the canvas gets, in points.
 pub const DRAWER_WIDTH: f32 = 420.0;

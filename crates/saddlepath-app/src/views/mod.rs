@@ -153,6 +153,8 @@ pub struct ViewState {
     pub panels: crate::layout::Panels,
     /// The timeline's height last frame, in points (the one-column layout shares out the rest).
     pub timeline_height: f32,
+    /// The layer row's height above the canvas last frame, in points.
+    pub layers_height: f32,
     /// Whether the widgets are sized for fingers (a touch screen, or a touch seen).
     pub finger_sized: bool,
 }

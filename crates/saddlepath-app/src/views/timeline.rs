@@ -468,7 +468,9 @@ pub fn saddle_editor_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState
             && session.document().params.model.smp.alpha == saddlepath::SmpParams::default().alpha;
         if ui
             .selectable_label(paper, "Paper's parameters")
-            .on_hover_text("α = 10, β = 1, ν = 1.2 for every saddle: about 1.1 s a saddle, whatever K")
+            .on_hover_text(
+                "α = 10, β = 1, ν = 1.2 for every saddle: about 1.1 s a saddle, whatever K",
+            )
             .clicked()
         {
             set_timing(session, TimingChoice::Parameters, true);
