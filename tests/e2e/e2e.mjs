@@ -15,6 +15,7 @@ import { join } from "node:path";
 import { fileURLToPath } from "node:url";
 import { decodePng, distinctColours } from "./png.mjs";
 import { POSE_CHECKS, poseChecks } from "./poses.mjs";
+import { screens, SCREENS_CHECKS } from "./screens.mjs";
 
 // playwright-core is installed (pinned) in tools/web by `npm ci`.
 const require = createRequire(new URL("../../tools/web/package.json", import.meta.url));
@@ -36,7 +37,7 @@ const DRAG_MOVES = 20;
 const DRAG_PIXELS = 40;
 const RESTORE_TOLERANCE = 1e-9;
 /** The number of checks below; any that did not run count as failed. */
-const CHECKS = 16 + POSE_CHECKS;
+const CHECKS = 16 + POSE_CHECKS + SCREENS_CHECKS;
 /** The issue's bound on the median update CPU time at K = 100, playing and dragging. */
 const FRAME_MS_BOUND = 8;
 
@@ -521,6 +522,7 @@ try {
   });
 
   await poseChecks({ page, check, assert, state, hook, screenshot, median, isFiniteNumber, artifacts, decodePng, distinctColours });
+  await screens({ browser, url, check, assert, artifacts, waitForStart, stepTimeoutMs: STEP_TIMEOUT_MS });
 
   // A browser without WebAssembly or WebGL2 must get a readable message, not a blank page.
   const unsupported = [

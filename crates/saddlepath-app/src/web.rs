@@ -41,6 +41,13 @@
 //!   `saddle_poses` (`[{ position: [x, y, z], orientation: [w, x, y, z] }]`, each saddle's
 //!   keyframe), `active_saddle_pose` (the active saddle's) and `smp_pose` (the SMP's pose at
 //!   `time`: stepped live while a pose document is held).
+//! - `layout`: the arrangement in use, `"wide"`, `"medium"`, `"narrow"` or `"column"`;
+//!   `panels`: `{ parameters, figures, column_tab }`, the drawers open and the column's tab
+//!   (`"none"`, `"parameters"`, `"figures"`);
+//! - `canvas_rect`: `{ x, y, w, h }`, the canvas in CSS pixels relative to the page (`null`
+//!   before the first frame); `canvas_view`: the visible task-space rectangle
+//!   `[min_x, min_y, max_x, max_y]` (pan and zoom, view state); `touch`: whether the pointer
+//!   is a finger; `fingers`: how many fingers are on the screen.
 //!
 //! # The test hook: actions
 //! `play()`, `pause()`, `seek(t)` act as the Play/Pause button and the time slider (view state:

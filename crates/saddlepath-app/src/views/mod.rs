@@ -154,6 +154,16 @@ pub struct ViewState {
     pub view3d: view3d::View3dState,
     /// A pose document's pose models.
     pub poses: crate::pose_view::PoseCache,
+    /// The layout of this frame (chosen from the window's size).
+    pub layout: crate::layout::Layout,
+    /// Which panels are open (saved with the view preferences).
+    pub panels: crate::layout::Panels,
+    /// The timeline's height last frame, in points (the one-column layout shares out the rest).
+    pub timeline_height: f32,
+    /// The layer row's height above the canvas last frame, in points.
+    pub layers_height: f32,
+    /// Whether the widgets are sized for fingers (a touch screen, or a touch seen).
+    pub finger_sized: bool,
 }
 
 impl ViewState {
