@@ -186,6 +186,12 @@ impl SaddlepathApp {
         &mut self.view
     }
 
+    /// The session and the view state together (for views that change both, such as a
+    /// decision at the playback time).
+    pub fn session_and_view(&mut self) -> (&mut Session, &mut ViewState) {
+        (&mut self.session, &mut self.view)
+    }
+
     /// Loads a preset by name and repaints (the web test hook's `load_preset`).
     ///
     /// # Errors
@@ -229,6 +235,7 @@ impl SaddlepathApp {
             .show(ui, |ui| self.figures_ui(ui));
         egui::CentralPanel::default().show(ui, |ui| {
             self.layers_ui(ui);
+            views::branch::routes_bar(ui, &mut self.session, &mut self.view);
             egui::Panel::bottom("timeline").show(ui, |ui| {
                 views::timeline::transport_ui(ui, &self.session, &mut self.view);
                 views::timeline::strip_ui(ui, &mut self.session, &mut self.view);
@@ -505,6 +512,7 @@ impl SaddlepathApp {
         if ctx.egui_wants_keyboard_input() {
             return;
         }
+        views::branch::shortcuts(ui, &mut self.session, &mut self.view);
         let redo = KeyboardShortcut::new(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
         let undo = KeyboardShortcut::new(Modifiers::COMMAND, Key::Z);
         if ui.input_mut(|i| i.consume_shortcut(&redo)) {
@@ -880,6 +888,7 @@ impl SaddlepathApp {
                 "smp": derived.learned_rank(ModelKind::Smp),
             },
             "busy": self.session.is_busy(),
+            "routes": views::branch::state_json(&self.session, &self.view),
         })
         .to_string()
     }

@@ -78,6 +78,11 @@ pub enum Command {
     SetParams(Params),
     /// Replace the whole document (import, link).
     Replace(Box<Document>),
+    /// Add a second route branching off the path (replacing any branch): both routes are
+    /// learned by the SMP's network ([`crate::routes`]); the DMP keeps the first route.
+    SetBranch(crate::routes::Branch),
+    /// Remove the branch: one route again.
+    RemoveBranch,
 }
 
 /// What a command's edit leaves to do: which models to re-learn (their weights are then set by
@@ -119,6 +124,8 @@ impl Command {
             Self::LoadPreset(preset) => {
                 doc.trajectory = preset.trajectory();
                 doc.source = PathSource::Preset(*preset);
+                // A branch belongs to the path it left.
+                doc.routes = None;
                 Ok(Edit::LEARN_BOTH)
             }
             Self::SetPath(points) => {
@@ -131,6 +138,7 @@ impl Command {
                     last.to_vec(),
                 )?;
                 doc.source = PathSource::Drawn;
+                doc.routes = None;
                 Ok(Edit::LEARN_BOTH)
             }
             Self::SetGoal(goal) => set_goal(doc, *goal),
@@ -206,6 +214,18 @@ impl Command {
                 *doc = (**new).clone();
                 Ok(Edit::NONE)
             }
+            Self::SetBranch(branch) => {
+                branch.check(&doc.trajectory)?;
+                doc.routes = Some(branch.clone());
+                Ok(Edit::NONE)
+            }
+            Self::RemoveBranch => {
+                if doc.routes.is_none() {
+                    return Err(AppError::Invalid("there is no branch to remove".into()));
+                }
+                doc.routes = None;
+                Ok(Edit::NONE)
+            }
         }
     }
 
@@ -237,6 +257,12 @@ impl Command {
             ),
             Self::SetParams(_) => "Changed the parameters".into(),
             Self::Replace(_) => "Loaded a document".into(),
+            Self::SetBranch(branch) => format!(
+                "Drew a branch from path point {}: the SMP learned both routes (press 1 or 2, \
+                 or click a route, to decide); the DMP learns the first route only",
+                branch.at + 1
+            ),
+            Self::RemoveBranch => "Removed the branch: one route again".into(),
         }
     }
 }

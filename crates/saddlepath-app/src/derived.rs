@@ -239,6 +239,9 @@ pub struct Derived {
     cost_table: Option<Result<CostTable, String>>,
     /// The SMP designs computed so far.
     pub(crate) designs: Designs,
+    /// The branch's network, weights and runs, when the document has a branch
+    /// ([`crate::routes`]).
+    pub routes: Option<crate::routes::RoutesView>,
 }
 
 impl Derived {
@@ -262,6 +265,7 @@ impl Derived {
             ranks: [None, None],
             cost_table: None,
             designs: Designs::default(),
+            routes: None,
         }
     }
 

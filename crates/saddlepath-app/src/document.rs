@@ -180,6 +180,9 @@ pub struct Document {
     pub dmp_weights: Weights,
     /// SMP weights, `2 × K`.
     pub smp_weights: Weights,
+    /// A second route branching off the path (`None`: one route, as before branches;
+    /// [`crate::routes`]).
+    pub routes: Option<crate::routes::Branch>,
 }
 
 impl Document {
@@ -199,6 +202,7 @@ impl Document {
             smp_weights: Weights::zeros(trajectory.dimensions(), k)?,
             trajectory,
             params,
+            routes: None,
         };
         doc.validate()?;
         Ok(doc)
@@ -281,6 +285,9 @@ impl Document {
                 "a path may have at most {MAX_PATH_POINTS} points, this one has {}",
                 self.trajectory.len()
             )));
+        }
+        if let Some(branch) = &self.routes {
+            branch.check(&self.trajectory)?;
         }
         let k = self.params.kernels();
         for kind in [ModelKind::Dmp, ModelKind::Smp] {
@@ -446,20 +453,20 @@ mod tests {
     #[test]
     fn other_versions_are_refused() {
         let text = circle().to_json().expect("serializes");
-        let newer = text.replacen("\"version\": 3", "\"version\": 4", 1);
+        let newer = text.replacen("\"version\": 4", "\"version\": 5", 1);
         assert!(
             matches!(
                 Document::from_json(&newer),
-                Err(AppError::Version { found: 4, .. })
+                Err(AppError::Version { found: 5, .. })
             ),
             "newer version"
         );
-        let older = text.replacen("\"version\": 3", "\"version\": 1", 1);
+        let older = text.replacen("\"version\": 4", "\"version\": 1", 1);
         assert!(
             Document::from_json(&older).is_err(),
-            "a version-3 body under version 1"
+            "a version-4 body under version 1"
         );
-        let none = text.replacen("\"version\": 3,", "", 1);
+        let none = text.replacen("\"version\": 4,", "", 1);
         assert!(Document::from_json(&none).is_err(), "no version");
     }
 
@@ -467,7 +474,7 @@ mod tests {
     fn corrupt_files_are_refused() {
         assert!(Document::from_json("").is_err(), "empty");
         assert!(
-            Document::from_json("{\"version\":3}").is_err(),
+            Document::from_json("{\"version\":4}").is_err(),
             "fields missing"
         );
         assert!(

@@ -2,8 +2,10 @@
 //! library's types at the boundary ([`to_json`], [`from_json`]), so renaming a library field
 //! never changes what a saved file or a link means.
 //!
-//! Version 3 is what the app writes: version 2 and the learning grid (`"grid"`), with one dwell
-//! for every saddle as a timing of its own. Version 2 is still read: it had no grid, and both
+//! Version 4 is what the app writes: version 3 and an optional second route (`"routes"`:
+//! `{"branch": {"at": i, "points": [[x, y], …]}}`, absent for one route). Version 3 is version 2
+//! and the learning grid (`"grid"`), with one dwell for every saddle as a timing of its own;
+//! it is read as version 4 without a branch. Version 2 is still read: it had no grid, and both
 //! models learned on the path's points with the paper's parameters and on the step grid with a
 //! designed timing, so its files load with that grid. Version 1 (the library's serde form of
 //! the first app's document) is read too, and converted on the way in. A field added to
@@ -20,12 +22,12 @@ use crate::document::{Document, Learner, MAX_DOCUMENT_BYTES, Params, PathSource,
 use crate::error::{AppError, AppResult};
 
 /// The format version this app writes.
-pub const DOCUMENT_VERSION: u32 = 3;
+pub const DOCUMENT_VERSION: u32 = 4;
 
 /// The oldest format version this app reads.
 pub const OLDEST_VERSION: u32 = 1;
 
-/// A version-3 file (a version-2 file has no `grid`).
+/// A version-4 file (a version-3 file has no `routes`, a version-2 file no `grid` either).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct FileV2 {
     version: u32,
@@ -44,6 +46,24 @@ struct FileV2 {
     /// The learning grid (version 3; version 2 files have none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     grid: Option<GridFile>,
+    /// A second route (version 4); none: one route.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    routes: Option<RoutesFile>,
+}
+
+/// The routes beyond the path: one branch.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RoutesFile {
+    branch: BranchFile,
+}
+
+/// A branch: the path point it starts at (0-based) and its stroke.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BranchFile {
+    at: usize,
+    points: Vec<[f64; 2]>,
 }
 
 /// `"script"` or `"steps"` (`saddlepath::LearningGrid`).
@@ -294,6 +314,7 @@ impl From<FileV1> for FileV2 {
             },
             timing: TimingFile::Parameters,
             grid: None,
+            routes: None,
         }
     }
 }
@@ -370,6 +391,12 @@ impl From<&Document> for FileV2 {
             grid: Some(match m.grid {
                 LearningGrid::Script => GridFile::Script,
                 LearningGrid::Steps => GridFile::Steps,
+            }),
+            routes: doc.routes.as_ref().map(|b| RoutesFile {
+                branch: BranchFile {
+                    at: b.at,
+                    points: b.points.clone(),
+                },
             }),
         }
     }
@@ -467,6 +494,10 @@ impl FileV2 {
             },
             dmp_weights: Weights::from_rows(&self.weights.dmp)?,
             smp_weights: Weights::from_rows(&self.weights.smp)?,
+            routes: self.routes.map(|r| crate::routes::Branch {
+                at: r.branch.at,
+                points: r.branch.points,
+            }),
         })
     }
 }
@@ -541,14 +572,20 @@ pub fn from_json(text: &str) -> AppResult<Document> {
             .map_err(|e| invalid(&e))?
             .into(),
         2 => FileV2 {
-            // Version 2 had neither a grid nor a uniform timing of its own.
+            // Version 2 had neither a grid nor a uniform timing of its own, nor routes.
             grid: None,
+            routes: None,
             ..serde_json::from_value::<FileV2>(value).map_err(|e| invalid(&e))?
         },
-        3 => {
+        3 | 4 => {
             let file: FileV2 = serde_json::from_value(value).map_err(|e| invalid(&e))?;
             if file.grid.is_none() {
                 return Err(invalid(&"missing field `grid`"));
+            }
+            if version == 3 && file.routes.is_some() {
+                return Err(invalid(
+                    &"version 3 has no routes (they came with version 4)",
+                ));
             }
             file
         }

@@ -10,6 +10,8 @@
 //! - [`command`]: every edit is a [`command::Command`]; undo merges a whole drag.
 //! - [`derived`]: activations, rollouts and costs, rebuilt only as far as a change needs.
 //! - [`session`]: document + derived + history; the one place edits are applied.
+//! - [`routes`]: a branch drawn from the path, both routes learned by one saddle network, and
+//!   the route decided live.
 //! - [`live`]: the SMP stepped live by the library's `Runner`, to show a hold.
 //! - [`playback`]: the current time, play/pause, speed and loop (view state, not an edit).
 //! - [`views`]: small egui functions, one per panel and figure.
@@ -29,6 +31,7 @@ pub mod live;
 pub mod platform;
 pub mod playback;
 pub mod rebuild;
+pub mod routes;
 pub mod session;
 pub mod stroke;
 pub mod timing;

@@ -132,6 +132,8 @@ pub struct Rebuild {
     longest_stage: Option<Stage>,
     /// The generation of the result: one more than `current`'s.
     generation: u64,
+    /// The current state's routes, kept when nothing they depend on changed.
+    routes: Option<crate::routes::RoutesView>,
 }
 
 impl Rebuild {
@@ -263,6 +265,7 @@ impl Rebuild {
             longest_piece_ms: 0.0,
             longest_stage: None,
             generation: current.map_or(0, |c| c.generation + 1),
+            routes: current.and_then(|c| c.routes.clone()),
         })
     }
 
@@ -518,6 +521,8 @@ impl Rebuild {
         derived.designs = self.designs;
         derived.factored = self.factored;
         derived.ranks = self.ranks;
+        // Both routes of a branch, learned by one network (or the current ones, unchanged).
+        derived.routes = crate::routes::derive(&self.doc, &derived, self.routes.as_ref())?;
         Ok((self.doc, derived))
     }
 

@@ -2,7 +2,8 @@
 //!
 //! `index.html` does `const h = new WebHandle(); await h.start(canvas);` and installs
 //! `window.saddlepath = { state: () => JSON.parse(h.state()), load_preset: (n) => h.load_preset(n),
-//! play, pause, seek(t), set_dwell(i, seconds), hold, release }`, each calling the method of the
+//! play, pause, seek(t), set_dwell(i, seconds), hold, release, stroke(points), decide(route),
+//! decide_by_state(on), remove_branch }`, each calling the method of the
 //! same name.
 //!
 //! # The test hook: `state()`
@@ -33,6 +34,12 @@
 //!   milliseconds, or `null` before the first frame;
 //! - `learned_rank`: `{ dmp, smp }`, the numerical rank of each model's last learning problem
 //!   (`null` when the models changed without a learning since), as the panel shows it.
+//! - `routes`: `null` without a branch; else the network, `saddles` (its count) and `edges`
+//!   (`[[from, to], …]`, 0-based), `routes` (each route's saddles), the `route` shown (the
+//!   saddles the run passed) and the route `taken` (1 or 2), `by_state`, the branch's path point
+//!   `at` and its `saddle` (0-based), its moments in seconds (`branch_s`: the branch saddle
+//!   leads; `part_s`: the routes part; `deadline_s`: the last moment a decision changes the
+//!   route), each route's end `ends` and the SMP's `position` at `time` on the route shown.
 //!
 //! # The test hook: actions
 //! `play()`, `pause()`, `seek(t)` act as the Play/Pause button and the time slider (view state:
@@ -42,6 +49,11 @@
 //! `smp_alpha`, `smp_beta`, `smp_nu`, `noise`, `duration` in seconds) and `set_topology("chain" | "cycle")` act as the
 //! K slider and the topology buttons (one undoable command each); `show_tab(label)` shows the figure
 //! tab whose label starts with `label`.
+//! `stroke([x0, y0, x1, y1, …])` finishes a stroke through task-space points as the Draw tool
+//! does (one starting on the path, past its start, is a branch); `decide(route)` decides route 1
+//! or 2 at the playback time, as keys 1 and 2 (view state; refused once too late);
+//! `decide_by_state(on)` is the "let state decide" checkbox; `remove_branch()` removes the
+//! branch (one undoable command).
 
 use wasm_bindgen::prelude::*;
 
@@ -191,6 +203,59 @@ impl WebHandle {
     /// For a saddle out of range, a bad dwell or a refused design, or before the app started.
     pub fn set_dwell(&self, i: usize, seconds: f64) -> Result<(), JsValue> {
         self.try_with_app(|app| app.set_dwell(i, seconds))
+    }
+
+    /// Decides route `route` (1 or 2) at the playback time, as its key or a click on it (view
+    /// state: no undo step). Refused, with the reason on the status line and nothing changed,
+    /// without a branch or once the decision can no longer change the route.
+    ///
+    /// # Errors
+    /// As above, or before the app started.
+    pub fn decide(&self, route: usize) -> Result<(), JsValue> {
+        self.try_with_app(|app| {
+            let (session, view) = app.session_and_view();
+            let route = route.checked_sub(1).unwrap_or(usize::MAX);
+            crate::views::branch::decide(session, view, route)
+        })
+    }
+
+    /// "Let state decide" on or off, as its checkbox.
+    ///
+    /// # Errors
+    /// Before the app started.
+    pub fn decide_by_state(&self, on: bool) -> Result<(), JsValue> {
+        self.with_app(|app| app.view_mut().routes.by_state = on)
+    }
+
+    /// Finishes a stroke through the task-space points `xy` (`[x0, y0, x1, y1, …]`) as the Draw
+    /// tool does: a stroke starting on the path (past its start) becomes a branch, any other a
+    /// new path (one undoable command, learned before it returns).
+    ///
+    /// # Errors
+    /// For an odd number of coordinates, a refused stroke or branch, or before the app started.
+    pub fn stroke(&self, xy: Vec<f64>) -> Result<(), JsValue> {
+        self.try_with_app(|app| {
+            if !xy.len().is_multiple_of(2) {
+                return Err(crate::error::AppError::Stroke(
+                    "a stroke's coordinates come in (x, y) pairs".into(),
+                ));
+            }
+            let samples: Vec<[f64; 2]> = xy.chunks_exact(2).map(|p| [p[0], p[1]]).collect();
+            let (session, view) = app.session_and_view();
+            crate::views::branch::stroke(session, view, &samples)
+        })
+    }
+
+    /// Removes the branch (one undoable command).
+    ///
+    /// # Errors
+    /// Without a branch, or before the app started.
+    pub fn remove_branch(&self) -> Result<(), JsValue> {
+        self.try_with_app(|app| {
+            let session = app.session_mut();
+            session.apply(crate::command::Command::RemoveBranch, None)?;
+            session.finish()
+        })
     }
 
     fn try_with_app(

@@ -589,6 +589,8 @@ fn refused(command: &Command) -> &'static str {
         Command::Weights { .. } => "Weights refused",
         Command::SetParams(_) => "Value refused",
         Command::Replace(_) => "Document refused",
+        Command::SetBranch(_) => "Branch refused",
+        Command::RemoveBranch => "Cannot remove the branch",
     }
 }
 

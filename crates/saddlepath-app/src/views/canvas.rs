@@ -125,6 +125,7 @@ pub fn canvas_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
 
     let handles = handle_positions(session, view, &t);
     handle_input(ui, &response, session, view, &t, &handles);
+    super::branch::canvas_input(&response, session, view, &t);
     // The view may have moved (pan) and the document changed: map again before painting.
     if let Some(m) = view.canvas.view {
         t = ScreenFromModel::new(m, rect.shrink(8.0));
@@ -155,6 +156,9 @@ pub fn canvas_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     view.canvas.legend = Some(legend);
     paint_legend(&painter, legend, view);
     paint_scene(&painter, session, view, &t);
+    if view.layers.smp {
+        super::branch::paint(&painter, session, view, &t);
+    }
     let hovered = hovered_handle(&response, &handles, view);
     paint_handles(&painter, session, view, &handles, hovered);
     paint_now(&painter, session, view, &t, &handles);
@@ -374,13 +378,16 @@ fn handle_input(
     }
 }
 
-/// Resamples a finished stroke and makes it the path (refused strokes leave the path as it was).
+/// Resamples a finished stroke and makes it the path, or a branch when it starts on the path
+/// (refused strokes leave the path as it was).
 pub fn finish_stroke(session: &mut Session, samples: &[[f64; 2]], t: &ScreenFromModel) {
     let count = session.document().params.stroke_points;
     let min_length = f64::from(MIN_STROKE_POINTS_LENGTH) / t.scale;
     let result = stroke::resample(samples, count, min_length);
     if let Some(points) = session.report(result) {
-        session.apply(Command::SetPath(points), None).ok();
+        // A stroke that starts on the path is a branch.
+        let command = super::branch::stroke_command(session, samples.first().copied(), points, t);
+        session.apply(command, None).ok();
     }
 }
 
@@ -466,7 +473,11 @@ fn paint_scene(painter: &egui::Painter, session: &Session, view: &ViewState, t: 
     }
     for (kind, shown) in [
         (ModelKind::Dmp, view.layers.dmp),
-        (ModelKind::Smp, view.layers.smp),
+        // With a branch, the SMP is drawn as its routes (`super::branch`).
+        (
+            ModelKind::Smp,
+            view.layers.smp && session.derived().routes.is_none(),
+        ),
     ] {
         if shown {
             paint_rollout(painter, session, kind, t);

@@ -2,6 +2,7 @@
 //! part of the document ([`ViewState`]: zoom, layers, the drag in progress).
 
 pub mod about;
+pub mod branch;
 pub mod canvas;
 pub mod costs;
 pub mod edge_markers;
@@ -147,6 +148,8 @@ pub struct ViewState {
     pub live: Option<crate::live::LiveRun>,
     /// Set by the Hold/Release button; the app acts on it after the frame's widgets.
     pub hold_requested: bool,
+    /// The route decided during playback, when the document has a branch.
+    pub routes: crate::routes::Decisions,
 }
 
 impl ViewState {
@@ -309,9 +312,14 @@ pub fn now(session: &crate::session::Session, view: &ViewState) -> Now {
         let s = sample.min(r.steps());
         [r.position(0)[s], r.position(1)[s]]
     };
-    let (smp, active) = match &view.live {
-        Some(live) => (live.position(), live.active()),
-        None => (
+    let (smp, active) = match (&view.live, branch::shown_run(session, view)) {
+        (Some(live), _) => (live.position(), live.active()),
+        // With a branch the SMP is the network, on the route decided.
+        (None, Some(run)) => (
+            run.position(sample),
+            timeline::active_at(&run.dominant, sample),
+        ),
+        (None, None) => (
             at(ModelKind::Smp),
             timeline::active_at(&derived.smp.dominant, sample),
         ),

@@ -309,6 +309,7 @@ pub fn strip_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
             view.timeline.boundaries.push((run.saddle, seg.right()));
         }
     }
+    super::branch::timeline_marks(&painter, rect, duration, session);
     // The time cursor.
     let x = x_of(view.playback.time_s);
     painter.line_segment(

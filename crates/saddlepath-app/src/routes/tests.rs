@@ -1,0 +1,144 @@
+use super::*;
+use crate::document::{Params, PathSource};
+use saddlepath::Preset;
+
+/// The circle with a straight branch leaving it outwards at its middle point.
+pub(crate) fn circle_with_branch() -> Document {
+    let mut doc = Document::unlearned(
+        PathSource::Preset(Preset::Circle),
+        Preset::Circle.trajectory(),
+        Params::default(),
+    )
+    .expect("valid");
+    let at = doc.trajectory.len() / 2;
+    let p = doc.trajectory.point(at);
+    let (x, y) = (p[0], p[1]);
+    let r = x.hypot(y).max(1e-9);
+    let points: Vec<[f64; 2]> = (0..20)
+        .map(|i| {
+            let s = 1.0 + 0.06 * f64::from(i);
+            [x * s + 0.0 * r, y * s]
+        })
+        .collect();
+    doc.routes = Some(Branch { at, points });
+    doc
+}
+
+fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+#[test]
+fn both_routes_are_learned_and_each_run_ends_at_its_own_end() {
+    let doc = circle_with_branch();
+    let derived = crate::rebuild::build(&doc).expect("builds");
+    let view = derived.routes.as_ref().expect("a branch gives routes");
+    let k = doc.params.kernels();
+    let s = view.network.branch_saddle;
+    assert!(s + 1 < k, "branch saddle {s}");
+    assert_eq!(
+        view.network.smp.kernels(),
+        k + (k - 1 - s),
+        "the branch's saddles"
+    );
+    assert_eq!(view.weights.kernels(), view.network.smp.kernels());
+    for r in 0..2 {
+        assert_eq!(view.runs[r].taken, Some(r), "route {}", r + 1);
+        assert!(
+            view.runs[r].saddles.starts_with(&view.network.routes[r]),
+            "route {} passes its saddles: {:?}",
+            r + 1,
+            view.runs[r].saddles
+        );
+    }
+    let steps = doc.params.model.system.steps;
+    let ends = [
+        doc.goal(),
+        *doc.routes
+            .as_ref()
+            .and_then(|b| b.points.last())
+            .expect("points"),
+    ];
+    let size = 2.0; // the circle's extent
+    for r in 0..2 {
+        let end = view.runs[r].position(steps);
+        let own = distance(end, ends[r]);
+        let other = distance(end, ends[1 - r]);
+        assert!(own < 0.1 * size, "route {} ends {own} from its end", r + 1);
+        assert!(own < other, "route {} ends nearer its own end", r + 1);
+    }
+    // The shared part is shared: both runs agree until the routes part.
+    let before = view.branch_step.min(view.part_step);
+    for step in 0..before {
+        let d = distance(view.runs[0].position(step), view.runs[1].position(step));
+        assert!(
+            d < 1e-2,
+            "step {step}: the runs differ by {d} before the branch"
+        );
+    }
+    assert!(
+        view.branch_step < view.part_step && view.part_step <= view.deadline_step + 200,
+        "branch {} part {} deadline {}",
+        view.branch_step,
+        view.part_step,
+        view.deadline_step
+    );
+}
+
+#[test]
+fn a_decision_before_the_deadline_takes_its_route_and_a_late_one_is_refused() {
+    let doc = circle_with_branch();
+    let derived = crate::rebuild::build(&doc).expect("builds");
+    let view = derived.routes.as_ref().expect("routes");
+    let mut d = Decisions::default();
+    d.sync(derived.generation, Some(view));
+    assert_eq!(d.taken(), Some(0), "route 1 by default");
+    d.decide(view, 1, view.deadline_step).expect("in time");
+    assert_eq!(d.taken(), Some(1));
+    d.decide(view, 0, view.branch_step)
+        .expect("back to route 1, in time");
+    assert_eq!(d.taken(), Some(0));
+    let before = d.clone();
+    let late = d.decide(view, 1, view.deadline_step + 1);
+    assert!(
+        matches!(&late, Err(AppError::Invalid(m)) if m.contains("too late")),
+        "{late:?}"
+    );
+    assert_eq!(d, before, "a refused decision changes nothing");
+    assert!(d.decide(view, 2, 0).is_err(), "route 3");
+    assert_eq!(d, before);
+}
+
+#[test]
+fn a_branch_point_is_on_the_path_past_the_start() {
+    let path = Preset::Circle.trajectory();
+    let p = path.point(10);
+    assert_eq!(branch_point(&path, [p[0], p[1]], 0.01), Some(10));
+    let q = path.point(0);
+    assert_eq!(
+        branch_point(&path, [q[0], q[1]], 1e-9),
+        None,
+        "the first point is not a branch point"
+    );
+    assert_eq!(branch_point(&path, [50.0, 50.0], 0.1), None, "off the path");
+}
+
+#[test]
+fn bad_branches_are_refused() {
+    let doc = circle_with_branch();
+    let n = doc.trajectory.len();
+    let mut b = doc.routes.clone().expect("branch");
+    b.at = n - 2;
+    assert!(b.check(&doc.trajectory).is_err(), "at the end");
+    b.at = 0;
+    assert!(b.check(&doc.trajectory).is_err(), "at the start");
+    b.at = 5;
+    b.points = vec![[0.0, f64::NAN], [1.0, 1.0]];
+    assert!(b.check(&doc.trajectory).is_err(), "NaN");
+    let mut cycle = doc.clone();
+    cycle.params.model.smp.topology = Topology::Cycle;
+    assert!(
+        crate::rebuild::build(&cycle).is_err(),
+        "a cycle has no branch"
+    );
+}
