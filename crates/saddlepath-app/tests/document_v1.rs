@@ -60,7 +60,7 @@ fn round_trips(doc: &Document) {
         u64::from(DOCUMENT_VERSION),
         "written as the current version"
     );
-    assert_eq!(DOCUMENT_VERSION, 3, "the current version");
+    assert_eq!(DOCUMENT_VERSION, 4, "the current version");
     assert_eq!(
         &Document::from_json(&text).expect("reads back"),
         doc,

@@ -13,11 +13,10 @@ pub(crate) fn circle_with_branch() -> Document {
     let at = doc.trajectory.len() / 2;
     let p = doc.trajectory.point(at);
     let (x, y) = (p[0], p[1]);
-    let r = x.hypot(y).max(1e-9);
     let points: Vec<[f64; 2]> = (0..20)
         .map(|i| {
             let s = 1.0 + 0.06 * f64::from(i);
-            [x * s + 0.0 * r, y * s]
+            [x * s, y * s]
         })
         .collect();
     doc.routes = Some(Branch { at, points });
@@ -141,4 +140,122 @@ fn bad_branches_are_refused() {
         crate::rebuild::build(&cycle).is_err(),
         "a cycle has no branch"
     );
+}
+
+#[test]
+fn a_branch_round_trips_in_version_4_and_version_3_files_still_load_without_one() {
+    let doc = circle_with_branch();
+    let text = doc.to_json().expect("writes");
+    assert!(text.contains("\"version\": 4") && text.contains("\"routes\""));
+    assert_eq!(Document::from_json(&text).expect("reads"), doc, "exact");
+    let compact = doc.to_json_compact().expect("a link");
+    assert_eq!(Document::from_json(&compact).expect("reads"), doc, "a link");
+    // Version 3: the same without routes loads as one route; with routes it is refused.
+    let mut plain = doc.clone();
+    plain.routes = None;
+    let v3 = plain
+        .to_json()
+        .expect("writes")
+        .replacen("\"version\": 4", "\"version\": 3", 1);
+    assert_eq!(Document::from_json(&v3).expect("version 3 loads"), plain);
+    let v3_routes = text.replacen("\"version\": 4", "\"version\": 3", 1);
+    assert!(
+        Document::from_json(&v3_routes).is_err(),
+        "routes need version 4"
+    );
+    // A branch that does not fit the path is refused with the file.
+    let mut file: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+    file["routes"]["branch"]["at"] = serde_json::json!(0);
+    assert!(
+        Document::from_json(&file.to_string()).is_err(),
+        "at the start"
+    );
+    file["routes"]["branch"]["at"] = serde_json::json!(5);
+    file["routes"]["branch"]["extra"] = serde_json::json!(1);
+    assert!(
+        Document::from_json(&file.to_string()).is_err(),
+        "unknown field"
+    );
+}
+
+#[test]
+fn branch_commands_are_undoable_and_a_new_path_drops_the_branch() {
+    use crate::command::Command;
+    use crate::session::{Session, Status};
+    let mut session = Session::with_default_document().expect("default");
+    let plain = session.document().clone();
+    let branch = circle_with_branch().routes.expect("branch");
+    session
+        .apply(Command::SetBranch(branch.clone()), None)
+        .expect("learned");
+    assert_eq!(session.document().routes.as_ref(), Some(&branch));
+    assert!(session.derived().routes.is_some());
+    let with = session.document().clone();
+    // The DMP and the one-route SMP are unchanged: the network is learned beside them.
+    assert_eq!(with.dmp_weights, plain.dmp_weights);
+    assert_eq!(with.smp_weights, plain.smp_weights);
+    assert!(session.undo());
+    assert_eq!(session.document(), &plain);
+    assert!(session.derived().routes.is_none());
+    assert!(session.redo());
+    assert_eq!(session.document(), &with);
+    assert!(session.derived().routes.is_some());
+    // Bad input: nothing changes, the status line says why.
+    let mut bad = branch.clone();
+    bad.at = 0;
+    assert!(session.apply(Command::SetBranch(bad), None).is_err());
+    assert_eq!(session.document(), &with);
+    assert!(matches!(session.status(), Status::Error(m) if m.starts_with("Branch refused")));
+    session.apply(Command::RemoveBranch, None).expect("removed");
+    assert!(session.document().routes.is_none());
+    assert!(
+        session.apply(Command::RemoveBranch, None).is_err(),
+        "nothing to remove"
+    );
+    session
+        .apply(Command::SetBranch(branch), None)
+        .expect("again");
+    session
+        .apply(
+            Command::SetPath(vec![
+                [0.0, 0.0],
+                [0.5, 0.2],
+                [1.0, 0.0],
+                [1.5, 0.3],
+                [2.0, 0.0],
+            ]),
+            None,
+        )
+        .expect("a new path");
+    assert!(
+        session.document().routes.is_none() && session.derived().routes.is_none(),
+        "a branch belongs to the path it left"
+    );
+}
+
+#[test]
+fn a_change_that_leaves_the_branch_alone_keeps_its_learning() {
+    use crate::command::Command;
+    use crate::session::Session;
+    let mut session = Session::new(circle_with_branch()).expect("a session");
+    let first = session.derived().routes.clone().expect("routes");
+    // The DMP's α_x: nothing of the routes depends on it.
+    let mut params = session.document().params.clone();
+    params.model.dmp.alpha_x *= 1.5;
+    session
+        .apply(Command::SetParams(params), None)
+        .expect("applies");
+    let kept = session.derived().routes.clone().expect("routes");
+    assert_eq!(kept, first, "kept as they were");
+    // The goal moves the first route's end: learned again.
+    session
+        .apply(Command::SetGoal([0.1, 0.05]), None)
+        .expect("moves");
+    let moved = session.derived().routes.clone().expect("routes");
+    assert_ne!(moved.weights, first.weights, "re-learned");
+    // K beyond the branch's limit is refused, with the branch kept.
+    let mut params = session.document().params.clone();
+    params.model.kernels = MAX_BRANCH_KERNELS + 1;
+    assert!(session.apply(Command::SetParams(params), None).is_err());
+    assert!(session.document().routes.is_some());
 }
