@@ -14,6 +14,7 @@ import { mkdirSync, writeFileSync } from "node:fs";
 import { join } from "node:path";
 import { fileURLToPath } from "node:url";
 import { decodePng, distinctColours } from "./png.mjs";
+import { ROUTE_CHECKS, routeChecks } from "./routes.mjs";
 
 // playwright-core is installed (pinned) in tools/web by `npm ci`.
 const require = createRequire(new URL("../../tools/web/package.json", import.meta.url));
@@ -35,7 +36,7 @@ const DRAG_MOVES = 20;
 const DRAG_PIXELS = 40;
 const RESTORE_TOLERANCE = 1e-9;
 /** The number of checks below; any that did not run count as failed. */
-const CHECKS = 16;
+const CHECKS = 16 + ROUTE_CHECKS;
 /** The issue's bound on the median update CPU time at K = 100, playing and dragging. */
 const FRAME_MS_BOUND = 8;
 
@@ -517,6 +518,8 @@ try {
     assert(s.kernels === 10, `K is ${s.kernels}`);
     await hook(page, "set_topology", "chain");
   });
+
+  await routeChecks({ page, check, assert, state, hook, screenshot });
 
   // A browser without WebAssembly or WebGL2 must get a readable message, not a blank page.
   const unsupported = [

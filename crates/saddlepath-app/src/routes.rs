@@ -12,11 +12,11 @@
 //! no saddles to branch at: it keeps learning the first route only.
 //!
 //! A decision is view state, never an edit ([`Decisions`]): from a step on, the branch saddle's
-//! successor on the chosen route gets the bias [`ROUTE_BIAS`] (eq. 6's input) while the branch
-//! saddle is active; the run is stepped by the library's `Runner` and reports the route taken.
+//! successor on the chosen route gets the bias the library steers a route with while learning
+//! ([`Network::bias`], eq. 6's input) while the branch saddle is active; the run is stepped by
+//! the library's `Runner` and reports the route taken.
 
 use saddlepath::learn::{RouteDemo, routes_fit};
-use saddlepath::smp::ROUTE_BIAS;
 use saddlepath::{
     Graph, Input, Model, Runner, Smp, Task, Topology, Trajectory, TransformationSystem, Weights,
 };
@@ -126,6 +126,9 @@ pub struct Network {
     pub branch_saddle: usize,
     /// The saddles of each route, from saddle 0 to its end.
     pub routes: [Vec<usize>; 2],
+    /// The input a decision gives the chosen successor (eq. 6, per second): the one the
+    /// library steers a demonstration's route with while learning (`Smp::route_decisions`).
+    pub bias: f64,
 }
 
 impl Network {
@@ -171,10 +174,16 @@ impl Network {
         smp.validate()?;
         let first: Vec<usize> = (0..k).collect();
         let second: Vec<usize> = (0..=s).chain(k..total).collect();
+        let bias = smp
+            .route_decisions(&second)?
+            .first()
+            .map(|d| d.bias)
+            .ok_or_else(|| AppError::Invalid("the network has no branch to decide".into()))?;
         Ok(Self {
             smp,
             branch_saddle: s,
             routes: [first, second],
+            bias,
         })
     }
 
@@ -275,7 +284,7 @@ pub struct RoutesView {
 impl RoutesView {
     /// Runs the network with `decisions` (`(step, route)`, in order): while the branch saddle
     /// leads, the successor on the route of the latest decision made by then gets
-    /// [`ROUTE_BIAS`]; with no decision yet, nothing does.
+    /// [`Network::bias`]; with no decision yet, nothing does.
     ///
     /// # Errors
     /// A route other than 0 or 1, or the library's errors (divergence).
@@ -305,7 +314,7 @@ impl RoutesView {
             if runner.active() == net.branch_saddle
                 && let Some(&(_, saddle)) = choices.iter().rev().find(|(from, _)| *from <= step)
             {
-                runner.bias(saddle, ROUTE_BIAS)?;
+                runner.bias(saddle, net.bias)?;
             }
             runner.step(self.system.dt_secs, &Input::NONE)?;
             positions.push(at(&runner));
@@ -398,7 +407,12 @@ fn learn(key: RoutesKey, dominant: &[usize]) -> AppResult<RoutesView> {
     let learned = routes_fit(&key.system, &network.smp, &demos, key.seed)?;
     let mut view = RoutesView {
         network,
-        weights: learned.learned.weights,
+        // Both demonstrations share the task, so one set of weights serves both routes.
+        weights: learned
+            .weights
+            .into_iter()
+            .next()
+            .ok_or_else(|| AppError::Invalid("the route learning gave no weights".into()))?,
         task,
         runs: [empty_run(), empty_run()],
         branch_step: 0,
