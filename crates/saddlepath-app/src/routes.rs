@@ -581,4 +581,4 @@ impl Decisions {
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

@@ -377,3 +377,39 @@ pub fn stroke(session: &mut Session, view: &ViewState, samples: &[[f64; 2]]) -> 
     session.apply(command, None)?;
     session.finish()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::views::transform::ModelRect;
+
+    #[test]
+    fn the_distance_to_a_polyline_is_to_its_nearest_segment() {
+        let pts = [pos2(0.0, 0.0), pos2(10.0, 0.0), pos2(10.0, 10.0)];
+        assert_eq!(distance_to(&pts, pos2(5.0, 3.0)), 3.0, "above the first");
+        assert_eq!(distance_to(&pts, pos2(12.0, 5.0)), 2.0, "beside the second");
+        assert_eq!(distance_to(&pts, pos2(-3.0, -4.0)), 5.0, "past the start");
+        assert_eq!(distance_to(&pts[..1], pos2(3.0, 4.0)), 5.0, "one point");
+        assert!(distance_to(&[], pos2(0.0, 0.0)).is_infinite(), "none");
+    }
+
+    #[test]
+    fn a_click_picks_the_route_whose_own_part_is_nearest() {
+        let doc = crate::routes::tests::circle_with_branch();
+        let derived = crate::rebuild::build(&doc).expect("builds");
+        let routes = derived.routes.as_ref().expect("routes");
+        let t = ScreenFromModel::new(
+            ModelRect {
+                min: [-2.0, -2.0],
+                max: [2.0, 2.0],
+            },
+            Rect::from_min_max(pos2(0.0, 0.0), pos2(400.0, 400.0)),
+        );
+        for r in 0..2 {
+            let end = t.screen(*routes.runs[r].positions.last().expect("a run"));
+            let (picked, d) = nearest_route(routes, end, &t).expect("a route");
+            assert_eq!(picked, r, "at route {}'s end", r + 1);
+            assert!(d < 1e-3, "{d}");
+        }
+    }
+}
