@@ -1,4 +1,4 @@
-//! A branching SMP in the app (`docs/reference.md` §8): a second route drawn from a point of the
+//! A branching SMP in the app (`docs/reference.md` §8, §8.6): a second route drawn from a point of the
 //! path, both routes learned by one saddle network, and the route decided live.
 //!
 //! The document keeps the [`Branch`] (where it leaves the path and the stroke drawn from there);
