@@ -1,5 +1,5 @@
-//! A branching SMP in the app (`docs/reference.md` §8, §8.6): a second route drawn from a point of the
-//! path, both routes learned by one saddle network, and the route decided live.
+//! A branching SMP in the app (`docs/reference.md` §8, §8.6): a second route drawn from a
+//! point of the path, both routes learned by one saddle network, and the route decided live.
 //!
 //! The document keeps the [`Branch`] (where it leaves the path and the stroke drawn from there);
 //! everything else is derived ([`RoutesView`]): the network, its weights, and one run per route.
@@ -43,9 +43,9 @@ pub struct Branch {
 }
 
 impl Branch {
-    /// Checks the branch against the document's path `path`: it starts past the path's first point and leaves
-    /// at least two of its points after it (the branch's own time), and its stroke is finite,
-    /// of 2 to [`MAX_STROKE_POINTS`] points.
+    /// Checks the branch against the document's path `path`: it starts past the path's first
+    /// point and leaves at least two of its points after it (the branch's own time), and its
+    /// stroke is finite, of 2 to [`MAX_STROKE_POINTS`] points.
     ///
     /// # Errors
     /// [`AppError::Stroke`] saying what is wrong.
