@@ -16,6 +16,7 @@ import { fileURLToPath } from "node:url";
 import { decodePng, distinctColours } from "./png.mjs";
 import { POSE_CHECKS, poseChecks } from "./poses.mjs";
 import { screens, SCREENS_CHECKS } from "./screens.mjs";
+import { ROUTE_CHECKS, routeChecks } from "./routes.mjs";
 
 // playwright-core is installed (pinned) in tools/web by `npm ci`.
 const require = createRequire(new URL("../../tools/web/package.json", import.meta.url));
@@ -37,13 +38,13 @@ const DRAG_MOVES = 20;
 const DRAG_PIXELS = 40;
 const RESTORE_TOLERANCE = 1e-9;
 /** The number of checks below; any that did not run count as failed. */
-const CHECKS = 16 + POSE_CHECKS + SCREENS_CHECKS;
+const CHECKS = 16 + POSE_CHECKS + SCREENS_CHECKS + ROUTE_CHECKS;
 /** The issue's bound on the median update CPU time at K = 100, playing and dragging. */
 const FRAME_MS_BOUND = 8;
 
-// Backstop: never hang, whatever the browser does (E2E_WATCHDOG_S to change, default 590 s:
+// Backstop: never hang, whatever the browser does (E2E_WATCHDOG_S to change, default 900 s:
 // the 3-D view's checks in poses.mjs take a few minutes on a loaded machine).
-const WATCHDOG_S = Number(process.env.E2E_WATCHDOG_S ?? 590);
+const WATCHDOG_S = Number(process.env.E2E_WATCHDOG_S ?? 900);
 setTimeout(() => {
   console.log(`e2e: watchdog fired after ${WATCHDOG_S} s`);
   console.log(`e2e: ${results.filter((r) => r.passed).length} passed, ${CHECKS - results.filter((r) => r.passed).length} failed`);
@@ -523,6 +524,7 @@ try {
 
   await poseChecks({ page, check, assert, state, hook, screenshot, median, isFiniteNumber, artifacts, decodePng, distinctColours });
   await screens({ browser, url, check, assert, artifacts, waitForStart, stepTimeoutMs: STEP_TIMEOUT_MS });
+  await routeChecks({ page, check, assert, state, hook, screenshot });
 
   // A browser without WebAssembly or WebGL2 must get a readable message, not a blank page.
   const unsupported = [

@@ -239,6 +239,12 @@ impl SaddlepathApp {
         &mut self.view
     }
 
+    /// The session and the view state together (for views that change both, such as a
+    /// decision at the playback time).
+    pub fn session_and_view(&mut self) -> (&mut Session, &mut ViewState) {
+        (&mut self.session, &mut self.view)
+    }
+
     /// Loads a preset by name and repaints (the web test hook's `load_preset`).
     ///
     /// # Errors
@@ -343,6 +349,7 @@ impl SaddlepathApp {
     fn canvas_area_ui(&mut self, ui: &mut Ui) {
         let top = ui.cursor().top();
         self.layers_ui(ui);
+        views::branch::routes_bar(ui, &mut self.session, &mut self.view);
         self.view.layers_height = ui.cursor().top() - top;
         match self.view.canvas_mode {
             CanvasMode::Flat => views::canvas::canvas_ui(ui, &mut self.session, &mut self.view),
@@ -692,6 +699,7 @@ impl SaddlepathApp {
         if ctx.egui_wants_keyboard_input() {
             return;
         }
+        views::branch::shortcuts(ui, &mut self.session, &mut self.view);
         let redo = KeyboardShortcut::new(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
         let undo = KeyboardShortcut::new(Modifiers::COMMAND, Key::Z);
         if ui.input_mut(|i| i.consume_shortcut(&redo)) {
@@ -1145,6 +1153,7 @@ impl SaddlepathApp {
             "canvas_view": self.view.canvas.view.map(|m| [m.min[0], m.min[1], m.max[0], m.max[1]]),
             "touch": self.view.canvas.touch,
             "fingers": self.view.canvas.pinch.fingers.len(),
+            "routes": views::branch::state_json(&self.session, &self.view),
         })
         .to_string()
     }

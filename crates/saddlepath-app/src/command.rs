@@ -91,6 +91,11 @@ pub enum Command {
         /// Its new keyframe.
         pose: Pose,
     },
+    /// Add a second route branching off the path (replacing any branch): both routes are
+    /// learned by the SMP's network ([`crate::routes`]); the DMP keeps the first route.
+    SetBranch(crate::routes::Branch),
+    /// Remove the branch: one route again.
+    RemoveBranch,
 }
 
 /// What a command's edit leaves to do: which models to re-learn (their weights are then set by
@@ -133,6 +138,7 @@ impl Command {
                 doc.trajectory = preset.trajectory();
                 doc.source = PathSource::Preset(*preset);
                 doc.pose = None;
+                doc.routes = None;
                 Ok(Edit::LEARN_BOTH)
             }
             Self::LoadPoses(pose) => {
@@ -141,6 +147,7 @@ impl Command {
                 let mut pose = (**pose).clone();
                 pose.saddles.clear();
                 doc.pose = Some(pose);
+                doc.routes = None;
                 Ok(Edit::LEARN_BOTH)
             }
             Self::SetSaddlePose { kernel, pose } => {
@@ -169,6 +176,7 @@ impl Command {
                 )?;
                 doc.source = PathSource::Drawn;
                 doc.pose = None;
+                doc.routes = None;
                 Ok(Edit::LEARN_BOTH)
             }
             Self::SetGoal(goal) => set_goal(doc, *goal),
@@ -251,6 +259,23 @@ impl Command {
                 *doc = (**new).clone();
                 Ok(Edit::NONE)
             }
+            Self::SetBranch(branch) => {
+                if doc.pose.is_some() {
+                    return Err(AppError::Invalid(
+                        "a branch is drawn on a planar path: this is a pose document".into(),
+                    ));
+                }
+                branch.check(&doc.trajectory)?;
+                doc.routes = Some(branch.clone());
+                Ok(Edit::NONE)
+            }
+            Self::RemoveBranch => {
+                if doc.routes.is_none() {
+                    return Err(AppError::Invalid("there is no branch to remove".into()));
+                }
+                doc.routes = None;
+                Ok(Edit::NONE)
+            }
         }
     }
 
@@ -288,6 +313,12 @@ impl Command {
                 p.name
             ),
             Self::SetSaddlePose { kernel, .. } => format!("Placed SMP saddle {}", kernel + 1),
+            Self::SetBranch(branch) => format!(
+                "Drew a branch from path point {}: the SMP learned both routes (press 1 or 2, \
+                 or click a route, to decide); the DMP learns the first route only",
+                branch.at + 1
+            ),
+            Self::RemoveBranch => "Removed the branch: one route again".into(),
         }
     }
 }

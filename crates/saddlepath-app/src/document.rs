@@ -183,6 +183,9 @@ pub struct Document {
     /// A pose document's demonstration and hand-placed saddles (`None` for a planar one); the
     /// path above is then its x-y projection.
     pub pose: Option<crate::pose_doc::PoseDoc>,
+    /// A second route branching off the path (`None`: one route, as before branches;
+    /// [`crate::routes`]).
+    pub routes: Option<crate::routes::Branch>,
 }
 
 impl Document {
@@ -203,6 +206,7 @@ impl Document {
             trajectory,
             params,
             pose: None,
+            routes: None,
         };
         doc.validate()?;
         Ok(doc)
@@ -285,6 +289,9 @@ impl Document {
                 "a path may have at most {MAX_PATH_POINTS} points, this one has {}",
                 self.trajectory.len()
             )));
+        }
+        if let Some(branch) = &self.routes {
+            branch.check(&self.trajectory)?;
         }
         let k = self.params.kernels();
         for kind in [ModelKind::Dmp, ModelKind::Smp] {
@@ -471,7 +478,7 @@ mod tests {
     fn corrupt_files_are_refused() {
         assert!(Document::from_json("").is_err(), "empty");
         assert!(
-            Document::from_json("{\"version\":3}").is_err(),
+            Document::from_json("{\"version\":4}").is_err(),
             "fields missing"
         );
         assert!(

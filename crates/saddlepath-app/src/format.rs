@@ -4,7 +4,9 @@
 //!
 //! Version 4 is what the app writes: version 3 and, for a pose document, its demonstration and
 //! hand-placed saddles (`"pose"`: times, poses as `[x, y, z, qw, qx, qy, qz]`, the goal and the
-//! saddles' keyframes). Version 3 is still read: version 2 and the learning grid (`"grid"`), with one dwell
+//! saddles' keyframes), and an optional second route (`"routes"`:
+//! `{"branch": {"at": i, "points": [[x, y], …]}}`, absent for one route). Version 3 is still
+//! read (as version 4 without poses or a branch): version 2 and the learning grid (`"grid"`), with one dwell
 //! for every saddle as a timing of its own. Version 2 is still read: it had no grid, and both
 //! models learned on the path's points with the paper's parameters and on the step grid with a
 //! designed timing, so its files load with that grid. Version 1 (the library's serde form of
@@ -27,7 +29,7 @@ pub const DOCUMENT_VERSION: u32 = 4;
 /// The oldest format version this app reads.
 pub const OLDEST_VERSION: u32 = 1;
 
-/// A version-3 file (a version-2 file has no `grid`).
+/// A version-4 file (a version-3 file has no `routes`, a version-2 file no `grid` either).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct FileV2 {
     version: u32,
@@ -50,6 +52,24 @@ struct FileV2 {
     /// document and in older files).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pose: Option<PoseFile>,
+    /// A second route (version 4); none: one route.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    routes: Option<RoutesFile>,
+}
+
+/// The routes beyond the path: one branch.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RoutesFile {
+    branch: BranchFile,
+}
+
+/// A branch: the path point it starts at (0-based) and its stroke.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BranchFile {
+    at: usize,
+    points: Vec<[f64; 2]>,
 }
 
 /// A pose as `[x, y, z, qw, qx, qy, qz]`.
@@ -375,6 +395,7 @@ impl From<FileV1> for FileV2 {
             timing: TimingFile::Parameters,
             grid: None,
             pose: None,
+            routes: None,
         }
     }
 }
@@ -453,6 +474,12 @@ impl From<&Document> for FileV2 {
                 LearningGrid::Steps => GridFile::Steps,
             }),
             pose: doc.pose.as_ref().map(PoseFile::from),
+            routes: doc.routes.as_ref().map(|b| RoutesFile {
+                branch: BranchFile {
+                    at: b.at,
+                    points: b.points.clone(),
+                },
+            }),
         }
     }
 }
@@ -550,6 +577,10 @@ impl FileV2 {
             dmp_weights: Weights::from_rows(&self.weights.dmp)?,
             smp_weights: Weights::from_rows(&self.weights.smp)?,
             pose: self.pose.map(PoseFile::into_pose_doc).transpose()?,
+            routes: self.routes.map(|r| crate::routes::Branch {
+                at: r.branch.at,
+                points: r.branch.points,
+            }),
         })
     }
 }
@@ -624,14 +655,20 @@ pub fn from_json(text: &str) -> AppResult<Document> {
             .map_err(|e| invalid(&e))?
             .into(),
         2 => FileV2 {
-            // Version 2 had neither a grid nor a uniform timing of its own.
+            // Version 2 had neither a grid nor a uniform timing of its own, nor routes.
             grid: None,
+            routes: None,
             ..serde_json::from_value::<FileV2>(value).map_err(|e| invalid(&e))?
         },
         3 | 4 => {
             let file: FileV2 = serde_json::from_value(value).map_err(|e| invalid(&e))?;
             if file.grid.is_none() {
                 return Err(invalid(&"missing field `grid`"));
+            }
+            if version == 3 && file.routes.is_some() {
+                return Err(invalid(
+                    &"version 3 has no routes (they came with version 4)",
+                ));
             }
             // Poses came with version 4.
             FileV2 {

@@ -12,6 +12,8 @@
 //! - [`session`]: document + derived + history; the one place edits are applied.
 //! - [`pose_doc`], [`pose_view`]: a pose document's demonstration and hand-placed saddles, and
 //!   its pose models (learned and rolled out by the library's `pose` module).
+//! - [`routes`]: a branch drawn from the path, both routes learned by one saddle network, and
+//!   the route decided live.
 //! - [`live`]: the SMP stepped live by the library's `Runner`, to show a hold.
 //! - [`playback`]: the current time, play/pause, speed and loop (view state, not an edit).
 //! - [`views`]: small egui functions, one per panel and figure; [`layout`]: which panels stand
@@ -35,6 +37,7 @@ pub mod playback;
 pub mod pose_doc;
 pub mod pose_view;
 pub mod rebuild;
+pub mod routes;
 pub mod session;
 pub mod stroke;
 pub mod timing;

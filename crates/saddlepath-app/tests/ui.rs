@@ -138,10 +138,37 @@ fn a_drawn_stroke_becomes_the_path() {
     h.get_by_label("Draw").click();
     h.run();
     let rect = h.state().view().canvas.rect.expect("canvas");
-    let start = rect.center() + Vec2::new(-150.0, 100.0);
-    drag(&mut h, start, Vec2::new(300.0, -200.0), 30);
+    // From a point well off the path (a stroke from the path would be a branch).
+    let app = h.state();
+    let t = saddlepath_app::views::transform::ScreenFromModel::new(
+        app.view().canvas.view.expect("fitted"),
+        rect.shrink(8.0),
+    );
+    let path: Vec<Pos2> = app
+        .session()
+        .document()
+        .trajectory
+        .points()
+        .map(|p| t.screen([p[0], p[1]]))
+        .collect();
+    let inner = rect.shrink(80.0);
+    let start = (0..400)
+        .map(|i| {
+            let (u, v) = ((i % 20) as f32 / 19.0, (i / 20) as f32 / 19.0);
+            inner.min + Vec2::new(u * inner.width(), v * inner.height())
+        })
+        .find(|c| path.iter().all(|p| p.distance(*c) > 60.0))
+        .expect("a point off the path");
+    drag(&mut h, start, Vec2::new(60.0, -40.0), 30);
     let doc = h.state().session().document();
-    assert_eq!(doc.source, PathSource::Drawn, "drawn");
+    assert_eq!(
+        doc.source,
+        PathSource::Drawn,
+        "drawn: {:?} {:?}",
+        h.state().session().status(),
+        doc.routes
+    );
+    assert!(doc.routes.is_none(), "a new path, not a branch");
     assert_eq!(doc.trajectory.len(), doc.params.stroke_points, "resampled");
     let last = doc.trajectory.point(doc.trajectory.len() - 1);
     assert_eq!(doc.goal(), [last[0], last[1]], "goal at the stroke's end");

@@ -607,6 +607,8 @@ fn refused(command: &Command) -> &'static str {
         Command::Replace(_) => "Document refused",
         Command::LoadPoses(_) => "Pose file refused",
         Command::SetSaddlePose { .. } => "Saddle pose refused",
+        Command::SetBranch(_) => "Branch refused",
+        Command::RemoveBranch => "Cannot remove the branch",
     }
 }
 

@@ -2,6 +2,7 @@
 //! part of the document ([`ViewState`]: zoom, layers, the drag in progress).
 
 pub mod about;
+pub mod branch;
 pub mod canvas;
 pub mod costs;
 pub mod edge_markers;
@@ -164,6 +165,8 @@ pub struct ViewState {
     pub layers_height: f32,
     /// Whether the widgets are sized for fingers (a touch screen, or a touch seen).
     pub finger_sized: bool,
+    /// The route decided during playback, when the document has a branch.
+    pub routes: crate::routes::Decisions,
 }
 
 impl ViewState {
@@ -326,9 +329,14 @@ pub fn now(session: &crate::session::Session, view: &ViewState) -> Now {
         let s = sample.min(r.steps());
         [r.position(0)[s], r.position(1)[s]]
     };
-    let (smp, active) = match &view.live {
-        Some(live) => (live.position(), live.active()),
-        None => (
+    let (smp, active) = match (&view.live, branch::shown_run(session, view)) {
+        (Some(live), _) => (live.position(), live.active()),
+        // With a branch the SMP is the network, on the route decided.
+        (None, Some(run)) => (
+            run.position(sample),
+            timeline::active_at(&run.dominant, sample),
+        ),
+        (None, None) => (
             at(ModelKind::Smp),
             timeline::active_at(&derived.smp.dominant, sample),
         ),
