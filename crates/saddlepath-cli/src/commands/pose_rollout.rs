@@ -7,11 +7,10 @@ use serde::Serialize;
 
 use crate::cli::{Format, RolloutArgs};
 use crate::commands::pose::{PoseDemo, input_of, learn_pose, read};
-use crate::commands::rollout::DEFAULT_KERNELS;
+use crate::commands::rollout::{RolloutSetup, rollout_setup};
 use crate::error::{CliError, CliResult};
 use crate::output;
-use crate::params::{self, check_work};
-use crate::weights_file;
+use crate::params;
 
 /// `rollout --pose`'s JSON: the time grid and one array per column of the CSV form.
 #[derive(Debug, Clone, Serialize)]
@@ -91,20 +90,14 @@ pub fn rollout(args: &RolloutArgs, format: Format) -> CliResult<String> {
         input_of(&args.task.source.input)?,
         args.task.goal.as_deref(),
     )?;
-    let file_weights = match &args.weights {
-        Some(path) => Some(weights_file::read(path, POSE_DIMENSIONS, args.kernels)?),
-        None => None,
-    };
-    let kernels = file_weights
-        .as_ref()
-        .map_or(args.kernels.unwrap_or(DEFAULT_KERNELS), Weights::kernels);
-    let kind = ModelKind::from(args.task.model);
-    let mut plan = args
-        .timing
-        .plan(kind, &args.params.checked(kind, kernels, &system)?)?;
-    let run_system = plan.run_system(&system)?;
-    check_work(kernels, run_system.steps, demo.demo.len())?;
-    let model = plan.model(kind)?;
+    let RolloutSetup {
+        file_weights,
+        kernels,
+        kind,
+        plan,
+        run_system,
+        model,
+    } = rollout_setup(args, &system, POSE_DIMENSIONS, demo.demo.len())?;
     let weights = match file_weights {
         Some(w) => w,
         None if args.learn => {

@@ -1,6 +1,8 @@
 //! `saddlepath rollout`: the state at every step.
 
-use saddlepath::{Activations, ModelKind, Rollout, Task, Weights, cost, rollout};
+use saddlepath::{
+    Activations, Model, ModelKind, Rollout, Task, TransformationSystem, Weights, cost, rollout,
+};
 use serde::Serialize;
 
 use crate::cli::{Format, RolloutArgs};
@@ -9,6 +11,7 @@ use crate::commands::{blame, load};
 use crate::error::{CliError, CliResult};
 use crate::output;
 use crate::params::{self, check_work};
+use crate::timing::Plan;
 use crate::weights_file;
 
 /// The default number of kernels when neither `--kernels` nor a weights file sets it.
@@ -103,20 +106,14 @@ pub fn run(args: &RolloutArgs, format: Format) -> CliResult<String> {
     let system = args.params.system()?;
     let desired = load(&args.task.source, args.task.goal.as_deref())?;
     let dims = desired.trajectory.dimensions();
-    let file_weights = match &args.weights {
-        Some(path) => Some(weights_file::read(path, dims, args.kernels)?),
-        None => None,
-    };
-    let kernels = file_weights
-        .as_ref()
-        .map_or(args.kernels.unwrap_or(DEFAULT_KERNELS), Weights::kernels);
-    let kind = ModelKind::from(args.task.model);
-    let mut plan = args
-        .timing
-        .plan(kind, &args.params.checked(kind, kernels, &system)?)?;
-    let run_system = plan.run_system(&system)?;
-    check_work(kernels, run_system.steps, desired.trajectory.len())?;
-    let model = plan.model(kind)?;
+    let RolloutSetup {
+        file_weights,
+        kernels,
+        kind,
+        plan,
+        run_system,
+        model,
+    } = rollout_setup(args, &system, dims, desired.trajectory.len())?;
     let weights = match file_weights {
         Some(w) => w,
         None if args.learn => {
@@ -295,4 +292,50 @@ pub fn text(
         ));
     }
     s
+}
+
+/// What a rollout settles from its flags before it runs, planar or pose alike: the weights file
+/// (if any), `K` (the file's, else `--kernels`, else the default), the model, its timing plan,
+/// the system the run takes and the model built.
+pub(crate) struct RolloutSetup {
+    pub file_weights: Option<Weights>,
+    pub kernels: usize,
+    pub kind: ModelKind,
+    pub plan: Plan,
+    pub run_system: TransformationSystem,
+    pub model: Model,
+}
+
+/// [`RolloutSetup`] for a demonstration of `samples` points in `dims` dimensions.
+///
+/// # Errors
+/// A bad weights file or flag, or more work than the command allows.
+pub(crate) fn rollout_setup(
+    args: &RolloutArgs,
+    system: &TransformationSystem,
+    dims: usize,
+    samples: usize,
+) -> CliResult<RolloutSetup> {
+    let file_weights = match &args.weights {
+        Some(path) => Some(weights_file::read(path, dims, args.kernels)?),
+        None => None,
+    };
+    let kernels = file_weights
+        .as_ref()
+        .map_or(args.kernels.unwrap_or(DEFAULT_KERNELS), Weights::kernels);
+    let kind = ModelKind::from(args.task.model);
+    let mut plan = args
+        .timing
+        .plan(kind, &args.params.checked(kind, kernels, system)?)?;
+    let run_system = plan.run_system(system)?;
+    check_work(kernels, run_system.steps, samples)?;
+    let model = plan.model(kind)?;
+    Ok(RolloutSetup {
+        file_weights,
+        kernels,
+        kind,
+        plan,
+        run_system,
+        model,
+    })
 }
