@@ -392,6 +392,21 @@ pub struct RolloutArgs {
     /// stays active). Repeat for several branches, in order.
     #[arg(long, value_name = "SADDLE[@THRESHOLD][:STEPS]", requires = "network")]
     pub decide: Vec<String>,
+    /// Replay a route (with --network): the saddles it passes from saddle 0, comma-separated;
+    /// the channel is steered along it as `learn` steers each demonstration (a bias at each
+    /// branch, `docs/reference.md` §8.3).
+    #[arg(
+        long,
+        value_name = "S0,S1,...",
+        requires = "network",
+        conflicts_with = "decide"
+    )]
+    pub route: Option<String>,
+    /// Give an end of the network its own goal (with --network): the end saddle SADDLE and the
+    /// point, comma-separated. The saddles that lead only to that end move with it
+    /// (`docs/reference.md` §8.3); repeat for several ends.
+    #[arg(long, value_name = "SADDLE=X,Y,...", requires = "network")]
+    pub end_goal: Vec<String>,
     /// The bias of --decide: eq. (6)'s input on the chosen saddle, per second.
     #[arg(
         long,

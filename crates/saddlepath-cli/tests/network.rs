@@ -321,3 +321,114 @@ fn flags_the_network_file_sets_are_refused_beside_it() {
     let out = run(&learn);
     assert_eq!(out.code, Some(0), "{}", out.stderr);
 }
+
+/// `rollout --network` of the Y with `weights`, `extra` flags after the common ones.
+fn rollout_y(weights: &str, extra: &[&str]) -> Output {
+    let (y, up) = (example("y.json"), example("y-up.csv"));
+    let mut args = vec![
+        "rollout",
+        "--model",
+        "smp",
+        "--network",
+        &y,
+        "--input",
+        &up,
+        "--weights",
+        weights,
+    ];
+    args.extend_from_slice(extra);
+    run(&args)
+}
+
+/// The JSON of the Y's rollout along `route`, with `extra` flags.
+fn replay(weights: &str, route: &str, extra: &[&str]) -> Value {
+    let mut args = vec!["--route", route, "--format", "json"];
+    args.extend_from_slice(extra);
+    json(&rollout_y(weights, &args), "rollout --route")
+}
+
+fn end_of(v: &Value) -> [f64; 2] {
+    [0, 1].map(|d| {
+        v["position"][d]
+            .as_array()
+            .and_then(|p| p.last())
+            .and_then(Value::as_f64)
+            .expect("an end")
+    })
+}
+
+#[test]
+fn a_route_is_replayed_and_an_end_given_its_own_goal_moves_only_that_arm() {
+    let weights = learned_y();
+    let down = "0,1,2,3,4,10,11,12,13,14";
+    let up = "0,1,2,3,4,5,6,7,8,9";
+    for route in [up, down] {
+        let v = replay(&weights, route, &[]);
+        let taken: Vec<String> = v["route"]
+            .as_array()
+            .expect("a route")
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        assert_eq!(taken.join(","), route, "replayed as given");
+    }
+    let before = [replay(&weights, up, &[]), replay(&weights, down, &[])].map(|v| end_of(&v));
+    let moved = ["--end-goal", "14=2.5,-1.5"];
+    let after = [replay(&weights, up, &moved), replay(&weights, down, &moved)].map(|v| end_of(&v));
+    // The down arm now ends at (2.5, -1.5); the up arm's end stays where it was (its run
+    // passes the moved saddles only at the clamp's floor).
+    let asked = [2.5, -1.5];
+    for d in 0..2 {
+        assert!(
+            (after[1][d] - asked[d]).abs() < 1e-6,
+            "the down arm ends at {:?}",
+            after[1]
+        );
+        assert!(
+            (after[0][d] - before[0][d]).abs() < 0.01,
+            "the up arm's end moved: {:?} to {:?}",
+            before[0],
+            after[0]
+        );
+    }
+}
+
+#[test]
+fn bad_routes_and_end_goals_are_one_line_errors() {
+    let weights = learned_y();
+    let cases: [(&[&str], &str, &[&str]); 6] = [
+        (
+            &["--route", "0,1,x"],
+            "a route that is not numbers",
+            &["--route", "indices"],
+        ),
+        (
+            &["--route", "0,2,3"],
+            "a route that is not a walk",
+            &["--route", "0,2,3"],
+        ),
+        (
+            &["--end-goal", "4=1,1"],
+            "an end goal on a branch saddle",
+            &["--end-goal", "not an end"],
+        ),
+        (
+            &["--end-goal", "14=1"],
+            "a point of the wrong size",
+            &["--end-goal", "coordinates"],
+        ),
+        (
+            &["--end-goal", "99=1,1"],
+            "a saddle beyond K",
+            &["--end-goal", "no such saddle"],
+        ),
+        (
+            &["--end-goal", "14"],
+            "no point",
+            &["--end-goal", "SADDLE=X,Y"],
+        ),
+    ];
+    for (extra, what, words) in cases {
+        assert_bad(&rollout_y(&weights, extra), what, words);
+    }
+}

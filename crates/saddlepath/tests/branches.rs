@@ -60,6 +60,24 @@ fn shared_goal_tasks(paths: &[Trajectory; 2]) -> [Task; 2] {
     })
 }
 
+/// Both routes of the Y learned from `paths` with `tasks`.
+fn learn_both(
+    system: &TransformationSystem,
+    smp: &Smp,
+    paths: &[Trajectory; 2],
+    tasks: &[Task; 2],
+) -> learn::RoutesLearned {
+    let routes = [route(0), route(1)];
+    let demos: Vec<RouteDemo<'_>> = (0..2)
+        .map(|r| RouteDemo {
+            route: &routes[r],
+            trajectory: &paths[r],
+            task: &tasks[r],
+        })
+        .collect();
+    learn::routes_fit(system, smp, &demos, SEED).expect("learns")
+}
+
 /// One route learned as a chain of its own (`STEM + ARM` saddles): its script cost.
 fn chain_cost(system: &TransformationSystem, path: &Trajectory) -> f64 {
     let smp = Smp::paper(STEM + ARM).expect("valid");
@@ -79,14 +97,7 @@ fn a_y_learned_from_both_routes_costs_what_two_chains_cost_and_joins_smoothly() 
     let paths = y_paths();
     let tasks = shared_goal_tasks(&paths);
     let routes = [route(0), route(1)];
-    let demos: Vec<RouteDemo<'_>> = (0..2)
-        .map(|r| RouteDemo {
-            route: &routes[r],
-            trajectory: &paths[r],
-            task: &tasks[r],
-        })
-        .collect();
-    let learned = learn::routes_fit(&system, &smp, &demos, SEED).expect("learns");
+    let learned = learn_both(&system, &smp, &paths, &tasks);
     let mut branching = 0.0;
     let mut runs = Vec::new();
     for r in 0..2 {
@@ -316,4 +327,89 @@ fn a_hold_at_a_branch_holds_every_rival_and_graphs_are_not_designed() {
         ),
         "{error}"
     );
+}
+
+#[test]
+fn moving_one_ends_goal_moves_its_arm_and_leaves_the_other_route_alone() {
+    let system = TransformationSystem::default();
+    let smp = y_network();
+    let paths = y_paths();
+    let tasks = shared_goal_tasks(&paths);
+    let learned = learn_both(&system, &smp, &paths, &tasks);
+    let weights = &learned.weights[0];
+    let end_b = STEM + 2 * ARM - 1;
+    assert_eq!(smp.ends(), vec![STEM + ARM - 1, end_b]);
+    let delta = [0.3, -0.5];
+    let moved = smp
+        .retarget_end(&system, weights, end_b, &delta)
+        .expect("an end");
+    let run = |w: &saddlepath::Weights, r: usize| {
+        rollout(&system, &learned.activations[r], w, &tasks[r]).expect("rolls out")
+    };
+    // Route B arrives `delta` further (within the 5 % the run's last steps leave unsettled);
+    // until the branch saddle leads it is as it was but for the arm's activity at the clamp's
+    // floor (5 saddles at 0.0005 pull by about 0.25 % of `delta`).
+    let (before, after) = (run(weights, 1), run(&moved, 1));
+    for (d, asked) in delta.iter().enumerate() {
+        let shift = after.end()[d] - before.end()[d];
+        assert!(
+            (shift - asked).abs() < 0.05 * asked.abs(),
+            "dimension {d}: the end moved {shift}, asked {asked}"
+        );
+    }
+    let branch = learned.routes[1].entered[STEM - 1];
+    for k in 0..branch {
+        for d in 0..2 {
+            let (a, b) = (before.position(d)[k], after.position(d)[k]);
+            assert!((a - b).abs() < 5e-3, "step {k}, dimension {d}: {a} vs {b}");
+        }
+    }
+    // Placed at a point, route B's run ends there; route A's activations do not reach the arm.
+    let point = [2.4, -1.3];
+    let placed = smp
+        .place_end(
+            &system,
+            &learned.activations[1],
+            weights,
+            &tasks[1],
+            end_b,
+            &point,
+        )
+        .expect("placed");
+    let end = run(&placed, 1).end();
+    for d in 0..2 {
+        assert!(
+            (end[d] - point[d]).abs() < 1e-9,
+            "ends at {end:?}, not {point:?}"
+        );
+    }
+    assert!(matches!(
+        smp.place_end(
+            &system,
+            &learned.activations[0],
+            weights,
+            &tasks[0],
+            end_b,
+            &point
+        ),
+        Err(Error::InvalidParameter {
+            name: "activations",
+            ..
+        })
+    ));
+    // Route A does not pass the arm: it is unchanged but for what the losing rival's brief
+    // rise at the branch and the floor activity carry (at most 6 % of `delta` on the way, under
+    // 0.5 % at the end).
+    let (a_before, a_after) = (run(weights, 0), run(&moved, 0));
+    let size = delta.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    for k in 0..system.steps {
+        for d in 0..2 {
+            let (a, b) = (a_before.position(d)[k], a_after.position(d)[k]);
+            assert!((a - b).abs() < 0.06 * size, "route A, step {k}: {a} vs {b}");
+        }
+    }
+    for d in 0..2 {
+        let (a, b) = (a_before.end()[d], a_after.end()[d]);
+        assert!((a - b).abs() < 0.005 * size, "route A's end: {a} vs {b}");
+    }
 }

@@ -81,6 +81,14 @@ fn the_intended_input_takes_the_biased_route() {
                         "bias {bias}, {duration} steps, {threshold}: {rate}"
                     );
                 }
+                if bias >= 1e-2 && duration >= 10 && threshold > 0.7 {
+                    // At the peak the rivals have often parted (`docs/reference.md` §8.4):
+                    // 89-97 % held 10 steps, 98-100 % held 20 or more.
+                    assert!(
+                        rate >= 0.85,
+                        "bias {bias}, {duration} steps, {threshold}: {rate}"
+                    );
+                }
                 if bias <= 1e-5 {
                     assert!(
                         (0.35..0.65).contains(&rate),

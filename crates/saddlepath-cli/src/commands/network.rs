@@ -202,6 +202,61 @@ pub fn parse_decision(spec: &str, bias: f64) -> CliResult<Decision> {
     })
 }
 
+/// A `--route S0,S1,...` flag: saddle indices.
+fn parse_route(spec: &str) -> CliResult<Vec<usize>> {
+    spec.split(',')
+        .map(|s| {
+            s.trim().parse::<usize>().map_err(|_| {
+                CliError::flag(
+                    "--route",
+                    spec,
+                    "give saddles' 0-based indices, comma-separated",
+                )
+            })
+        })
+        .collect()
+}
+
+/// Applies one `--end-goal SADDLE=X,Y,...` flag: the weights with which the network's route
+/// to end `SADDLE` (steered as `learn` steers it) ends at the point, the end's arm moved
+/// there (`Smp::place_end`, `docs/reference.md` §8.3).
+fn end_goal(
+    net: &Network,
+    system: &TransformationSystem,
+    seed: u64,
+    weights: &Weights,
+    task: &Task,
+    spec: &str,
+) -> CliResult<Weights> {
+    let bad = |why: &dyn std::fmt::Display| CliError::flag("--end-goal", spec, why);
+    let (saddle, point) = spec
+        .split_once('=')
+        .ok_or_else(|| bad(&"give SADDLE=X,Y,... (the end saddle, then the point)"))?;
+    let end = saddle
+        .trim()
+        .parse::<usize>()
+        .map_err(|_| bad(&"SADDLE must be a saddle's 0-based index"))?;
+    let point = crate::csv::parse_list(point).map_err(|e| bad(&e))?;
+    if point.len() != weights.dimensions() {
+        return Err(bad(&format_args!(
+            "the point has {} coordinates, the path {}",
+            point.len(),
+            weights.dimensions()
+        )));
+    }
+    net.smp.arm(end).map_err(|e| bad(&e))?;
+    let route = net
+        .routes
+        .iter()
+        .find(|r| r.last() == Some(&end))
+        .ok_or_else(|| bad(&"none of the network's routes ends there"))?;
+    let decisions = net.smp.route_decisions(route).map_err(|e| bad(&e))?;
+    let (activations, _) = run_deciding(&net.smp, system, seed, &decisions)?;
+    net.smp
+        .place_end(system, &activations, weights, task, end, &point)
+        .map_err(|e| bad(&e))
+}
+
 /// `rollout --network`'s JSON: the rollout's and the route taken.
 #[derive(Debug, Clone, Serialize)]
 pub struct NetworkRolloutJson {
@@ -231,6 +286,10 @@ pub struct RolloutRequest<'a> {
     pub learn: bool,
     /// `--decide`.
     pub decide: &'a [String],
+    /// `--route`.
+    pub route: Option<&'a str>,
+    /// `--end-goal`.
+    pub end_goals: &'a [String],
     /// `--bias`.
     pub bias: f64,
     /// `--activations`.
@@ -247,11 +306,19 @@ pub fn rollout_network(req: &RolloutRequest<'_>, format: Format) -> CliResult<St
     ensure_smp(req.model)?;
     let system = req.params.system()?;
     let net = network(req.path, req.params, &system)?;
-    let decisions: Vec<Decision> = req
-        .decide
-        .iter()
-        .map(|spec| parse_decision(spec, req.bias))
-        .collect::<CliResult<_>>()?;
+    let decisions: Vec<Decision> = match req.route {
+        Some(spec) => {
+            let route = parse_route(spec)?;
+            net.smp
+                .route_decisions(&route)
+                .map_err(|e| CliError::flag("--route", spec, e))?
+        }
+        None => req
+            .decide
+            .iter()
+            .map(|spec| parse_decision(spec, req.bias))
+            .collect::<CliResult<_>>()?,
+    };
     let (desired, weights) = if req.learn {
         let demos = demonstrations(req.source, &net, req.goal)?;
         let (weights, _, _) = learn_routes(&net, &system, &demos, req.params.seed)
@@ -275,6 +342,9 @@ pub fn rollout_network(req: &RolloutRequest<'_>, format: Format) -> CliResult<St
         .first()
         .cloned()
         .unwrap_or_else(|| Task::reference(&desired.trajectory));
+    let weights = req.end_goals.iter().try_fold(weights, |w, spec| {
+        end_goal(&net, &system, req.params.seed, &w, &task, spec)
+    })?;
     let run = rollout(&system, &activations, &weights, &task).map_err(|e| desired.blame(e))?;
     let columns = super::rollout::KernelColumns {
         activations: &activations,

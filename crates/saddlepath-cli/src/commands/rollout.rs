@@ -91,6 +91,8 @@ pub fn run(args: &RolloutArgs, format: Format) -> CliResult<String> {
             weights: args.weights.as_ref(),
             learn: args.learn,
             decide: &args.decide,
+            route: args.route.as_deref(),
+            end_goals: &args.end_goal,
             bias: args.bias,
             values: args.activations,
             params: &args.params,

@@ -19,6 +19,7 @@ use crate::work::Resumable;
 
 mod decision;
 mod design;
+mod ends;
 mod graph;
 mod input;
 pub mod model;
