@@ -16,8 +16,8 @@ use saddlepath::system::MAX_STEPS;
 use saddlepath::trajectory::{MAX_DIMENSIONS, MIN_SPAN};
 use saddlepath::weights::MAX_KERNELS;
 use saddlepath::{
-    Dmp, Error, KernelSpacing, LinearRollout, Rollout, Smp, Task, Topology, Trajectory,
-    TransformationSystem, Weights, cost, learn, rollout,
+    Decision, Dmp, Error, Graph, KernelSpacing, LinearRollout, Rollout, Smp, Task, Topology,
+    Trajectory, TransformationSystem, Weights, cost, learn, rollout,
 };
 
 fn config() -> ProptestConfig {
@@ -457,6 +457,81 @@ proptest! {
                 "NonFinite at {index} for {values:?}"
             ),
             Err(e) => prop_assert!(false, "weights {values:?} refused: {e:?}"),
+        }
+    }
+}
+
+/// Whether every saddle of a `k`-saddle graph with `edges` is reached from saddle 0.
+fn all_reached(k: usize, edges: &[(usize, usize)]) -> bool {
+    let mut seen = vec![false; k];
+    let mut stack = vec![0];
+    seen[0] = true;
+    while let Some(j) = stack.pop() {
+        for &(from, to) in edges {
+            if from == j && !seen[to] {
+                seen[to] = true;
+                stack.push(to);
+            }
+        }
+    }
+    seen.into_iter().all(|s| s)
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    /// Random graphs (edges that may leave the network, repeat or loop): a graph is built exactly
+    /// when §8.1 allows it; a built one runs with any decision, or refuses the decision; its ends'
+    /// arms are disjoint and moving an end changes only its arm's weights.
+    #[test]
+    fn graphs_are_built_as_allowed_and_run_or_refuse_decisions(
+        k in 1usize..8,
+        extra in prop::collection::vec((0usize..9, 0usize..9), 0..5),
+        from_a_chain in any::<bool>(),
+        decision in (0usize..9, 0.0f64..1.2, prop::option::of(0usize..60), -2.0f64..2.0),
+        seed in any::<u64>(),
+    ) {
+        // Half the cases add the extra edges to a chain, so that most graphs are valid.
+        let mut edges: Vec<(usize, usize)> =
+            if from_a_chain { (1..k).map(|i| (i - 1, i)).collect() } else { Vec::new() };
+        // Folded onto `0..=k`: an edge leaves the network now and then, not in most cases.
+        edges.extend(extra.into_iter().map(|(f, t)| (f % (k + 1), t % (k + 1))));
+        let allowed = edges.iter().all(|&(f, t)| f < k && t < k && f != t)
+            && edges.iter().enumerate().all(|(n, e)| !edges[..n].contains(e))
+            && all_reached(k, &edges);
+        let graph = match (Graph::new(k, edges.clone()), allowed) {
+            (Ok(g), true) => g,
+            (Err(Error::InvalidParameter { .. } | Error::InvalidSaddle { .. }), false) => return Ok(()),
+            (other, _) => return Err(TestCaseError::fail(format!("{edges:?} in {k}: {other:?}, allowed {allowed}"))),
+        };
+        let mut smp = Smp::paper(k).expect("valid SMP");
+        smp.graph = Some(graph);
+        let system = TransformationSystem { steps: 200, ..TransformationSystem::default() };
+        let (saddle, threshold, steps, bias) = decision;
+        let decision = Decision { saddle, threshold, steps, bias };
+        match smp.activations_deciding(&system, &mut seeded(seed, Stream::RolloutNoise), &[decision]) {
+            Ok((act, route)) => {
+                prop_assert!((0..k).all(|i| all_finite(act.kernel(i))), "finite activations");
+                prop_assert_eq!(route.saddles.first().copied(), Some(0), "routes start at 0");
+                prop_assert!(route.saddles.windows(2).all(|p| smp.hands_over(p[0], p[1])), "a walk: {:?}", route.saddles);
+            }
+            Err(e) => prop_assert!(
+                matches!(e, Error::InvalidSaddle { .. } | Error::InvalidParameter { .. }),
+                "refused as {e:?}"
+            ),
+        }
+        let ends = smp.ends();
+        let arms: Vec<Vec<usize>> = ends.iter().map(|&e| smp.arm(e).expect("an end")).collect();
+        for (n, arm) in arms.iter().enumerate() {
+            prop_assert!(arm.contains(&ends[n]), "an arm holds its end");
+            prop_assert!(arms[..n].iter().all(|other| other.iter().all(|i| !arm.contains(i))), "arms are disjoint");
+        }
+        let weights = Weights::zeros(1, k).expect("zeros");
+        for (end, arm) in ends.iter().zip(&arms) {
+            let moved = smp.retarget_end(&system, &weights, *end, &[1.0]).expect("an end moves");
+            for i in 0..k {
+                prop_assert_eq!(moved.get(0, i) != 0.0, arm.contains(&i), "saddle {}", i);
+            }
         }
     }
 }
