@@ -11,7 +11,9 @@ use saddlepath::{
 
 use std::sync::{Arc, Mutex};
 
-use crate::{array1, count, demonstration, matrix, positive, value_error, vector, weights_from};
+use crate::{
+    array1, count, demonstration, dimensions, matrix, positive, value_error, vector, weights_from,
+};
 
 /// Which DMP.
 #[derive(Debug, Clone)]
@@ -172,13 +174,7 @@ impl Dmp {
         variant: &str,
         learner: &str,
     ) -> PyResult<Self> {
-        let n_dims = count(n_dims, "n_dims", 1)?;
-        if n_dims > saddlepath::trajectory::MAX_DIMENSIONS {
-            return Err(PyValueError::new_err(format!(
-                "n_dims must be at most {}",
-                saddlepath::trajectory::MAX_DIMENSIONS
-            )));
-        }
+        let n_dims = dimensions(n_dims)?;
         let execution_time = positive(execution_time, "execution_time")?;
         let dt = positive(dt, "dt")?;
         let int_dt = positive(int_dt, "int_dt")?;

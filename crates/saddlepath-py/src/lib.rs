@@ -3,7 +3,8 @@
 //! `configure`, `open_loop`, `step`), with numpy arrays in and out.
 //!
 //! A thin layer: every number comes from the `saddlepath` library ([`saddlepath::CompatDmp`]
-//! for movement_primitives' DMP, [`saddlepath::Dmp`], [`saddlepath::Smp`],
+//! for movement_primitives' DMP, [`saddlepath::Dmp`], [`saddlepath::Smp`] (chains, cycles and
+//! branching networks),
 //! [`saddlepath::Runner`], [`saddlepath::learn`], [`saddlepath::Experiment`]); this crate
 //! converts arrays, checks their shapes and turns the library's errors into `ValueError`.
 //! Python's own sources (the package's `__init__.py`, `paper.py` and the type stubs) are in
@@ -15,6 +16,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList, PyString};
 
 mod dmp;
+mod network;
 mod paper;
 mod smp;
 
@@ -141,6 +143,18 @@ pub(crate) fn demonstration(
     Ok((times.values, points.values))
 }
 
+/// `n_dims`, checked: at least 1 and at most the library's largest.
+pub(crate) fn dimensions(n_dims: i64) -> PyResult<usize> {
+    let n_dims = count(n_dims, "n_dims", 1)?;
+    if n_dims > saddlepath::trajectory::MAX_DIMENSIONS {
+        return Err(PyValueError::new_err(format!(
+            "n_dims must be at most {}",
+            saddlepath::trajectory::MAX_DIMENSIONS
+        )));
+    }
+    Ok(n_dims)
+}
+
 /// A row-major `rows × cols` array.
 pub(crate) fn matrix<'py>(
     py: Python<'py>,
@@ -228,6 +242,7 @@ pub(crate) fn float_list<'py>(py: Python<'py>, values: &[f64]) -> PyResult<Bound
 fn _saddlepath(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<dmp::Dmp>()?;
     m.add_class::<smp::Smp>()?;
+    m.add_class::<network::Network>()?;
     paper::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

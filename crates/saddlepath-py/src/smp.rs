@@ -11,8 +11,8 @@ use saddlepath::{
 
 use crate::dmp::uniform_in_time;
 use crate::{
-    array1, count, demonstration, float_list, floats, matrix, positive, value_error, vector,
-    weights_from,
+    array1, count, demonstration, dimensions, float_list, floats, matrix, positive, value_error,
+    vector, weights_from,
 };
 
 /// An SHC-based Movement Primitive (Rouse and Daltorio, RA-L 2021, eqs. 5-7): a chain (or
@@ -40,6 +40,32 @@ pub struct Smp {
     runner: Option<Runner>,
     hold: Option<usize>,
     t: f64,
+}
+
+/// The transformation system of an SMP (and a network) from Python: ``execution_time / dt``
+/// steps, ``alpha_y = 25 / execution_time`` and ``beta_y = 6.25 / execution_time`` unless given.
+pub(crate) fn smp_system(
+    execution_time: f64,
+    dt: f64,
+    alpha_y: Option<f64>,
+    beta_y: Option<f64>,
+) -> PyResult<TransformationSystem> {
+    let execution_time = positive(execution_time, "execution_time")?;
+    let dt = positive(dt, "dt")?;
+    let steps = (execution_time / dt).round();
+    if !(1.0..=saddlepath::system::MAX_STEPS as f64).contains(&steps) {
+        return Err(PyValueError::new_err(
+            "execution_time / dt must be between 1 and 1000000 steps",
+        ));
+    }
+    TransformationSystem::new(
+        alpha_y.unwrap_or(saddlepath::compat::COMPAT_ALPHA_Y / execution_time),
+        beta_y.unwrap_or(saddlepath::compat::COMPAT_BETA_Y / execution_time),
+        1.0,
+        dt,
+        steps as usize,
+    )
+    .map_err(value_error)
 }
 
 /// A dwell request from Python: `"auto"` (or `None`), `"paper"` (no design), a number or a
@@ -125,22 +151,8 @@ impl Smp {
         seed: u64,
         learner: &str,
     ) -> PyResult<Self> {
-        let n_dims = count(n_dims, "n_dims", 1)?;
-        if n_dims > saddlepath::trajectory::MAX_DIMENSIONS {
-            return Err(PyValueError::new_err(format!(
-                "n_dims must be at most {}",
-                saddlepath::trajectory::MAX_DIMENSIONS
-            )));
-        }
+        let n_dims = dimensions(n_dims)?;
         let k = count(n_saddles, "n_saddles", 1)?;
-        let execution_time = positive(execution_time, "execution_time")?;
-        let dt = positive(dt, "dt")?;
-        let steps = (execution_time / dt).round();
-        if !(1.0..=saddlepath::system::MAX_STEPS as f64).contains(&steps) {
-            return Err(PyValueError::new_err(
-                "execution_time / dt must be between 1 and 1000000 steps",
-            ));
-        }
         let reference_learner = match learner {
             "fit" => false,
             "reference" => true,
@@ -150,14 +162,7 @@ impl Smp {
                 )));
             }
         };
-        let system = TransformationSystem::new(
-            alpha_y.unwrap_or(saddlepath::compat::COMPAT_ALPHA_Y / execution_time),
-            beta_y.unwrap_or(saddlepath::compat::COMPAT_BETA_Y / execution_time),
-            1.0,
-            dt,
-            steps as usize,
-        )
-        .map_err(value_error)?;
+        let system = smp_system(execution_time, dt, alpha_y, beta_y)?;
         let mut smp = saddlepath::Smp::paper(k).map_err(value_error)?;
         smp.topology = match topology {
             "chain" => Topology::Chain,

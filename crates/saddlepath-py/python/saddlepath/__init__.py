@@ -15,10 +15,11 @@ the import::
 
 ``DMP`` is movement_primitives' DMP by default (``variant="paper"`` for the paper's);
 ``SMP`` is an SHC-based Movement Primitive with designed dwell times, holds and the step API;
+``Network`` is a branching SMP, learned from one demonstration per route and decided by a bias;
 ``saddlepath.paper`` has the paper's presets, cost and Fig. 4 table.
 """
 
-from ._saddlepath import DMP, SMP, __version__
+from ._saddlepath import DMP, SMP, Network, __version__
 from . import paper
 
-__all__ = ["DMP", "SMP", "paper", "__version__"]
+__all__ = ["DMP", "SMP", "Network", "paper", "__version__"]

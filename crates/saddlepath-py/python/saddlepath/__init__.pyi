@@ -1,2 +1,2 @@
 from . import paper as paper
-from ._saddlepath import DMP as DMP, SMP as SMP, __version__ as __version__
+from ._saddlepath import DMP as DMP, Network as Network, SMP as SMP, __version__ as __version__

@@ -131,6 +131,39 @@ class SMP:
     @property
     def gains(self) -> Tuple[float, float]: ...
 
+class Network:
+    """A branching SMP: saddles joined by directed edges (see ``help(Network)``)."""
+
+    def __init__(
+        self,
+        n_dims: int,
+        n_saddles: int,
+        edges: Sequence[Tuple[int, int]],
+        execution_time: float = 1.0,
+        dt: float = 0.01,
+        dwell: Union[float, Sequence[float], None] = None,
+        alpha_y: Optional[float] = None,
+        beta_y: Optional[float] = None,
+        seed: int = 0,
+    ) -> None: ...
+    def imitate(
+        self, routes: Sequence[Sequence[int]], Ts: Sequence[ArrayLike], Ys: Sequence[ArrayLike]
+    ) -> None: ...
+    def open_loop(
+        self,
+        route: Optional[Sequence[int]] = None,
+        decisions: Optional[Sequence[Tuple[int, float, Optional[int], float]]] = None,
+    ) -> Tuple[FloatArray, FloatArray]: ...
+    def set_end_goal(self, end: int, point: ArrayLike) -> None: ...
+    def ends(self) -> list[int]: ...
+    def get_weights(self) -> FloatArray: ...
+    @property
+    def edges(self) -> list[Tuple[int, int]]: ...
+    @property
+    def last_route(self) -> list[int]: ...
+    @property
+    def start_y(self) -> FloatArray: ...
+
 class _paper:
     @staticmethod
     def presets() -> list[str]: ...

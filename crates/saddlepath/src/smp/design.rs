@@ -109,7 +109,8 @@ impl DesignInPieces {
             // The design walks the saddles in chain order (`docs/reference.md` §8.5).
             return Err(Error::InvalidParameter {
                 name: "topology",
-                reason: "dwells are designed for chains and cycles; set a graph's alpha per                          saddle (smp::floor_alpha_estimate)",
+                reason: "dwells are designed for chains and cycles; set a graph's alpha per \
+                         saddle (smp::floor_alpha_estimate)",
             });
         }
         let k = smp.kernels();
