@@ -306,12 +306,13 @@ pub struct LearnArgs {
     pub method: MethodArg,
     /// A branching SMP from a network file (JSON: saddles, edges, optional routes and weights;
     /// `docs/reference.md` §8.5) instead of --topology.
-    /// The file sets K, the topology and the saddles' timing, and its routes learn by the
-    /// rollout fit: the flags for those are refused beside it.
+    /// The file sets K, the topology and the saddles' timing (or --dwell designs it along the
+    /// routes), and its routes learn by the rollout fit: the flags for those are refused
+    /// beside it.
     #[arg(
         long,
         value_name = "FILE.json",
-        conflicts_with_all = ["kernels", "method", "topology", "pose", "dwell", "grid", "hold", "periods"]
+        conflicts_with_all = ["kernels", "method", "topology", "pose", "grid", "hold", "periods"]
     )]
     pub network: Option<PathBuf>,
     /// Model parameters.
@@ -339,12 +340,13 @@ pub struct EvalArgs {
     pub cost: CostArg,
     /// A branching SMP from a network file (JSON: saddles, edges, optional routes and weights;
     /// `docs/reference.md` §8.5) instead of --topology.
-    /// The file sets K, the topology and the saddles' timing, and its routes learn by the
-    /// rollout fit: the flags for those are refused beside it.
+    /// The file sets K, the topology and the saddles' timing (or --dwell designs it along the
+    /// routes), and its routes learn by the rollout fit: the flags for those are refused
+    /// beside it.
     #[arg(
         long,
         value_name = "FILE.json",
-        conflicts_with_all = ["kernels", "topology", "pose", "dwell", "grid", "hold", "periods"]
+        conflicts_with_all = ["kernels", "topology", "pose", "grid", "hold", "periods"]
     )]
     pub network: Option<PathBuf>,
     /// Model parameters.
@@ -379,12 +381,13 @@ pub struct RolloutArgs {
     pub activations: bool,
     /// A branching SMP from a network file (JSON: saddles, edges, optional routes and weights;
     /// `docs/reference.md` §8.5) instead of --topology.
-    /// The file sets K, the topology and the saddles' timing, and its routes learn by the
-    /// rollout fit: the flags for those are refused beside it.
+    /// The file sets K, the topology and the saddles' timing (or --dwell designs it along the
+    /// routes), and its routes learn by the rollout fit: the flags for those are refused
+    /// beside it.
     #[arg(
         long,
         value_name = "FILE.json",
-        conflicts_with_all = ["kernels", "method", "topology", "pose", "dwell", "grid", "hold", "periods"]
+        conflicts_with_all = ["kernels", "method", "topology", "pose", "grid", "hold", "periods"]
     )]
     pub network: Option<PathBuf>,
     /// Decide a branch (with --network): bias saddle SADDLE from the step its predecessor,
@@ -431,12 +434,13 @@ pub struct TimingCommandArgs {
     pub kernels: usize,
     /// A branching SMP from a network file (JSON: saddles, edges, optional routes and weights;
     /// `docs/reference.md` §8.5) instead of --topology.
-    /// The file sets K, the topology and the saddles' timing, and its routes learn by the
-    /// rollout fit: the flags for those are refused beside it.
+    /// The file sets K, the topology and the saddles' timing (or --dwell designs it along the
+    /// routes), and its routes learn by the rollout fit: the flags for those are refused
+    /// beside it.
     #[arg(
         long,
         value_name = "FILE.json",
-        conflicts_with_all = ["kernels", "input", "pose", "method", "topology", "dwell", "grid", "hold", "periods"]
+        conflicts_with_all = ["kernels", "input", "pose", "method", "topology", "grid", "hold", "periods"]
     )]
     pub network: Option<PathBuf>,
     /// A pose file (as `learn --pose`): the SMP learns it (with --method) and each saddle's

@@ -70,6 +70,8 @@ pub struct Network {
     pub routes: Vec<Vec<usize>>,
     /// The file's weights, if it has them.
     pub weights: Option<Weights>,
+    /// The first saddle whose `alpha` or `dwell` the file sets, if any.
+    pub timed_saddle: Option<usize>,
 }
 
 /// Reads `path` with the SMP flags of `params` as the defaults.
@@ -133,7 +135,7 @@ pub fn read(path: &Path, params: &Params) -> CliResult<Network> {
             }
             routes
         }
-        None => sink_routes(&graph),
+        None => graph.end_routes(MAX_ROUTES),
     };
     smp.graph = Some(graph);
     smp.validate().map_err(bad)?;
@@ -149,35 +151,13 @@ pub fn read(path: &Path, params: &Params) -> CliResult<Network> {
             format_args!("has {} weights per dimension for {k} saddles", w.kernels()),
         ));
     }
+    let timed_saddle = saddles
+        .iter()
+        .position(|s| s.alpha.is_some() || s.dwell.is_some());
     Ok(Network {
         smp,
         routes,
         weights,
+        timed_saddle,
     })
-}
-
-/// Every walk from saddle 0 to a saddle with no successor that visits no saddle twice, in
-/// the edges' order (at most [`MAX_ROUTES`]); none for a network that only cycles.
-fn sink_routes(graph: &Graph) -> Vec<Vec<usize>> {
-    let mut routes = Vec::new();
-    let mut stack = vec![vec![0]];
-    while let Some(walk) = stack.pop() {
-        if routes.len() >= MAX_ROUTES {
-            break;
-        }
-        let Some(&last) = walk.last() else { continue };
-        let next = graph.successors(last);
-        if next.is_empty() {
-            routes.push(walk);
-            continue;
-        }
-        for &n in next.iter().rev() {
-            if !walk.contains(&n) {
-                let mut longer = walk.clone();
-                longer.push(n);
-                stack.push(longer);
-            }
-        }
-    }
-    routes
 }

@@ -295,16 +295,14 @@ fn flags_the_network_file_sets_are_refused_beside_it() {
     ];
     let rollout = ["rollout", "--model", "smp", "--network", &y, "--input", &up];
     let timing = ["timing", "--network", &y];
-    let cases: [(&[&str], &[&str]); 9] = [
+    let cases: [(&[&str], &[&str]); 7] = [
         (&learn, &["--kernels", "20"]),
         (&learn, &["--method", "reference"]),
-        (&learn, &["--dwell", "auto"]),
         (&learn, &["--topology", "cycle"]),
         (&rollout, &["--hold", "2@1:2"]),
         (&rollout, &["--periods", "2"]),
         (&rollout, &["--grid", "steps"]),
         (&timing, &["--kernels", "5"]),
-        (&timing, &["--dwell", "1"]),
     ];
     for (command, extra) in cases {
         let args: Vec<&str> = command.iter().chain(extra).copied().collect();
@@ -431,4 +429,59 @@ fn bad_routes_and_end_goals_are_one_line_errors() {
     for (extra, what, words) in cases {
         assert_bad(&rollout_y(&weights, extra), what, words);
     }
+}
+
+#[test]
+fn dwell_designs_a_networks_saddles_along_its_routes() {
+    let weights = learned_y();
+    // Every saddle of the replayed route leads for 0.8 s (80 steps), give or take a step.
+    for route in ["0,1,2,3,4,5,6,7,8,9", "0,1,2,3,4,10,11,12,13,14"] {
+        let v = replay(&weights, route, &["--dwell", "0.8"]);
+        let entered: Vec<u64> = v["entered"]
+            .as_array()
+            .expect("entries")
+            .iter()
+            .filter_map(Value::as_u64)
+            .collect();
+        assert_eq!(entered.len(), 10, "{route}: {entered:?}");
+        for w in entered.windows(2) {
+            assert!((w[1] - w[0]).abs_diff(80) <= 1, "{route}: {entered:?}");
+        }
+    }
+    // Beside a file that times its saddles, and on a network with a cycle: refused.
+    let decision = example("decision.json");
+    let timed = run(&["timing", "--network", &decision, "--dwell", "auto"]);
+    assert_bad(
+        &timed,
+        "a timed file",
+        &["--dwell auto", "saddle 0", "not both"],
+    );
+    let cyclic = temp_path("cyclic-network.json");
+    std::fs::write(
+        &cyclic,
+        r#"{"saddles": 4, "edges": [[0, 1], [0, 2], [1, 3], [2, 3], [3, 0]]}"#,
+    )
+    .expect("writes");
+    let cyclic = cyclic.display().to_string();
+    let out = run(&["timing", "--network", &cyclic, "--dwell", "0.5"]);
+    assert_bad(
+        &out,
+        "a cyclic network",
+        &["--dwell 0.5", "without a cycle"],
+    );
+    let paper = run(&[
+        "timing",
+        "--network",
+        &decision,
+        "--dwell",
+        "paper",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(
+        paper.code,
+        Some(0),
+        "--dwell paper keeps the file's: {}",
+        paper.stderr
+    );
 }

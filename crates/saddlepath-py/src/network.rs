@@ -5,9 +5,9 @@ use pyo3::prelude::*;
 
 use saddlepath::learn::{RouteDemo, routes_fit};
 use saddlepath::noise::{Stream, seeded};
-use saddlepath::smp::floor_alpha_estimate;
 use saddlepath::{
-    Activations, Decision, Graph, Route, Task, Trajectory, TransformationSystem, Weights, rollout,
+    Activations, Decision, DwellRequest, Graph, Route, Task, Trajectory, TransformationSystem,
+    Weights, rollout,
 };
 
 use crate::dmp::uniform_in_time;
@@ -18,11 +18,11 @@ use crate::{array1, count, demonstration, dimensions, matrix, positive, value_er
 /// branch, one with several predecessors a merge; saddle 0 starts), learned from one
 /// demonstration per route and run along a route or with decisions (a bias on a successor).
 ///
-/// Every saddle leads for ``dwell`` seconds (a number, or one per saddle), set by the floor
-/// estimate of ``docs/reference.md`` §6.3. By default the execution time is shared by the
-/// levels of the graph (the saddles' distances from saddle 0) and one more, so that the last
-/// saddle of the longest route leads for about two dwells: a margin for the estimate, which
-/// runs long at coarse steps.
+/// Every saddle leads for ``dwell`` seconds along the routes: ``"auto"`` (the default) shares
+/// the execution time along the longest route, a number gives every saddle that dwell, a list
+/// one per saddle; the saddles are designed by simulation, each route run steered along it
+/// (``docs/reference.md`` §8.5). A graph with a cycle is not designed: ``dwell="paper"`` keeps
+/// the paper's saddles.
 /// The transformation system is ``saddlepath.SMP``'s: ``alpha_y = 25 / execution_time``,
 /// ``beta_y = 6.25 / execution_time`` unless given.
 #[pyclass(module = "saddlepath", name = "Network")]
@@ -36,30 +36,7 @@ pub struct Network {
     start_y: Vec<f64>,
     goal_y: Vec<f64>,
     routes: Vec<Vec<usize>>,
-    last_route: Vec<usize>,
-}
-
-/// One more than the largest distance (in edges) from saddle 0: how many saddles the longest
-/// shortest walk passes.
-fn levels(graph: &Graph) -> usize {
-    let k = graph.kernels();
-    let mut depth = vec![usize::MAX; k];
-    depth[0] = 0;
-    let mut queue = std::collections::VecDeque::from([0]);
-    while let Some(j) = queue.pop_front() {
-        for &i in graph.successors(j) {
-            if depth[i] == usize::MAX {
-                depth[i] = depth[j] + 1;
-                queue.push_back(i);
-            }
-        }
-    }
-    depth
-        .into_iter()
-        .filter(|&d| d != usize::MAX)
-        .max()
-        .unwrap_or(0)
-        + 1
+    last_route: Route,
 }
 
 /// `Network.open_loop`'s decisions: `(saddle, threshold, steps, bias)` tuples.
@@ -118,24 +95,36 @@ impl Network {
             .collect::<Result<Vec<_>, std::num::TryFromIntError>>()
             .map_err(|_| PyValueError::new_err("edges join 0-based saddle indices"))?;
         let graph = Graph::new(k, edges).map_err(value_error)?;
-        let dwells = match dwell {
-            None => vec![execution_time / (levels(&graph) + 1) as f64; k],
-            Some(obj) => match obj.extract::<f64>() {
-                Ok(v) => vec![v; k],
-                Err(_) => vector(obj, "dwell", k)?,
+        let request = match dwell {
+            None => Some(DwellRequest::Auto),
+            Some(obj) => match obj.extract::<String>() {
+                Ok(text) if text == "auto" => Some(DwellRequest::Auto),
+                Ok(text) if text == "paper" => None,
+                Ok(text) => {
+                    return Err(PyValueError::new_err(format!(
+                        "dwell must be 'auto', 'paper', a number or {k} numbers, got {text:?}"
+                    )));
+                }
+                Err(_) => match obj.extract::<f64>() {
+                    Ok(v) => Some(DwellRequest::Uniform(positive(v, "dwell")?)),
+                    Err(_) => {
+                        let list = vector(obj, "dwell", k)?;
+                        for v in &list {
+                            positive(*v, "every dwell")?;
+                        }
+                        Some(DwellRequest::PerSaddle(list))
+                    }
+                },
             },
         };
-        for v in &dwells {
-            positive(*v, "every dwell")?;
-        }
         let system = smp_system(execution_time, dt, alpha_y, beta_y)?;
         let mut smp = saddlepath::Smp::paper(k).map_err(value_error)?;
-        let floor = smp.clamp.map_or(0.0005, |c| c.lower);
-        for (i, d) in dwells.iter().enumerate() {
-            smp.alpha[i] = floor_alpha_estimate(smp.nu[i], smp.beta[i], floor, *d);
-        }
         smp.graph = Some(graph);
         smp.validate().map_err(value_error)?;
+        let smp = match request {
+            Some(r) => smp.designed(&r, &system).map_err(value_error)?,
+            None => smp,
+        };
         Ok(Self {
             n_dims,
             smp,
@@ -145,7 +134,7 @@ impl Network {
             start_y: vec![0.0; n_dims],
             goal_y: vec![0.0; n_dims],
             routes: Vec::new(),
-            last_route: Vec::new(),
+            last_route: Route::default(),
         })
     }
 
@@ -264,7 +253,7 @@ impl Network {
                 y[k * dims + d] = *v;
             }
         }
-        self.last_route = taken.saddles;
+        self.last_route = taken;
         let t: Vec<f64> = (0..=n).map(|k| k as f64 * self.system.dt_secs).collect();
         Ok((array1(py, &t), matrix(py, y, n + 1, dims)?))
     }
@@ -321,7 +310,17 @@ impl Network {
     /// The saddles the last ``open_loop`` passed, in order.
     #[getter]
     fn last_route(&self) -> Vec<usize> {
-        self.last_route.clone()
+        self.last_route.saddles.clone()
+    }
+
+    /// When each saddle of ``last_route`` first led (seconds from the start).
+    #[getter]
+    fn last_entries(&self) -> Vec<f64> {
+        self.last_route
+            .entered
+            .iter()
+            .map(|&step| step as f64 * self.system.dt_secs)
+            .collect()
     }
 
     /// The start (``imitate`` sets it to the first demonstration's first point).

@@ -48,6 +48,20 @@ def test_both_routes_follow_their_demonstrations(y_net):
         np.testing.assert_allclose(Y2[-1], Y[-1], atol=0.1)
 
 
+def test_dwells_are_designed_along_every_route():
+    # Within a step of the request (0.01 s, then 0.005 s).
+    for dwell, dt, want in [("auto", 0.01, 0.1), (0.08, 0.005, 0.08)]:
+        net = saddlepath.Network(2, STEM + 2 * ARM, y_edges(), dt=dt, dwell=dwell)
+        for route in (UP, DOWN):
+            net.open_loop(route=route)
+            assert net.last_route == route
+            np.testing.assert_allclose(np.diff(net.last_entries), want, atol=dt * 1.01)
+    with pytest.raises(ValueError, match="without a cycle"):
+        saddlepath.Network(1, 4, [(0, 1), (0, 2), (1, 3), (2, 3), (3, 0)])
+    cyclic = saddlepath.Network(1, 4, [(0, 1), (0, 2), (1, 3), (2, 3), (3, 0)], dwell="paper")
+    assert cyclic.ends() == []
+
+
 def test_a_decision_picks_the_arm(y_net):
     for arm, route in [(STEM, UP), (STEM + ARM, DOWN)]:
         _, Y = y_net.open_loop(decisions=[(arm, 0.5, 20, 0.5)])
@@ -73,6 +87,10 @@ def test_bad_networks_and_runs_are_value_errors(y_net):
         saddlepath.Network(2, 3, [(0, -1)])
     with pytest.raises(ValueError, match="dwell"):
         saddlepath.Network(2, 2, [(0, 1)], dwell=[0.5])
+    with pytest.raises(ValueError, match="dwell"):
+        saddlepath.Network(2, 2, [(0, 1)], dwell="soon")
+    with pytest.raises(ValueError, match="dwell"):
+        saddlepath.Network(2, 2, [(0, 1)], dwell=-1.0)
     with pytest.raises(ValueError, match="route"):
         y_net.open_loop(route=[0, 2, 3])
     with pytest.raises(ValueError, match="not both"):

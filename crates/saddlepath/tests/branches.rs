@@ -301,7 +301,7 @@ fn a_live_bias_decides_the_arm_and_a_bias_off_the_branch_is_refused() {
 }
 
 #[test]
-fn a_hold_at_a_branch_holds_every_rival_and_graphs_are_not_designed() {
+fn a_hold_at_a_branch_holds_every_rival() {
     let system = TransformationSystem::default();
     let smp = y_network();
     let holds = [saddlepath::Hold {
@@ -314,9 +314,73 @@ fn a_hold_at_a_branch_holds_every_rival_and_graphs_are_not_designed() {
         .expect("runs");
     let route = saddlepath::Route::of(&act);
     assert_eq!(route.end(), Some(STEM - 1), "held at the branch: {route:?}");
-    let error = smp
+}
+
+/// Each saddle's dwell along `route` (seconds from its entry to the next one's), steered as
+/// learning steers it.
+fn dwells_along(smp: &Smp, system: &TransformationSystem, route: &[usize]) -> Vec<f64> {
+    let decisions = smp.route_decisions(route).expect("a route");
+    let (_, taken) = smp
+        .activations_deciding(system, &mut seeded(SEED, Stream::RolloutNoise), &decisions)
+        .expect("runs");
+    assert_eq!(taken.saddles, route, "the route taken");
+    taken
+        .entered
+        .windows(2)
+        .map(|w| (w[1] - w[0]) as f64 * system.dt_secs)
+        .collect()
+}
+
+#[test]
+fn a_graphs_dwells_are_designed_along_its_routes_and_a_cyclic_graph_is_refused() {
+    let system = TransformationSystem::default();
+    let smp = y_network();
+    // The floor estimate alone is a few percent off; the design is within a step or two.
+    let cases = [
+        (saddlepath::DwellRequest::Uniform(0.8), 0.8),
+        (
+            saddlepath::DwellRequest::Auto,
+            system.duration_secs() / (STEM + ARM) as f64,
+        ),
+    ];
+    for (request, want) in cases {
+        let designed = smp.designed(&request, &system).expect("designs");
+        for arm in 0..2 {
+            for (n, dwell) in dwells_along(&designed, &system, &route(arm))
+                .iter()
+                .enumerate()
+            {
+                assert!(
+                    (dwell - want).abs() <= 0.03 * want,
+                    "{request:?}, arm {arm}, saddle {n}: {dwell} s, asked {want} s"
+                );
+            }
+        }
+    }
+    let per_saddle: Vec<f64> = (0..STEM + 2 * ARM).map(|i| 0.5 + 0.05 * i as f64).collect();
+    let designed = smp
+        .designed(
+            &saddlepath::DwellRequest::PerSaddle(per_saddle.clone()),
+            &system,
+        )
+        .expect("designs");
+    for arm in 0..2 {
+        let r = route(arm);
+        for (n, dwell) in dwells_along(&designed, &system, &r).iter().enumerate() {
+            let want = per_saddle[r[n]];
+            assert!(
+                (dwell - want).abs() <= 0.03 * want,
+                "arm {arm}, saddle {}: {dwell} s, asked {want} s",
+                r[n]
+            );
+        }
+    }
+    let mut cyclic = Smp::paper(4).expect("valid");
+    cyclic.graph =
+        Some(Graph::new(4, vec![(0, 1), (0, 2), (1, 3), (2, 3), (3, 0)]).expect("valid"));
+    let error = cyclic
         .designed(&saddlepath::DwellRequest::Auto, &system)
-        .expect_err("graphs are not designed");
+        .expect_err("a cycle has no end to design to");
     assert!(
         matches!(
             error,

@@ -46,7 +46,10 @@ pub fn run(args: &EvalArgs, format: Format) -> CliResult<String> {
     output::no_csv(format, "eval")?;
     if let Some(path) = &args.network {
         return super::network::eval(
-            path,
+            super::network::NetworkFile {
+                path,
+                dwell: args.timing.dwell.as_deref(),
+            },
             &args.task.source,
             args.task.goal.as_deref(),
             args.task.model,

@@ -62,7 +62,10 @@ pub fn method_name(method: MethodArg) -> &'static str {
 pub fn run(args: &LearnArgs, format: Format) -> CliResult<String> {
     if let Some(path) = &args.network {
         return super::network::learn(
-            path,
+            super::network::NetworkFile {
+                path,
+                dwell: args.timing.dwell.as_deref(),
+            },
             &args.task.source,
             args.task.goal.as_deref(),
             args.task.model,

@@ -30,10 +30,43 @@ fn ensure_smp(model: ModelArg) -> CliResult<()> {
     }
 }
 
-/// Reads the network file and checks the work a run of it takes.
-fn network(path: &Path, params: &Params, system: &TransformationSystem) -> CliResult<Network> {
-    let net = network_file::read(path, params)?;
+/// A network file and the `--dwell` its saddles are designed for.
+#[derive(Debug, Clone, Copy)]
+pub struct NetworkFile<'a> {
+    /// `--network`.
+    pub path: &'a Path,
+    /// `--dwell`: `auto`, one time or one per saddle designs the saddles by simulation along
+    /// the routes (`Smp::designed`); `paper` or none keeps the file's and the flags' timing.
+    pub dwell: Option<&'a str>,
+}
+
+/// Reads the network file, designs its dwells if asked, and checks the work a run of it takes.
+fn network(
+    file: NetworkFile<'_>,
+    params: &Params,
+    system: &TransformationSystem,
+) -> CliResult<Network> {
+    let mut net = network_file::read(file.path, params)?;
     check_work(net.smp.kernels(), system.steps, 1)?;
+    if let Some(text) = file.dwell
+        && let Some(request) = crate::timing::parse_dwell(text, net.smp.kernels())?.request()
+    {
+        if let Some(i) = net.timed_saddle {
+            return Err(CliError::flag(
+                "--dwell",
+                text,
+                format_args!(
+                    "{} sets saddle {i}'s alpha or dwell: design the dwells with --dwell or set \
+                     them in the file, not both",
+                    file.path.display()
+                ),
+            ));
+        }
+        net.smp = net
+            .smp
+            .designed(&request, system)
+            .map_err(|e| CliError::flag("--dwell", text, e))?;
+    }
     Ok(net)
 }
 
@@ -122,7 +155,7 @@ fn route_text(route: &Route) -> String {
 /// # Errors
 /// Bad flags, files or routes; a failure of the library.
 pub fn learn(
-    path: &Path,
+    file: NetworkFile<'_>,
     source: &Source,
     goal: Option<&str>,
     model: ModelArg,
@@ -130,8 +163,9 @@ pub fn learn(
     format: Format,
 ) -> CliResult<String> {
     ensure_smp(model)?;
+    let path = file.path;
     let system = params.system()?;
-    let net = network(path, params, &system)?;
+    let net = network(file, params, &system)?;
     let demos = demonstrations(source, &net, goal)?;
     let (weights, routes, residual) =
         learn_routes(&net, &system, &demos, params.seed).map_err(|e| blame(Some(path), e))?;
@@ -272,8 +306,8 @@ pub struct NetworkRolloutJson {
 /// What `rollout --network` is given.
 #[derive(Debug, Clone, Copy)]
 pub struct RolloutRequest<'a> {
-    /// The network file.
-    pub path: &'a Path,
+    /// The network file and `--dwell`.
+    pub file: NetworkFile<'a>,
     /// The desired path (for the start, the cost and `--learn`'s demonstrations).
     pub source: &'a Source,
     /// `--goal`.
@@ -305,7 +339,7 @@ pub struct RolloutRequest<'a> {
 pub fn rollout_network(req: &RolloutRequest<'_>, format: Format) -> CliResult<String> {
     ensure_smp(req.model)?;
     let system = req.params.system()?;
-    let net = network(req.path, req.params, &system)?;
+    let net = network(req.file, req.params, &system)?;
     let decisions: Vec<Decision> = match req.route {
         Some(spec) => {
             let route = parse_route(spec)?;
@@ -322,7 +356,7 @@ pub fn rollout_network(req: &RolloutRequest<'_>, format: Format) -> CliResult<St
     let (desired, weights) = if req.learn {
         let demos = demonstrations(req.source, &net, req.goal)?;
         let (weights, _, _) = learn_routes(&net, &system, &demos, req.params.seed)
-            .map_err(|e| blame(Some(req.path), e))?;
+            .map_err(|e| blame(Some(req.file.path), e))?;
         (demos.into_iter().next(), weights)
     } else {
         let desired = load(req.source, req.goal)?;
@@ -336,7 +370,7 @@ pub fn rollout_network(req: &RolloutRequest<'_>, format: Format) -> CliResult<St
     };
     let desired = desired.ok_or_else(|| CliError::new("--network: no path"))?;
     let (activations, route) = run_deciding(&net.smp, &system, req.params.seed, &decisions)
-        .map_err(|e| blame(Some(req.path), e))?;
+        .map_err(|e| blame(Some(req.file.path), e))?;
     let tasks = shared_goal_tasks(std::slice::from_ref(&desired))?;
     let task = tasks
         .first()
@@ -391,7 +425,7 @@ fn run_deciding(
 /// # Errors
 /// Bad flags or files; a failure of the library.
 pub fn eval(
-    path: &Path,
+    file: NetworkFile<'_>,
     source: &Source,
     goal: Option<&str>,
     model: ModelArg,
@@ -400,8 +434,9 @@ pub fn eval(
     format: Format,
 ) -> CliResult<String> {
     ensure_smp(model)?;
+    let path = file.path;
     let system = params.system()?;
-    let net = network(path, params, &system)?;
+    let net = network(file, params, &system)?;
     let demos = demonstrations(source, &net, goal)?;
     let tasks = shared_goal_tasks(&demos)?;
     let dims = demos.first().map_or(0, |d| d.trajectory.dimensions());
@@ -443,9 +478,10 @@ pub fn eval(
 ///
 /// # Errors
 /// Bad flags or files; a failure of the library.
-pub fn timing(path: &Path, params: &Params, format: Format) -> CliResult<String> {
+pub fn timing(file: NetworkFile<'_>, params: &Params, format: Format) -> CliResult<String> {
+    let path = file.path;
     let system = params.system()?;
-    let net = network(path, params, &system)?;
+    let net = network(file, params, &system)?;
     let (_, route) = run_deciding(&net.smp, &system, params.seed, &[])?;
     let smp = &net.smp;
     let dwell = |n: usize| {

@@ -84,7 +84,10 @@ impl KernelColumns<'_> {
 pub fn run(args: &RolloutArgs, format: Format) -> CliResult<String> {
     if let Some(path) = &args.network {
         let request = super::network::RolloutRequest {
-            path,
+            file: super::network::NetworkFile {
+                path,
+                dwell: args.timing.dwell.as_deref(),
+            },
             source: &args.task.source,
             goal: args.task.goal.as_deref(),
             model: args.task.model,

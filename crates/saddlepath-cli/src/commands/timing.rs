@@ -19,7 +19,11 @@ use crate::timing::Plan;
 pub fn run(args: &TimingCommandArgs, format: Format) -> CliResult<String> {
     output::no_csv(format, "timing")?;
     if let Some(path) = &args.network {
-        return super::network::timing(path, &args.params, format);
+        let file = super::network::NetworkFile {
+            path,
+            dwell: args.timing.dwell.as_deref(),
+        };
+        return super::network::timing(file, &args.params, format);
     }
     let kernels = params::kernels(args.kernels)?;
     let system = args.params.system()?;

@@ -141,7 +141,7 @@ class Network:
         edges: Sequence[Tuple[int, int]],
         execution_time: float = 1.0,
         dt: float = 0.01,
-        dwell: Union[float, Sequence[float], None] = None,
+        dwell: Union[Literal["auto", "paper"], float, Sequence[float], None] = "auto",
         alpha_y: Optional[float] = None,
         beta_y: Optional[float] = None,
         seed: int = 0,
@@ -161,6 +161,8 @@ class Network:
     def edges(self) -> list[Tuple[int, int]]: ...
     @property
     def last_route(self) -> list[int]: ...
+    @property
+    def last_entries(self) -> list[float]: ...
     @property
     def start_y(self) -> FloatArray: ...
 

@@ -7,10 +7,11 @@
 //! saddles over a long time is long work: [`DesignInPieces`] does it one simulation at a time, for a
 //! caller that must keep its thread responsive, and [`Smp::designed`] is it run to the end.
 
+use alloc::vec;
 use alloc::vec::Vec;
 
 use super::span;
-use super::timing::{VisitTracker, alpha_estimate, escape_start};
+use super::timing::{VisitTracker, Visits, alpha_estimate, escape_start, visits};
 use super::{DwellRequest, Smp, Topology};
 use crate::error::{Error, Result};
 use crate::kernels::smp::run_channel;
@@ -31,6 +32,9 @@ const ACCEPTED_ERROR: f64 = 0.05;
 
 /// The largest saddle value a design raises `ν` to.
 const MAX_NU: f64 = 50.0;
+
+/// At most this many routes of a graph are designed along.
+const MAX_DESIGN_ROUTES: usize = 64;
 
 /// At most this many simulations per design.
 const DESIGN_ITERATIONS: usize = 60;
@@ -86,6 +90,8 @@ pub struct DesignInPieces {
     /// The simulations' system: long enough for every requested dwell plus slack.
     design_system: TransformationSystem,
     designed_saddles: Vec<usize>,
+    /// On a graph, the routes to its ends: each simulation runs every one, steered along it.
+    routes: Option<Vec<Vec<usize>>>,
     max_alpha: f64,
     /// The saddle furthest from its request in the last simulation, and how far (relative).
     worst: (usize, f64),
@@ -105,16 +111,28 @@ impl DesignInPieces {
     pub fn start(smp: &Smp, request: &DwellRequest, system: &TransformationSystem) -> Result<Self> {
         smp.validate()?;
         system.validate()?;
-        if smp.graph.is_some() {
-            // The design walks the saddles in chain order (`docs/reference.md` §8.5).
-            return Err(Error::InvalidParameter {
-                name: "topology",
-                reason: "dwells are designed for chains and cycles; set a graph's alpha per \
-                         saddle (smp::floor_alpha_estimate)",
-            });
-        }
+        let routes = match &smp.graph {
+            Some(graph) if !graph.is_acyclic() => {
+                // A route round a cycle has no end to design to (`docs/reference.md` §8.5).
+                return Err(Error::InvalidParameter {
+                    name: "topology",
+                    reason: "dwells are designed for chains, cycles and graphs without a cycle; \
+                             set a cyclic graph's alpha per saddle (smp::floor_alpha_estimate)",
+                });
+            }
+            Some(graph) => Some(graph.end_routes(MAX_DESIGN_ROUTES)),
+            None => None,
+        };
         let k = smp.kernels();
-        let dwells = request.dwells_s(k, system.duration_secs())?;
+        let dwells = match (request, &routes) {
+            // On a graph the time is shared along the longest route, not by every saddle.
+            (DwellRequest::Auto, Some(routes)) => {
+                let longest = routes.iter().map(Vec::len).max().unwrap_or(1);
+                DwellRequest::Uniform(system.duration_secs() / longest as f64)
+                    .dwells_s(k, system.duration_secs())?
+            }
+            _ => request.dwells_s(k, system.duration_secs())?,
+        };
         let base = smp;
         let mut smp = base.clone();
         let floor = escape_start(base);
@@ -130,7 +148,14 @@ impl DesignInPieces {
             smp.alpha[i] = alpha_estimate(&smp, i, *dwell);
         }
         keep_channel_valid(&mut smp);
-        let total: f64 = dwells.iter().sum();
+        let total: f64 = match &routes {
+            // A graph's runs pass one route at a time: the longest in time sets their length.
+            Some(routes) => routes
+                .iter()
+                .map(|r| r.iter().map(|&i| dwells[i]).sum::<f64>())
+                .fold(0.0, f64::max),
+            None => dwells.iter().sum(),
+        };
         let periods = if smp.topology == Topology::Cycle {
             2.0
         } else {
@@ -153,6 +178,7 @@ impl DesignInPieces {
         }
         Ok(Self {
             designed_saddles: designed_saddles(&smp),
+            routes,
             max_alpha: MAX_ALPHA_DT / system.dt_secs,
             dt_secs: system.dt_secs,
             smp,
@@ -214,10 +240,7 @@ impl Resumable for DesignInPieces {
             let (i, requested_s) = (self.worst.0, dwells[self.worst.0]);
             let reason = if smp.alpha[i] >= max_alpha {
                 "too short for the integration step: use a smaller dt"
-            } else if smp
-                .successor(i)
-                .is_some_and(|j| smp.alpha[j] > 4.0 * smp.alpha[i])
-            {
+            } else if smp.successors(i).any(|j| smp.alpha[j] > 4.0 * smp.alpha[i]) {
                 "much longer than the next saddle's: through the clamp floor, a much faster \
                  next saddle cuts it short (bring neighbouring dwells closer)"
             } else {
@@ -263,27 +286,37 @@ impl DesignInPieces {
             },
             other => other,
         };
-        // The run's states go straight into the measurement, as `Smp::activations` would
-        // give them.
         self.design_system.validate()?;
-        let network = probe.network().map_err(unreachable)?;
-        let mut tracker = VisitTracker::new(probe.kernels(), self.dt_secs);
-        let mut sink = |_: usize, state: &[f64]| tracker.push(state);
-        let rng = &mut seeded(0, Stream::RolloutNoise);
-        run_channel(
-            &network,
-            &probe.a0,
-            span(&self.design_system),
-            rng,
-            &mut sink,
-        )
-        .map_err(unreachable)?;
-        let (measured, second_period) = tracker.finish();
+        let (measured, second_period) = match &self.routes {
+            Some(routes) => (
+                route_dwells(probe, routes, &self.design_system).map_err(unreachable)?,
+                None,
+            ),
+            None => {
+                // The run's states go straight into the measurement, as `Smp::activations`
+                // would give them.
+                let network = probe.network().map_err(unreachable)?;
+                let mut tracker = VisitTracker::new(probe.kernels(), self.dt_secs);
+                let mut sink = |_: usize, state: &[f64]| tracker.push(state);
+                let rng = &mut seeded(0, Stream::RolloutNoise);
+                run_channel(
+                    &network,
+                    &probe.a0,
+                    span(&self.design_system),
+                    rng,
+                    &mut sink,
+                )
+                .map_err(unreachable)?;
+                let (visits, second_period) = tracker.finish();
+                let dwells = visits.iter().map(Visits::complete_dwell_s).collect();
+                (dwells, second_period)
+            }
+        };
         let mut worst = (0, 0.0);
         for &i in &self.designed_saddles {
             // Only a visit that ended in a handover is a whole dwell: a saddle not reached,
             // or still leading at the end of the run, waits for the saddles upstream.
-            let Some(dwell) = measured[i].complete_dwell_s() else {
+            let Some(dwell) = measured[i] else {
                 worst = (i, f64::INFINITY);
                 continue;
             };
@@ -324,11 +357,38 @@ impl DesignInPieces {
     }
 }
 
-/// The saddles whose dwell a design controls: all of a cycle's, all but a chain's last.
+/// The saddles whose dwell a design controls: all of a cycle's, all but a chain's last, all
+/// but a graph's ends.
 fn designed_saddles(smp: &Smp) -> Vec<usize> {
     (0..smp.kernels())
-        .filter(|&i| smp.successor(i).is_some())
+        .filter(|&i| smp.successors(i).next().is_some())
         .collect()
+}
+
+/// Each saddle's whole dwell on a graph, averaged over the runs steered along `routes` that
+/// pass it (`None` for a saddle no run handed over from).
+fn route_dwells(
+    probe: &Smp,
+    routes: &[Vec<usize>],
+    system: &TransformationSystem,
+) -> Result<Vec<Option<f64>>> {
+    let k = probe.kernels();
+    let (mut sum, mut count) = (vec![0.0; k], vec![0usize; k]);
+    for route in routes {
+        let decisions = probe.route_decisions(route)?;
+        let rng = &mut seeded(0, Stream::RolloutNoise);
+        let (activations, _) = probe.activations_deciding(system, rng, &decisions)?;
+        let measured = visits(&activations, system.dt_secs);
+        for &i in route {
+            if let Some(dwell) = measured[i].complete_dwell_s() {
+                sum[i] += dwell;
+                count[i] += 1;
+            }
+        }
+    }
+    Ok((0..k)
+        .map(|i| (count[i] > 0).then(|| sum[i] / count[i] as f64))
+        .collect())
 }
 
 /// Keeps `α_j ≥ α_i/ν_i` for every saddle `i` and its successor `j` (`docs/reference.md`
@@ -337,12 +397,14 @@ fn designed_saddles(smp: &Smp) -> Vec<usize> {
 /// the next iteration corrects.
 fn keep_channel_valid(smp: &mut Smp) {
     for i in 0..smp.kernels() {
-        let Some(j) = smp.successor(i) else { continue };
-        let needed = smp.alpha[i] / smp.nu[i];
-        if smp.alpha[j] < needed {
-            let factor = (needed / smp.alpha[j] * (1.0 + 1e-9)).min(MAX_NU / smp.nu[j]);
-            smp.alpha[j] *= factor;
-            smp.nu[j] *= factor;
+        let next: Vec<usize> = smp.successors(i).collect();
+        for j in next {
+            let needed = smp.alpha[i] / smp.nu[i];
+            if smp.alpha[j] < needed {
+                let factor = (needed / smp.alpha[j] * (1.0 + 1e-9)).min(MAX_NU / smp.nu[j]);
+                smp.alpha[j] *= factor;
+                smp.nu[j] *= factor;
+            }
         }
     }
 }

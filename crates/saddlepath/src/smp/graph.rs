@@ -188,6 +188,53 @@ impl Graph {
     pub fn is_route(&self, route: &[usize]) -> bool {
         route.first() == Some(&0) && route.windows(2).all(|w| self.hands_over(w[0], w[1]))
     }
+
+    /// Every walk from saddle 0 to a saddle with no successor that visits no saddle twice, in
+    /// the edges' order, at most `limit` of them; none for a network that only cycles.
+    #[must_use]
+    pub fn end_routes(&self, limit: usize) -> Vec<Vec<usize>> {
+        let mut routes = Vec::new();
+        let mut stack = vec![vec![0]];
+        while let Some(walk) = stack.pop() {
+            if routes.len() >= limit {
+                break;
+            }
+            let Some(&last) = walk.last() else { continue };
+            let next = self.successors(last);
+            if next.is_empty() {
+                routes.push(walk);
+                continue;
+            }
+            for &n in next.iter().rev() {
+                if !walk.contains(&n) {
+                    let mut longer = walk.clone();
+                    longer.push(n);
+                    stack.push(longer);
+                }
+            }
+        }
+        routes
+    }
+
+    /// Whether no walk comes back to a saddle it left (the graph has no cycle).
+    #[must_use]
+    pub fn is_acyclic(&self) -> bool {
+        // Kahn's order: repeatedly take a saddle no remaining saddle hands over to.
+        let k = self.kernels();
+        let mut incoming: Vec<usize> = (0..k).map(|i| self.predecessors(i).len()).collect();
+        let mut ready: Vec<usize> = (0..k).filter(|&i| incoming[i] == 0).collect();
+        let mut taken = 0;
+        while let Some(j) = ready.pop() {
+            taken += 1;
+            for &i in self.successors(j) {
+                incoming[i] -= 1;
+                if incoming[i] == 0 {
+                    ready.push(i);
+                }
+            }
+        }
+        taken == k
+    }
 }
 
 fn slice<'a>(start: &[usize], entries: &'a [usize], i: usize) -> &'a [usize] {

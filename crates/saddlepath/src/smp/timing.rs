@@ -256,7 +256,8 @@ pub(super) fn escape_start(smp: &Smp) -> Option<f64> {
 /// no noise).
 #[must_use]
 pub fn predicted_dwell_s(smp: &Smp, i: usize) -> Option<f64> {
-    let next = smp.successor(i)?;
+    // On a branch, the first successor (the rivals' parameters are usually alike).
+    let next = smp.successors(i).next()?;
     let (alpha, nu) = (smp.alpha[i], smp.nu[i]);
     let unstable = alpha / nu;
     let neighbourhood = NEIGHBOURHOOD * smp.beta[next];
