@@ -76,6 +76,33 @@ impl Branch {
         Ok(())
     }
 
+    /// Where the branch ends: its stroke's last point, the second route's own goal.
+    #[must_use]
+    pub fn end(&self) -> Option<[f64; 2]> {
+        self.points.last().copied()
+    }
+
+    /// The branch with its end moved by `delta` and the stroke bent to follow: point `j` of
+    /// `n` moves by `delta · j/(n − 1)`, so the stroke still leaves the path where it did and
+    /// keeps its shape near there. The first route, and the stem both share, are untouched.
+    #[must_use]
+    pub fn with_end_moved(&self, delta: [f64; 2]) -> Self {
+        let last = self.points.len().saturating_sub(1).max(1) as f64;
+        let points = self
+            .points
+            .iter()
+            .enumerate()
+            .map(|(j, p)| {
+                let u = j as f64 / last;
+                [p[0] + u * delta[0], p[1] + u * delta[1]]
+            })
+            .collect();
+        Self {
+            at: self.at,
+            points,
+        }
+    }
+
     /// The second route's demonstration: the path up to point `at`, then the branch's stroke
     /// spread over the path's remaining points (so both demonstrations have the same number of
     /// points, and the shared part is at the same times), ending at the stroke's end.

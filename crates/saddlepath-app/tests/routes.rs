@@ -265,3 +265,62 @@ fn remove_branch_is_one_undoable_command() {
     h.run();
     assert_eq!(h.state().session().document(), &with, "undone");
 }
+
+#[test]
+fn dragging_the_branchs_end_moves_route_2s_goal_live_and_undoes_in_one_step() {
+    let mut h = harness();
+    draw_branch(&mut h);
+    h.get_by_label("Edit").click();
+    // The view fits the branch too (its end was drawn off the path's view).
+    h.state_mut().view_mut().canvas.refit = true;
+    h.run();
+    let with = h.state().session().document().clone();
+    let branch = with.routes.clone().expect("a branch");
+    let end = branch.end().expect("an end");
+    let route_end = |h: &Harness<'_, SaddlepathApp>, r: usize| {
+        let routes = h
+            .state()
+            .session()
+            .derived()
+            .routes
+            .clone()
+            .expect("learned");
+        *routes.runs[r].positions.last().expect("a run")
+    };
+    let (first_before, second_before) = (route_end(&h, 0), route_end(&h, 1));
+    let t = transform(&h);
+    let by = Vec2::new(40.0, -30.0);
+    drag(&mut h, t.screen(end), by, 10);
+    let doc = h.state().session().document().clone();
+    let moved = doc.routes.clone().expect("still a branch");
+    // The end follows the pointer; the stroke still leaves the path where it did.
+    let delta = [f64::from(by.x) / t.scale, -f64::from(by.y) / t.scale];
+    let new_end = moved.end().expect("an end");
+    for d in 0..2 {
+        assert!(
+            (new_end[d] - end[d] - delta[d]).abs() < 1e-6,
+            "the end moved to {new_end:?} from {end:?}, asked {delta:?}"
+        );
+    }
+    assert_eq!(moved.at, branch.at);
+    assert_eq!(moved.points[0], branch.points[0]);
+    assert_eq!(doc.trajectory, with.trajectory, "the path stays");
+    // Route 2 arrives about `delta` further; route 1's end stays (its saddles are its own).
+    let (first_after, second_after) = (route_end(&h, 0), route_end(&h, 1));
+    for d in 0..2 {
+        let shift = second_after[d] - second_before[d];
+        assert!(
+            (shift - delta[d]).abs() < 0.15 * delta[d].abs().max(0.05),
+            "route 2's end moved {shift}, the branch's {}",
+            delta[d]
+        );
+        assert!(
+            (first_after[d] - first_before[d]).abs() < 0.02,
+            "route 1's end moved: {first_before:?} to {first_after:?}"
+        );
+    }
+    assert!(!is_error(&h), "{:?}", h.state().session().status());
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run();
+    assert_eq!(h.state().session().document(), &with, "one undo step");
+}

@@ -259,3 +259,28 @@ fn a_change_that_leaves_the_branch_alone_keeps_its_learning() {
     assert!(session.apply(Command::SetParams(params), None).is_err());
     assert!(session.document().routes.is_some());
 }
+
+#[test]
+fn moving_a_branchs_end_bends_its_stroke_from_the_branch_point() {
+    let doc = circle_with_branch();
+    let branch = doc.routes.clone().expect("a branch");
+    let moved = branch.with_end_moved([0.3, -0.2]);
+    assert_eq!(moved.at, branch.at);
+    assert_eq!(moved.points.len(), branch.points.len());
+    assert_eq!(
+        moved.points[0], branch.points[0],
+        "it still leaves the path there"
+    );
+    let (end, was) = (moved.end().expect("an end"), branch.end().expect("an end"));
+    assert!((end[0] - was[0] - 0.3).abs() < 1e-12 && (end[1] - was[1] + 0.2).abs() < 1e-12);
+    // Half-way along the stroke, half the move.
+    let j = (branch.points.len() - 1) / 2;
+    let u = j as f64 / (branch.points.len() - 1) as f64;
+    assert!((moved.points[j][0] - branch.points[j][0] - 0.3 * u).abs() < 1e-12);
+    // The moved branch is learned, and route 2 ends near its new end.
+    let mut doc = doc;
+    doc.routes = Some(moved);
+    let derived = crate::rebuild::build(&doc).expect("builds");
+    let view = derived.routes.as_ref().expect("a branch gives routes");
+    assert!(distance(*view.runs[1].positions.last().expect("a run"), end) < 0.05);
+}

@@ -62,6 +62,21 @@ pub fn stroke_command(
     }
 }
 
+/// The branch and its end, when the end is within `radius` (points) of `pos`: a press there
+/// drags the second route's own goal.
+#[must_use]
+pub fn end_near(
+    session: &Session,
+    t: &ScreenFromModel,
+    pos: Pos2,
+    radius: f32,
+) -> Option<(Branch, [f64; 2])> {
+    session.derived().routes.as_ref()?;
+    let branch = session.document().routes.clone()?;
+    let end = branch.end()?;
+    (t.screen(end).distance(pos) <= radius).then_some((branch, end))
+}
+
 /// Decides `route` (0 or 1) at the playback time, as a click on it, its key or the hook's
 /// `decide`. A decision that can no longer change the route is refused; the status line says
 /// why, and nothing changes.
@@ -242,7 +257,8 @@ pub fn canvas_input(
 }
 
 /// The routes on the canvas: the route not taken as a ghost (dashed, grey), the route taken
-/// (solid), the branch point, each route's end and the network's branch saddles (rings).
+/// (solid), the branch point, each route's end, the branch's own goal (a square to drag) and
+/// the network's branch saddles (rings).
 pub fn paint(painter: &Painter, session: &Session, view: &ViewState, t: &ScreenFromModel) {
     let Some(routes) = session.derived().routes.as_ref() else {
         return;
@@ -274,6 +290,17 @@ pub fn paint(painter: &Painter, session: &Session, view: &ViewState, t: &ScreenF
     }
     let b = t.screen(routes.branch_point());
     painter.circle(b, 5.5, Color32::WHITE, Stroke::new(2.0, TAKEN_COLOUR));
+    // The branch's end, its own goal: a square to drag, like the goal's.
+    if let Some(end) = session.document().routes.as_ref().and_then(Branch::end) {
+        let square = Rect::from_center_size(t.screen(end), egui::vec2(9.0, 9.0));
+        painter.rect(
+            square,
+            1.0,
+            Color32::WHITE,
+            Stroke::new(2.0, TAKEN_COLOUR),
+            egui::StrokeKind::Middle,
+        );
+    }
     for (r, run) in routes.runs.iter().enumerate() {
         if let Some(end) = run.positions.last() {
             let colour = if r == taken {

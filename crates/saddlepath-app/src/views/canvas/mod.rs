@@ -80,6 +80,15 @@ pub enum Drag {
         /// Goal minus pointer, model units.
         offset: [f64; 2],
     },
+    /// Moving the branch's end (the second route's own goal), the stroke bent to follow.
+    BranchEnd {
+        /// The gesture's id (one undo step).
+        gesture: GestureId,
+        /// The branch as it was at the press.
+        from: crate::routes::Branch,
+        /// The end minus the pointer at the press, model units.
+        offset: [f64; 2],
+    },
     /// Panning the view.
     Pan,
     /// Drawing a stroke (model-space samples).
@@ -212,7 +221,9 @@ pub fn canvas_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     {
         match view.canvas.drag.take() {
             // A one-finger edit in progress keeps what it did (one undo step) and ends.
-            Some(Drag::Handle { .. } | Drag::Goal { .. }) => session.end_gesture(),
+            Some(Drag::Handle { .. } | Drag::Goal { .. } | Drag::BranchEnd { .. }) => {
+                session.end_gesture();
+            }
             Some(Drag::Stroke(_) | Drag::Pan | Drag::Pinch) | None => {}
         }
         view.canvas.drag = Some(Drag::Pinch);
@@ -342,6 +353,8 @@ fn fit(session: &Session, with_all: bool) -> ModelRect {
         .points()
         .map(|p| [p[0], p[1]])
         .chain([doc.goal()])
+        // A branch's stroke, with its end (the second route's goal, dragged like the goal).
+        .chain(doc.routes.iter().flat_map(|b| b.points.iter().copied()))
         .collect();
     let fallback = ModelRect {
         min: [-1.0, -1.0],
@@ -457,6 +470,12 @@ fn grab(
             gesture: view.new_gesture(),
             offset: [g[0] - pointer[0], g[1] - pointer[1]],
         }
+    } else if let Some((from, end)) = super::branch::end_near(session, t, origin, radius) {
+        Drag::BranchEnd {
+            gesture: view.new_gesture(),
+            from,
+            offset: [end[0] - pointer[0], end[1] - pointer[1]],
+        }
     } else {
         Drag::Pan
     }
@@ -511,6 +530,20 @@ fn handle_input(
                 let goal = [pointer[0] + offset[0], pointer[1] + offset[1]];
                 session.apply(Command::SetGoal(goal), Some(*gesture)).ok();
             }
+            Some(Drag::BranchEnd {
+                gesture,
+                from,
+                offset,
+            }) if moved => {
+                let end = from.end().unwrap_or(pointer);
+                let delta = [
+                    pointer[0] + offset[0] - end[0],
+                    pointer[1] + offset[1] - end[1],
+                ];
+                // A refused end (the routes cannot be learned) keeps the last good one.
+                let command = Command::SetBranch(from.with_end_moved(delta));
+                session.apply(command, Some(*gesture)).ok();
+            }
             Some(Drag::Pan) => {
                 let delta = response.drag_delta();
                 if let Some(m) = view.canvas.view.as_mut() {
@@ -521,7 +554,13 @@ fn handle_input(
                 }
             }
             Some(Drag::Stroke(samples)) if samples.len() < 50_000 => samples.push(pointer),
-            Some(Drag::Handle { .. } | Drag::Goal { .. } | Drag::Stroke(_) | Drag::Pinch)
+            Some(
+                Drag::Handle { .. }
+                | Drag::Goal { .. }
+                | Drag::BranchEnd { .. }
+                | Drag::Stroke(_)
+                | Drag::Pinch,
+            )
             | None => {}
         }
     }
@@ -537,7 +576,9 @@ fn handle_input(
                     Some((model, kernel))
                 };
             }
-            Some(Drag::Handle { .. } | Drag::Goal { .. }) => session.end_gesture(),
+            Some(Drag::Handle { .. } | Drag::Goal { .. } | Drag::BranchEnd { .. }) => {
+                session.end_gesture();
+            }
             Some(Drag::Stroke(samples)) => {
                 // A tap with no movement is refused by the resampling: the status line says why.
                 finish_stroke(session, &samples, t);
