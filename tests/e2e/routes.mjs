@@ -1,9 +1,10 @@
 // Branching SMPs in the browser: a stroke from the path becomes a second route, both routes are
-// learned, `decide(route)` steers the rollout onto either, a late decision is refused, and a stroke
-// off the path draws a new path as before. Called by e2e.mjs, which counts ROUTE_CHECKS checks.
+// learned, `decide(route)` steers the rollout onto either, a late decision is refused, the branch's
+// end dragged with the mouse moves route 2's goal, and a stroke off the path draws a new path as
+// before. Called by e2e.mjs, which counts ROUTE_CHECKS checks.
 
 /** How many checks `routeChecks` runs (e2e.mjs adds them to its CHECKS). */
-export const ROUTE_CHECKS = 4;
+export const ROUTE_CHECKS = 5;
 
 const distance = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1]);
 
@@ -91,6 +92,56 @@ export async function routeChecks({ page, check, assert, state, hook, screenshot
       bad = String(error?.message ?? error);
     }
     assert(bad && bad.includes("route 3"), `route 3 was not refused: ${bad}`);
+  });
+
+  await check("dragging the branch's end with the mouse moves route 2's end, not route 1's; Ctrl+Z takes it back", async () => {
+    const before = await state(page);
+    const path = before.trajectory;
+    const [x, y] = path[Math.floor(path.length / 2)];
+    // A short branch, so that its end is on the canvas, and clear of the handles (a press on a
+    // handle grabs the handle first).
+    const c = before.canvas_rect;
+    let start;
+    let e;
+    for (const [grow, turn] of [[0.015, 0.01], [0.015, -0.01], [0.02, 0.015], [0.01, -0.015]]) {
+      await hook(page, "stroke", Array.from({ length: 20 }, (_, i) =>
+        [x * (1 + grow * i) - turn * i * y, y * (1 + grow * i) + turn * i * x]));
+      // A pointer move over the canvas draws a frame, which places the branch's end on screen.
+      await page.mouse.move(c.x + c.w / 2, c.y + c.h / 2);
+      await page.waitForTimeout(300);
+      start = await state(page);
+      e = start.branch_end_screen;
+      if (e && !start.handles.some((h) => Math.hypot(h.x - e.x, h.y - e.y) < 25)) break;
+    }
+    assert(e, `the branch's end is not on the canvas: ends ${JSON.stringify(start.routes?.ends)}, view ${JSON.stringify(start.canvas_view)}`);
+    const [dx, dy] = [40, -30];
+    await page.mouse.move(e.x, e.y);
+    await page.waitForTimeout(50);
+    await page.mouse.down();
+    for (let m = 1; m <= 10; m++) {
+      await page.mouse.move(e.x + (dx * m) / 10, e.y + (dy * m) / 10, { steps: 1 });
+      await page.waitForTimeout(16);
+    }
+    await page.mouse.up();
+    await page.waitForTimeout(300);
+    let after = await state(page);
+    for (const deadline = Date.now() + 10_000; after.busy && Date.now() < deadline; ) {
+      await page.waitForTimeout(50);
+      after = await state(page);
+    }
+    const [r0, r1] = [start.routes.ends, after.routes.ends];
+    const moved = distance(r1[1], r0[1]);
+    // The pointer moved 50 px; the view is about 1.6 units over ~500 px.
+    assert(moved > 0.05, `route 2's end moved ${moved}; revision ${start.revision} -> ${after.revision}, ` +
+      `the end at ${JSON.stringify(e)}, goal at ${JSON.stringify(start.goal_screen)}, view ${JSON.stringify(start.canvas_view)} -> ${JSON.stringify(after.canvas_view)}, ` +
+      `handles near: ${JSON.stringify(start.handles.filter((h) => Math.hypot(h.x - e.x, h.y - e.y) < 30))}`);
+    assert(distance(r1[0], r0[0]) < 0.02, `route 1's end moved ${distance(r1[0], r0[0])}`);
+    assert(JSON.stringify(after.trajectory) === JSON.stringify(start.trajectory), "the path changed");
+    await screenshot(page, "13-branch-end-dragged");
+    await page.keyboard.press("Control+z");
+    await page.waitForTimeout(300);
+    const undone = await state(page);
+    assert(distance(undone.routes.ends[1], r0[1]) < 1e-9, `undo left route 2's end at ${undone.routes.ends[1]}`);
   });
 
   await check("a stroke off the path draws a new path, as without branches", async () => {

@@ -17,7 +17,8 @@
 //! - `handles`: `[{ model: "dmp" | "smp", kernel: i (0-based), x, y }]` for the handles drawn inside
 //!   the canvas, `x, y` in CSS pixels relative to the page (press the mouse there to grab one);
 //! - `goal_screen`: `{ x, y }`, where the goal is drawn (CSS pixels, as `handles`), or `null`
-//!   before the first frame;
+//!   before the first frame; `branch_end_screen`: where the branch's end is drawn (press there
+//!   to drag route 2's goal), `null` without a branch or when it is off the canvas;
 //! - `last_update_ms`: how long the last recompute took; `longest_piece_ms`: its longest single
 //!   stage or learning piece (what a frame must hold at least when the work is spread over frames)
 //!   and `longest_piece_stage`, which stage that was (`"DMP learning"`);

@@ -74,6 +74,10 @@ impl SaddlepathApp {
                 "x": offset[0] + f64::from(g.x) * zoom,
                 "y": offset[1] + f64::from(g.y) * zoom,
             })),
+            "branch_end_screen": self.view.canvas.branch_end.map(|g| json!({
+                "x": offset[0] + f64::from(g.x) * zoom,
+                "y": offset[1] + f64::from(g.y) * zoom,
+            })),
             "last_update_ms": self.session.last_update_ms(),
             "longest_piece_ms": self.session.last_longest_piece_ms(),
             "longest_piece_stage": self.session.last_longest_stage(),

@@ -40,6 +40,8 @@ pub struct CanvasState {
     pub handles: Vec<HandleOnScreen>,
     /// Where the goal was drawn this frame (press there to drag it).
     pub goal: Option<Pos2>,
+    /// Where the branch's end was drawn this frame, inside the canvas (press there to drag it).
+    pub branch_end: Option<Pos2>,
     /// The canvas rectangle this frame.
     pub rect: Option<Rect>,
     /// Set to refit on the next frame.
@@ -289,6 +291,14 @@ pub fn canvas_ui(ui: &mut Ui, session: &mut Session, view: &mut ViewState) {
     paint_handles(&painter, session, view, &handles, hovered);
     paint_now(&painter, session, view, &t, &handles);
     view.canvas.goal = Some(paint_goal(&painter, session, &t));
+    view.canvas.branch_end = session
+        .document()
+        .routes
+        .as_ref()
+        .and_then(crate::routes::Branch::end)
+        .filter(|_| view.layers.smp && session.derived().routes.is_some())
+        .map(|end| t.screen(end))
+        .filter(|p| rect.contains(*p));
     if let Some(Drag::Stroke(samples)) = &view.canvas.drag {
         let pts: Vec<Pos2> = samples.iter().map(|p| t.screen(*p)).collect();
         painter.add(Shape::line(
@@ -470,7 +480,9 @@ fn grab(
             gesture: view.new_gesture(),
             offset: [g[0] - pointer[0], g[1] - pointer[1]],
         }
-    } else if let Some((from, end)) = super::branch::end_near(session, t, origin, radius) {
+    } else if let Some((from, end)) =
+        super::branch::end_near(session, t, origin, radius).filter(|_| view.layers.smp)
+    {
         Drag::BranchEnd {
             gesture: view.new_gesture(),
             from,
