@@ -481,8 +481,9 @@ proptest! {
     #![proptest_config(config())]
 
     /// Random graphs (edges that may leave the network, repeat or loop): a graph is built exactly
-    /// when §8.1 allows it; a built one runs with any decision, or refuses the decision; its ends'
-    /// arms are disjoint and moving an end changes only its arm's weights.
+    /// when §8.1 allows it; a built one runs with any decision, or refuses the decision, and
+    /// reports its leaders in time order; its ends' arms are disjoint and moving an end changes
+    /// only its arm's weights.
     #[test]
     fn graphs_are_built_as_allowed_and_run_or_refuse_decisions(
         k in 1usize..8,
@@ -512,8 +513,13 @@ proptest! {
         match smp.activations_deciding(&system, &mut seeded(seed, Stream::RolloutNoise), &[decision]) {
             Ok((act, route)) => {
                 prop_assert!((0..k).all(|i| all_finite(act.kernel(i))), "finite activations");
+                // The route is what the run did, not a promise: a bias, or rivals left level,
+                // may let a saddle lead out of the graph's order, so it need not be a walk.
                 prop_assert_eq!(route.saddles.first().copied(), Some(0), "routes start at 0");
-                prop_assert!(route.saddles.windows(2).all(|p| smp.hands_over(p[0], p[1])), "a walk: {:?}", route.saddles);
+                prop_assert_eq!(route.saddles.len(), route.entered.len());
+                prop_assert!(route.saddles.iter().all(|&s| s < k), "saddles of the network");
+                prop_assert!(route.saddles.windows(2).all(|p| p[0] != p[1]), "each a change of leader");
+                prop_assert!(route.entered.windows(2).all(|e| e[0] < e[1]), "in time order");
             }
             Err(e) => prop_assert!(
                 matches!(e, Error::InvalidSaddle { .. } | Error::InvalidParameter { .. }),
