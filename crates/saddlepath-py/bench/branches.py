@@ -13,13 +13,12 @@ runs of a side part before the branch (half-way), where the demonstrations agree
 movement_primitives and the saddlepath wheel installed.
 """
 import argparse
-import statistics
-import time
 
 import numpy as np
 from movement_primitives.dmp import DMP as MpDMP
 
 import saddlepath
+from compare import median_seconds
 
 STEM, ARM = 5, 5
 UP = list(range(STEM + ARM))
@@ -67,15 +66,6 @@ def stem_gap(runs):
     (T, Y1), (_, Y2) = runs
     before = T <= 0.45
     return float(np.max(np.abs(Y1[before] - Y2[before])))
-
-
-def median_seconds(f, repeats):
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
 
 
 def main():
