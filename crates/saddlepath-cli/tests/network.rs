@@ -13,6 +13,13 @@ fn example(name: &str) -> String {
         .to_string()
 }
 
+/// A JSON array of whole numbers (a route, its entry steps).
+fn numbers(v: &Value) -> Vec<u64> {
+    v.as_array()
+        .map(|a| a.iter().filter_map(Value::as_u64).collect())
+        .unwrap_or_default()
+}
+
 /// Learns the Y from both arms into a weights file; returns its path.
 fn learned_y() -> String {
     let out = run(&[
@@ -40,30 +47,12 @@ fn a_decision_picks_the_arm_and_the_route_is_reported() {
     let weights = learned_y();
     for (saddle, arm) in [("5", 5), ("10", 10)] {
         let spec = format!("{saddle}@0.5:20");
-        let out = run(&[
-            "rollout",
-            "--model",
-            "smp",
-            "--network",
-            &example("y.json"),
-            "--input",
-            &example("y-up.csv"),
-            "--weights",
+        let out = rollout_y(
             &weights,
-            "--decide",
-            &spec,
-            "--bias",
-            "0.5",
-            "--format",
-            "json",
-        ]);
+            &["--decide", &spec, "--bias", "0.5", "--format", "json"],
+        );
         let v = json(&out, "rollout --decide");
-        let route: Vec<u64> = v["route"]
-            .as_array()
-            .expect("a route")
-            .iter()
-            .filter_map(Value::as_u64)
-            .collect();
+        let route = numbers(&v["route"]);
         assert_eq!(route[..6], [0, 1, 2, 3, 4, arm], "decided for {saddle}");
         let active = v["active"].as_array().expect("the active column");
         assert_eq!(active.len(), 1000);
@@ -148,12 +137,7 @@ fn timing_of_a_network_follows_its_plain_route() {
         "json",
     ]);
     let v = json(&out, "timing --network");
-    let route: Vec<u64> = v["route"]
-        .as_array()
-        .expect("route")
-        .iter()
-        .filter_map(Value::as_u64)
-        .collect();
+    let route = numbers(&v["route"]);
     assert_eq!(route[0], 0);
     assert!(route[1] == 1 || route[1] == 2, "{route:?}");
     assert_eq!(route[2], 3, "{route:?}");
@@ -437,12 +421,7 @@ fn dwell_designs_a_networks_saddles_along_its_routes() {
     // Every saddle of the replayed route leads for 0.8 s (80 steps), give or take a step.
     for route in ["0,1,2,3,4,5,6,7,8,9", "0,1,2,3,4,10,11,12,13,14"] {
         let v = replay(&weights, route, &["--dwell", "0.8"]);
-        let entered: Vec<u64> = v["entered"]
-            .as_array()
-            .expect("entries")
-            .iter()
-            .filter_map(Value::as_u64)
-            .collect();
+        let entered = numbers(&v["entered"]);
         assert_eq!(entered.len(), 10, "{route}: {entered:?}");
         for w in entered.windows(2) {
             assert!((w[1] - w[0]).abs_diff(80) <= 1, "{route}: {entered:?}");
