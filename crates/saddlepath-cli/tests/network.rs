@@ -20,21 +20,31 @@ fn numbers(v: &Value) -> Vec<u64> {
         .unwrap_or_default()
 }
 
-/// Learns the Y from both arms into a weights file; returns its path.
-fn learned_y() -> String {
-    let out = run(&[
-        "learn",
+/// `command --model smp` on the Y with both arms' paths, `extra` flags after them.
+fn with_both_arms(command: &str, extra: &[&str]) -> Output {
+    let (y, up, down) = (
+        example("y.json"),
+        example("y-up.csv"),
+        example("y-down.csv"),
+    );
+    let mut args = vec![
+        command,
         "--model",
         "smp",
         "--network",
-        &example("y.json"),
+        &y,
         "--input",
-        &example("y-up.csv"),
+        &up,
         "--input",
-        &example("y-down.csv"),
-        "--format",
-        "json",
-    ]);
+        &down,
+    ];
+    args.extend_from_slice(extra);
+    run(&args)
+}
+
+/// Learns the Y from both arms into a weights file; returns its path.
+fn learned_y() -> String {
+    let out = with_both_arms("learn", &["--format", "json"]);
     let v = json(&out, "learn --network");
     assert_eq!(v["weights"].as_array().map(Vec::len), Some(2), "two rows");
     let path = temp_path("y-weights.json");
@@ -58,11 +68,7 @@ fn a_decision_picks_the_arm_and_the_route_is_reported() {
         assert_eq!(active.len(), 1000);
         assert_eq!(active.last().and_then(Value::as_u64), route.last().copied());
         // The arm taken sets where it ends: up for 5, down for 10.
-        let y_end = v["position"][1]
-            .as_array()
-            .and_then(|y| y.last())
-            .and_then(Value::as_f64);
-        let y_end = y_end.expect("an end");
+        let y_end = end_of(&v)[1];
         assert!(
             if arm == 5 { y_end > 0.5 } else { y_end < -0.5 },
             "{saddle}: ends at {y_end}"
@@ -73,21 +79,7 @@ fn a_decision_picks_the_arm_and_the_route_is_reported() {
 #[test]
 fn the_learned_routes_cost_about_what_two_chains_cost() {
     let weights = learned_y();
-    let out = run(&[
-        "eval",
-        "--model",
-        "smp",
-        "--network",
-        &example("y.json"),
-        "--input",
-        &example("y-up.csv"),
-        "--input",
-        &example("y-down.csv"),
-        "--weights",
-        &weights,
-        "--format",
-        "json",
-    ]);
+    let out = with_both_arms("eval", &["--weights", &weights, "--format", "json"]);
     let v = json(&out, "eval --network");
     let total = number(&v, &["total"]);
     let mut chains = 0.0;

@@ -12,7 +12,8 @@ use saddlepath::{
 use std::sync::{Arc, Mutex};
 
 use crate::{
-    array1, count, demonstration, dimensions, matrix, positive, value_error, vector, weights_from,
+    array1, count, demonstration, dimensions, matrix, positive, times_and_positions, value_error,
+    vector, weights_from,
 };
 
 /// Which DMP.
@@ -416,15 +417,7 @@ impl Dmp {
                     system.steps = ((r / system.dt_secs).round() as usize).max(1);
                 }
                 let run = Self::paper_rollout(dmp, &system, &self.weights, &self.task())?;
-                let n = run.steps();
-                let mut y = vec![0.0; (n + 1) * dims];
-                for d in 0..dims {
-                    for (k, v) in run.position(d).iter().enumerate() {
-                        y[k * dims + d] = *v;
-                    }
-                }
-                let t: Vec<f64> = (0..=n).map(|k| k as f64 * system.dt_secs).collect();
-                (t, y)
+                times_and_positions(&run, system.dt_secs)
             }
         };
         let rows = times.len();

@@ -155,6 +155,20 @@ pub(crate) fn dimensions(n_dims: i64) -> PyResult<usize> {
     Ok(n_dims)
 }
 
+/// A rollout's sample times (`0, dt, …, N dt`) and its positions, row-major `(N + 1) × D`: the
+/// `(T, Y)` of an `open_loop`.
+pub(crate) fn times_and_positions(run: &saddlepath::Rollout, dt_secs: f64) -> (Vec<f64>, Vec<f64>) {
+    let (dims, n) = (run.dimensions(), run.steps());
+    let mut y = vec![0.0; (n + 1) * dims];
+    for d in 0..dims {
+        for (k, v) in run.position(d).iter().enumerate() {
+            y[k * dims + d] = *v;
+        }
+    }
+    let t = (0..=n).map(|k| k as f64 * dt_secs).collect();
+    (t, y)
+}
+
 /// A row-major `rows × cols` array.
 pub(crate) fn matrix<'py>(
     py: Python<'py>,

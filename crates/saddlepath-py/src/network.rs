@@ -12,7 +12,10 @@ use saddlepath::{
 
 use crate::dmp::uniform_in_time;
 use crate::smp::smp_system;
-use crate::{array1, count, demonstration, dimensions, matrix, positive, value_error, vector};
+use crate::{
+    array1, count, demonstration, dimensions, matrix, positive, times_and_positions, value_error,
+    vector,
+};
 
 /// A branching SMP: saddles joined by directed edges (a saddle with several successors is a
 /// branch, one with several predecessors a merge; saddle 0 starts), learned from one
@@ -39,6 +42,15 @@ pub struct Network {
     last_route: Route,
 }
 
+/// A route from Python: its saddles as 0-based indices.
+fn saddles(route: &[i64]) -> PyResult<Vec<usize>> {
+    route
+        .iter()
+        .map(|&s| usize::try_from(s))
+        .collect::<Result<_, _>>()
+        .map_err(|_| PyValueError::new_err("a route's saddles are 0-based indices"))
+}
+
 /// `Network.open_loop`'s decisions: `(saddle, threshold, steps, bias)` tuples.
 type DecisionTuple = (i64, f64, Option<i64>, f64);
 
@@ -62,12 +74,9 @@ impl Network {
     }
 
     fn route_decisions(&self, route: &[i64]) -> PyResult<Vec<Decision>> {
-        let route = route
-            .iter()
-            .map(|&s| usize::try_from(s))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|_| PyValueError::new_err("a route's saddles are 0-based indices"))?;
-        self.smp.route_decisions(&route).map_err(value_error)
+        self.smp
+            .route_decisions(&saddles(route)?)
+            .map_err(value_error)
     }
 }
 
@@ -170,9 +179,8 @@ impl Network {
         }
         let routes = routes
             .iter()
-            .map(|r| r.iter().map(|&s| usize::try_from(s)).collect())
-            .collect::<Result<Vec<Vec<usize>>, _>>()
-            .map_err(|_| PyValueError::new_err("a route's saddles are 0-based indices"))?;
+            .map(|r| saddles(r))
+            .collect::<PyResult<Vec<_>>>()?;
         let goal = paths
             .first()
             .map(|p| p.point(0).to_vec())
@@ -246,16 +254,9 @@ impl Network {
         let (activations, taken) = self.run(&decisions)?;
         let run = rollout(&self.system, &activations, &self.weights, &self.task())
             .map_err(value_error)?;
-        let (dims, n) = (self.n_dims, run.steps());
-        let mut y = vec![0.0; (n + 1) * dims];
-        for d in 0..dims {
-            for (k, v) in run.position(d).iter().enumerate() {
-                y[k * dims + d] = *v;
-            }
-        }
         self.last_route = taken;
-        let t: Vec<f64> = (0..=n).map(|k| k as f64 * self.system.dt_secs).collect();
-        Ok((array1(py, &t), matrix(py, y, n + 1, dims)?))
+        let (t, y) = times_and_positions(&run, self.system.dt_secs);
+        Ok((array1(py, &t), matrix(py, y, t.len(), self.n_dims)?))
     }
 
     /// Gives end ``end`` (a saddle with no successor) its own goal: the weights of the saddles

@@ -11,8 +11,8 @@ use saddlepath::{
 
 use crate::dmp::uniform_in_time;
 use crate::{
-    array1, count, demonstration, dimensions, float_list, floats, matrix, positive, value_error,
-    vector, weights_from,
+    array1, count, demonstration, dimensions, float_list, floats, matrix, positive,
+    times_and_positions, value_error, vector, weights_from,
 };
 
 /// An SHC-based Movement Primitive (Rouse and Daltorio, RA-L 2021, eqs. 5-7): a chain (or
@@ -263,15 +263,8 @@ impl Smp {
         let run = py
             .detach(|| rollout(&self.system, &self.activations, &self.weights, &self.task()))
             .map_err(value_error)?;
-        let n = run.steps();
-        let mut y = vec![0.0; (n + 1) * dims];
-        for d in 0..dims {
-            for (k, v) in run.position(d).iter().enumerate() {
-                y[k * dims + d] = *v;
-            }
-        }
-        let t: Vec<f64> = (0..=n).map(|k| k as f64 * self.system.dt_secs).collect();
-        Ok((array1(py, &t), matrix(py, y, n + 1, dims)?))
+        let (t, y) = times_and_positions(&run, self.system.dt_secs);
+        Ok((array1(py, &t), matrix(py, y, t.len(), dims)?))
     }
 
     /// The activations of the open loop: (n_steps - 1, n_saddles), row ``k`` after step ``k``.

@@ -94,15 +94,7 @@ impl Smp {
         ensure_len("weights per dimension", self.kernels(), weights.kernels())?;
         ensure_len("goal dimensions", weights.dimensions(), delta.len())?;
         ensure_finite("goal change", delta)?;
-        let arm = self.arm(end)?;
-        let c = system.alpha_y * system.beta_y;
-        let mut moved = weights.clone();
-        for (d, shift) in delta.iter().enumerate() {
-            for &i in &arm {
-                moved.set(d, i, weights.get(d, i) + c * shift)?;
-            }
-        }
-        Ok(moved)
+        shift_arm(system, weights, &self.arm(end)?, delta)
     }
 
     /// The weights whose rollout with `activations` and `task` ends at `point`: end `end`'s
@@ -123,11 +115,12 @@ impl Smp {
         end: usize,
         point: &[f64],
     ) -> Result<Weights> {
+        ensure_len("weights per dimension", self.kernels(), weights.kernels())?;
         ensure_len("goal dimensions", weights.dimensions(), point.len())?;
         ensure_finite("end goal", point)?;
+        let arm = self.arm(end)?;
         let now = rollout(system, activations, weights, task)?.end();
-        let unit = vec![1.0; point.len()];
-        let trial = self.retarget_end(system, weights, end, &unit)?;
+        let trial = shift_arm(system, weights, &arm, &vec![1.0; point.len()])?;
         let shifted = rollout(system, activations, &trial, task)?.end();
         let mut delta = Vec::with_capacity(point.len());
         for d in 0..point.len() {
@@ -141,8 +134,25 @@ impl Smp {
             }
             delta.push((point[d] - now[d]) / gain);
         }
-        self.retarget_end(system, weights, end, &delta)
+        shift_arm(system, weights, &arm, &delta)
     }
+}
+
+/// `weights` with `α_y β_y delta` added to the saddles of `arm` (a handle moved by `delta`).
+fn shift_arm(
+    system: &TransformationSystem,
+    weights: &Weights,
+    arm: &[usize],
+    delta: &[f64],
+) -> Result<Weights> {
+    let c = system.alpha_y * system.beta_y;
+    let mut moved = weights.clone();
+    for (d, shift) in delta.iter().enumerate() {
+        for &i in arm {
+            moved.set(d, i, weights.get(d, i) + c * shift)?;
+        }
+    }
+    Ok(moved)
 }
 
 #[cfg(test)]
